@@ -1,0 +1,4 @@
+"""`python -m rodstab` runs the command line."""
+from .cli import main
+
+raise SystemExit(main())

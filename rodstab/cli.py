@@ -1,0 +1,141 @@
+"""Command line: ``rodstab COMMAND SCENE [options] [--json]`` (contract in shared/design.md).
+
+Every command prints one JSON object on stdout with ``--json`` (a short text report otherwise).
+Bad input exits with status 2 and one line on stderr naming the key; a solver failure exits with
+status 3 and one line saying where it failed (and ``--out`` still receives what was computed).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ConvergenceError, RodstabError, SceneError
+from .scene import Scene, load_scene, with_numerics
+
+DEFAULT_SCENE = Path(__file__).parent / "scenes" / "prestressed_stokes.toml"
+
+
+def _write_outputs(out: Path, name: str, traj, summary: dict, scene: Scene) -> list[str]:
+    from . import plots
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(out / f"{name}.npz", t=traj.t, s=traj.s, state=traj.state,
+                        **{k: v for k, v in traj.records.items()})
+    (out / f"{name}.json").write_text(json.dumps({"summary": summary, "scene": scene.to_dict()},
+                                                 indent=2, default=float))
+    png = plots.plot_trajectory(traj, out / f"{name}.png", title=name)
+    return [str(out / f"{name}.npz"), str(out / f"{name}.json"), str(png)]
+
+
+def cmd_simulate(args) -> dict:
+    from .analysis import summary
+    from .sim import RecordSpec, simulate
+    scene = with_numerics(load_scene(args.scene), t_end=args.t_end, dt=args.dt, nodes=args.nodes)
+    num = scene.numerics
+    n_shapes = 10
+    # ten shapes over the last ~second of the run (one beat at the paper's frequencies)
+    span = min(num.t_end, 1.0)
+    shapes = tuple(num.t_end - span + span * k / n_shapes for k in range(1, n_shapes + 1))
+    every = max(1, int(round(0.02 / num.dt))) if num.dt < 0.02 else 1
+    spec = RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,), shapes_at=shapes)
+    name = Path(args.scene).stem
+    try:
+        traj = simulate(scene, record=spec, progress=not args.json and sys.stderr.isatty())
+    except ConvergenceError as exc:
+        if args.out and exc.partial is not None:
+            _write_outputs(Path(args.out), name + "_partial", exc.partial, summary(exc.partial), scene)
+        raise
+    result = summary(traj)
+    if args.out:
+        result["outputs"] = _write_outputs(Path(args.out), name, traj, result, scene)
+    return result
+
+
+def cmd_static(args) -> dict:
+    from .sim import static_state
+    scene = with_numerics(load_scene(args.scene), nodes=args.nodes)
+    st = static_state(scene)
+    result = {"compression": st.compression, "max_deflection": st.max_deflection,
+              "runtime_s": st.runtime_s, "newton_iterations": st.iterations,
+              "residual": st.residual, "nodes": scene.numerics.nodes}
+    if args.out:
+        from . import plots
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(out / "static.npz", s=st.s, f=st.f, kappa=st.kappa, theta=st.theta,
+                            x=st.x, z=st.z)
+        result["outputs"] = [str(out / "static.npz"),
+                             str(plots.plot_static(st, out / "static.png", Path(args.scene).stem))]
+    return result
+
+
+def cmd_critical(args) -> dict:
+    try:
+        from .stability import critical_load
+    except ImportError as exc:  # pragma: no cover - depends on the installed modules
+        raise RodstabError(f"critical: the spectral module is not available ({exc})") from None
+    scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points)
+    cp = critical_load(scene, args.param)
+    d = {k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
+                                      "error_estimate", "runtime_s")}
+    for extra in ("family", "N"):
+        if hasattr(cp, extra):
+            d[extra] = getattr(cp, extra)
+    return {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in d.items()}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="rodstab", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def common(sp):
+        sp.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE),
+                        help="scene file (TOML); default: the pre-stressed rod with Stokes drag")
+        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+        return sp
+
+    s = common(sub.add_parser("simulate", help="integrate a scene in time"))
+    s.add_argument("--t-end", type=float, dest="t_end")
+    s.add_argument("--dt", type=float)
+    s.add_argument("--nodes", type=int)
+    s.add_argument("--out", help="folder for NPZ, JSON and PNG outputs")
+    s.set_defaults(func=cmd_simulate)
+
+    s = common(sub.add_parser("static", help="planar rest state of a scene"))
+    s.add_argument("--nodes", type=int)
+    s.add_argument("--out")
+    s.set_defaults(func=cmd_static)
+
+    s = common(sub.add_parser("critical", help="critical follower load from the spectrum"))
+    s.add_argument("--param", choices=["follower_density", "tip_follower"])
+    s.add_argument("--chebyshev-points", type=int, dest="chebyshev_points")
+    s.set_defaults(func=cmd_critical)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    t0 = time.perf_counter()
+    try:
+        result = args.func(args)
+    except SceneError as exc:
+        print(f"rodstab {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except (ConvergenceError, RodstabError) as exc:
+        print(f"rodstab {args.command}: {exc}", file=sys.stderr)
+        return 3
+    except ValueError as exc:  # e.g. a numerics override out of range
+        print(f"rodstab {args.command}: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, default=float))
+    else:
+        for k, v in result.items():
+            if k != "settings":
+                print(f"{k:>24}: {v}")
+        print(f"{'wall time':>24}: {time.perf_counter() - t0:.2f} s")
+    return 0

@@ -1,0 +1,62 @@
+"""All plotting lives here (numerical modules never import matplotlib)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.rcParams.update({"figure.dpi": 120, "axes.grid": True, "grid.alpha": 0.3,
+                         "font.size": 9})
+    return plt
+
+
+def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
+    """Beating shapes (e1-e3 plane) over the last recorded shapes and the mid-span shear force."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    rec = traj.records
+    if "shapes" in rec:
+        shapes = rec["shapes"]
+        colors = plt.cm.viridis(np.linspace(0, 1, len(shapes)))
+        for shape, c, tt in zip(shapes, colors, rec["shape_times"]):
+            ax1.plot(shape[:, 2], shape[:, 0], color=c, lw=1.2, label=f"t = {tt:.2f} s")
+        ax1.set_aspect("equal")
+        if len(shapes) <= 12:
+            ax1.legend(fontsize=6, loc="best")
+    ax1.set_xlabel("$R_3$ (m)")
+    ax1.set_ylabel("$R_1$ (m)")
+    ax1.set_title("centreline shapes")
+    if "shear_midspan" in rec:
+        ax2.plot(traj.t, rec["shear_midspan"], lw=0.8)
+        ax2.set_xlabel("t (s)")
+        ax2.set_ylabel("$f_1(L/2)$ (N)")
+        ax2.set_title("mid-span shear force")
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_static(state, path: str | Path, title: str = "") -> Path:
+    """Static shape and the tangential internal force f3 along s."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    ax1.plot(state.z, state.x)
+    ax1.set_aspect("equal")
+    ax1.set_xlabel("$R_3$ (m)")
+    ax1.set_ylabel("$R_1$ (m)")
+    ax2.plot(state.s, state.f[:, 2])
+    ax2.set_xlabel("s (m)")
+    ax2.set_ylabel("$f_3$ (N)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)

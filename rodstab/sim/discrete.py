@@ -1,0 +1,187 @@
+"""The box-scheme discretisation of the Kirchhoff rod in body-frame unknowns.
+
+Unknowns per node (body-frame components, SI units), in this order::
+
+    y = [v1 v2 v3 | w1 w2 w3 | f1 f2 f3 | k1 k2 k3]        (12 scalars)
+
+with v the velocity, w = omega the angular velocity, f the internal force and k = kappa the
+curvature/twist; q = B kappa and r = a3 (inextensible, unshearable).  The paper's Eqs. 1-4 read,
+with every derivative taken in the body frame and e3 = a3 in body components,
+
+    E1 = m (v_t + w x v) - (f_s + k x f) - F(v)                  = 0
+    E2 = I w_t + w x I w - (B k_s + k x B k) + f x e3 - Q       = 0
+    E3 = w x e3 - (v_s + k x v)                                  = 0
+    E4 = k_t - (w_s + k x w)                                     = 0
+
+F(v) holds the follower load (-F e3, constant in the body frame: the load rotates with the
+tangent at no cost) and the drag law.  Each interval [s_{i-1}, s_i] carries one copy of E1-E4,
+evaluated at the weighted point y_bar = (1 - a_s) y_{i-1} + a_s y_i with y_s = (y_i - y_{i-1}) / h;
+a_s = 1/2 is the box (Keller, Crank-Nicolson in space) scheme, second order; a_s > 1/2 weights
+towards s_i and damps the box scheme's node-to-node (Crank-Nicolson) noise at first order.
+
+A planar scene (motion in the e1-e3 plane, bending about a2) uses the subset
+``PLANAR = [v1, v3, w2, f1, f3, k2]`` of unknowns and the same subset of equations; the other six
+stay zero exactly, so planar scenes solve a 6-per-node system.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..drag import DRAG_LAWS, DragLaw
+
+V, W, FF, K = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
+PLANAR = np.array([0, 2, 4, 6, 8, 10])
+FULL = np.arange(12)
+E3 = np.array([0.0, 0.0, 1.0])
+
+
+def skew(a: np.ndarray) -> np.ndarray:
+    """Cross-product matrices: skew(a) @ b = a x b; a has shape (..., 3), result (..., 3, 3)."""
+    z = np.zeros(a.shape[:-1])
+    return np.stack([np.stack([z, -a[..., 2], a[..., 1]], -1),
+                     np.stack([a[..., 2], z, -a[..., 0]], -1),
+                     np.stack([-a[..., 1], a[..., 0], z], -1)], -2)
+
+
+@dataclass(frozen=True)
+class RodOperator:
+    """Discrete equations of one rod on a uniform grid.
+
+    Parameters
+    ----------
+    length : float
+        Rod length L (m).
+    nodes : int
+        Grid points N + 1 (N intervals of width h = L / N).
+    mass : float
+        Mass per unit length m (kg/m); 0 gives the overdamped limit.
+    inertia : ndarray, shape (3,)
+        Diagonal of the rotational inertia per length (kg m).
+    stiffness : ndarray, shape (3,)
+        Diagonal of B = diag(EI1, EI2, GJ) (N m^2).
+    follower_density : float
+        Compressive tangential load per length F (N/m), acting along -a3.
+    drag : DragLaw
+        Drag law from `rodstab.drag.DRAG_LAWS`.
+    drag_coeffs : tuple of float
+        Its prefactors (cn, ct).
+    space_weight : float
+        a_s in [1/2, 1] (see module docstring).
+    """
+
+    length: float
+    nodes: int
+    mass: float
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    follower_density: float = 0.0
+    drag: DragLaw = DRAG_LAWS["none"]
+    drag_coeffs: tuple[float, float] = (0.0, 0.0)
+    space_weight: float = 0.5
+
+    @property
+    def h(self) -> float:
+        return self.length / (self.nodes - 1)
+
+    @property
+    def s(self) -> np.ndarray:
+        """Node arc lengths, shape (N + 1,)."""
+        return np.linspace(0.0, self.length, self.nodes)
+
+    def averages(self, y: np.ndarray):
+        """Interval values y_bar and differences y_s of nodal values y, shape (N+1, 12)."""
+        a = self.space_weight
+        return (1.0 - a) * y[:-1] + a * y[1:], (y[1:] - y[:-1]) / self.h
+
+    def residual(self, ydot: np.ndarray, y: np.ndarray, follower: float | None = None):
+        """Interval residuals E1-E4, shape (N, 12), from nodal ydot and y of shape (N + 1, 12).
+
+        ``follower`` overrides the follower load density (N/m), e.g. for a ramp.
+        """
+        yd = self.averages(ydot)[0]
+        yb, yp = self.averages(y)
+        return self.interval_residual(yd, yb, yp, follower)
+
+    def interval_residual(self, yd, yb, yp, follower=None):
+        """E1-E4 from interval values: y_bar_t ``yd``, y_bar ``yb`` and y_s ``yp``, each (N, 12)."""
+        v, w, f, k = yb[:, V], yb[:, W], yb[:, FF], yb[:, K]
+        B, I = self.stiffness, self.inertia
+        load = self.drag.force(v, self.drag_coeffs)
+        load[:, 2] -= self.follower_density if follower is None else follower
+        r = np.empty_like(yb)
+        r[:, V] = (self.mass * (yd[:, V] + np.cross(w, v)) - yp[:, FF] - np.cross(k, f) - load)
+        r[:, W] = (I * yd[:, W] + np.cross(w, I * w) - B * yp[:, K] - np.cross(k, B * k)
+                   + np.cross(f, E3))
+        r[:, FF] = np.cross(w, E3) - yp[:, V] - np.cross(k, v)
+        r[:, K] = yd[:, K] - yp[:, W] - np.cross(k, w)
+        return r
+
+    def jacobians(self, yb: np.ndarray):
+        """Derivatives of the interval residual at interval values ``yb`` (N, 12).
+
+        Returns
+        -------
+        J_ydot, J_y, J_ys : ndarray, shape (N, 12, 12) or (12, 12)
+            With respect to y_bar_t, y_bar and y_s.  J_ydot and J_ys do not depend on the state
+            and are returned as single (12, 12) matrices.
+        """
+        n = yb.shape[0]
+        v, w, f, k = yb[:, V], yb[:, W], yb[:, FF], yb[:, K]
+        B, I, m = self.stiffness, self.inertia, self.mass
+        Sv, Sw, Sf, Sk = skew(v), skew(w), skew(f), skew(k)
+        Se3 = skew(E3)
+        J = np.zeros((n, 12, 12))
+        # E1
+        J[:, V, V] = m * Sw - self.drag.jacobian(v, self.drag_coeffs)
+        J[:, V, W] = -m * Sv
+        J[:, V, FF] = -Sk
+        J[:, V, K] = Sf
+        # E2
+        J[:, W, W] = Sw * I[None, None, :] - skew(I * w)
+        J[:, W, FF] = -Se3
+        J[:, W, K] = -Sk * B[None, None, :] + skew(B * k)
+        # E3
+        J[:, FF, V] = -Sk
+        J[:, FF, W] = -Se3
+        J[:, FF, K] = Sv
+        # E4
+        J[:, K, W] = -Sk
+        J[:, K, K] = Sw
+        Jd = np.zeros((12, 12))
+        Jd[V, V] = m * np.eye(3)
+        Jd[W, W] = np.diag(I)
+        Jd[K, K] = np.eye(3)
+        Jp = np.zeros((12, 12))
+        Jp[V, FF] = -np.eye(3)
+        Jp[W, K] = -np.diag(B)
+        Jp[FF, V] = -np.eye(3)
+        Jp[K, W] = -np.eye(3)
+        return Jd, J, Jp
+
+    def node_blocks(self, yb: np.ndarray, c_ydot: float, c_y: float, comps: np.ndarray):
+        """Derivatives of the interval residuals with respect to the two nodes' unknowns.
+
+        The unknown is y_{n+1}; the residual sees it through ydot (factor ``c_ydot``) and y
+        (factor ``c_y``).  Returns shape (N, nc, 2 nc) restricted to ``comps``.
+        """
+        Jd, J, Jp = self.jacobians(yb)
+        a, h = self.space_weight, self.h
+        base = c_y * J
+        left = (1.0 - a) * base - (c_y / h) * Jp + (c_ydot * (1.0 - a)) * Jd
+        right = a * base + (c_y / h) * Jp + (c_ydot * a) * Jd
+        sel = np.ix_(np.arange(J.shape[0]), comps, comps)
+        return np.concatenate([left[sel], right[sel]], axis=2)
+
+
+def boundary_components(kind: str, planar: bool) -> np.ndarray:
+    """Components fixed at an end of the given kind (3D indices into y).
+
+    clamped: v = prescribed, w = 0; pinned: v = prescribed, k = 0 (moment free);
+    free: f = applied tip load, k = 0.
+    """
+    table = {"clamped": [0, 1, 2, 3, 4, 5], "pinned": [0, 1, 2, 9, 10, 11],
+             "free": [6, 7, 8, 9, 10, 11]}
+    cols = np.array(table[kind])
+    return cols[np.isin(cols, PLANAR)] if planar else cols

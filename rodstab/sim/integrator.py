@@ -1,0 +1,528 @@
+"""Time integration of the discrete rod by the generalized-alpha method.
+
+Each step solves the N + 1 nodes' unknowns together by Newton's method on the band matrix of
+`rodstab.sim.banded` (analytic Jacobian from `rodstab.sim.discrete`).  The factorisation is kept
+across iterations and steps while Newton contracts fast (simplified Newton) and rebuilt when the
+contraction rate exceeds ``REFACTOR_RATE``: small-amplitude runs factor a handful of times in all.
+
+The algebraic unknown f (no time derivative in E1-E4) is weighted like the others; the initial
+rates ydot_0 and the initial f are made consistent by one linear solve of E1, E2, E4 and the time
+derivative of the constraint E3 (`consistent_rates`).
+"""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..drag import DRAG_LAWS, drag_prefactors
+from ..errors import ConvergenceError, SceneError
+from ..galpha import GeneralizedAlpha
+from ..scene import Scene
+from .banded import BandedSystem, SingularJacobian
+from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
+from .kinematics import reconstruct, reconstruct_planar, rotation_exp
+from .static import StaticState, static_state
+
+REFACTOR_RATE = 0.25
+DIFFERENTIAL = np.array([0, 1, 2, 3, 4, 5, 9, 10, 11])  # v, w, k carry a time derivative
+E3_ROWS = np.array([6, 7, 8])
+
+
+@dataclass(frozen=True)
+class RecordSpec:
+    """What a run keeps (nothing else is stored).
+
+    Attributes
+    ----------
+    every : int
+        Record every ``every``-th step (and the initial state).
+    shear_midspan : bool
+        In-plane shear force f1 at the node nearest s = L/2 (N), key ``"shear_midspan"``.
+    positions_at : sequence of float
+        Arc lengths (m) whose positions are kept, key ``"positions"`` of shape (n_t, n_s, 3).
+    shapes_at : sequence of float
+        Times (s) at which the whole centreline is kept, key ``"shapes"`` (n, N + 1, 3) with the
+        times actually hit in ``"shape_times"``.
+    energy : bool
+        Kinetic and elastic energy (J), keys ``"kinetic"``, ``"elastic"``.
+    closure : bool
+        |R(L) - R_clamp| / L for a held right end, key ``"closure"``.
+    out_of_plane : bool
+        Largest |R_2| over the rod (m), key ``"out_of_plane"``.
+    """
+
+    every: int = 1
+    shear_midspan: bool = True
+    positions_at: Sequence[float] = ()
+    shapes_at: Sequence[float] = ()
+    energy: bool = False
+    closure: bool = True
+    out_of_plane: bool = False
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Result of a time run.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Recorded times (s).
+    records : dict of str -> ndarray
+        Quantities chosen by the `RecordSpec`, first axis n_t (except shapes).
+    state : ndarray, shape (N + 1, 12)
+        Final nodal state [v, w, f, k] (body frame).
+    stats : dict
+        ``steps``, ``newton_iterations``, ``factorizations``, ``max_residual``.
+    runtime_s : float
+        Wall time of the run.
+    settings : dict
+        Numerics actually used (nodes, dt, rho_inf, space_weight, planar, t_end).
+    s : ndarray, shape (N + 1,)
+        Node arc lengths.
+    """
+
+    t: np.ndarray
+    records: dict
+    state: np.ndarray
+    stats: dict
+    runtime_s: float
+    settings: dict
+    s: np.ndarray
+    failure: str | None = None
+
+    @property
+    def newton_iterations_mean(self) -> float:
+        return self.stats["newton_iterations"] / max(self.stats["steps"], 1)
+
+
+def operator_for(scene: Scene, nodes: int, space_weight: float = 0.5) -> RodOperator:
+    """The discrete operator of a scene on ``nodes`` grid points."""
+    rod = scene.rod
+    return RodOperator(length=rod.length, nodes=nodes, mass=rod.mass_per_length,
+                       inertia=rod.rotary_inertia if rod.mass_per_length > 0 else np.zeros(3),
+                       stiffness=rod.stiffness, follower_density=scene.loads.follower_density,
+                       drag=DRAG_LAWS[scene.drag.law],
+                       drag_coeffs=drag_prefactors(scene.drag, rod.diameter),
+                       space_weight=space_weight)
+
+
+def _scales(scene: Scene, op: RodOperator):
+    """Characteristic magnitudes of the 12 unknowns and the 12 equations."""
+    rod = scene.rod
+    L, EI = rod.length, rod.EI2
+    if rod.mass_per_length > 0:
+        T = np.sqrt(rod.mass_per_length * L ** 4 / EI)
+    else:
+        cn = max(op.drag_coeffs[0], 1e-300)
+        T = cn * L ** 4 / EI
+    col = np.repeat([L / T, 1 / T, EI / L ** 2, 1 / L], 3)
+    row = np.repeat([EI / L ** 3, EI / L ** 2, 1 / T, 1 / (T * L)], 3)
+    return col, row, T
+
+
+class _Stepper:
+    """Newton solve of one generalized-alpha step for a fixed grid and scene."""
+
+    def __init__(self, scene: Scene, nodes: int, dt: float, rho_inf: float, planar: bool,
+                 space_weight: float, tip_load, follower_load, end_speed):
+        self.scene = scene
+        self.op = operator_for(scene, nodes, space_weight)
+        self.ga = GeneralizedAlpha.from_rho_inf(rho_inf)
+        self.dt = dt
+        self.comps = PLANAR if planar else FULL
+        self.nc = self.comps.size
+        self.nodes = nodes
+        lk, rk = scene.ends.left, scene.ends.right
+        lcols3, rcols3 = boundary_components(lk, planar), boundary_components(rk, planar)
+        pos = {c: j for j, c in enumerate(self.comps)}
+        self.lcols3, self.rcols3 = lcols3, rcols3
+        self.system = BandedSystem(nodes, self.nc, [pos[c] for c in lcols3], [pos[c] for c in rcols3])
+        col, row, self.T = _scales(scene, self.op)
+        c = col[self.comps]
+        r = row[self.comps]
+        nb = self.nc // 2
+        self.col_scale = np.tile(c, nodes)
+        bc = np.concatenate([col[lcols3], col[rcols3]])
+        self.row_scale = np.concatenate([1 / bc[:nb], np.tile(1 / r, nodes - 1), 1 / bc[nb:]])
+        self.tip_load = tip_load or (lambda t: scene.loads.tip_follower)
+        self.follower_load = follower_load or (lambda t: scene.loads.follower_density)
+        self.end_speed = end_speed
+        self.factors = None
+        self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0}
+
+    # -- boundary values ---------------------------------------------------------------------
+    def bc_values(self, t: float):
+        """Values of the boundary components at time t (left, right), 3D component order."""
+        def values(kind, cols, right):
+            out = np.zeros(cols.size)
+            if right and kind == "free":
+                out[cols == 8] = -self.tip_load(t)
+            if right and kind in ("clamped", "pinned") and self.end_speed is not None:
+                out[cols == 2] = -self.end_speed(t)
+            return out
+        return (values(self.scene.ends.left, self.lcols3, False),
+                values(self.scene.ends.right, self.rcols3, True))
+
+    def _bc_residual(self, y, t):
+        left, right = self.bc_values(t)
+        return np.concatenate([y[0, self.lcols3] - left, y[-1, self.rcols3] - right])
+
+    # -- the step ----------------------------------------------------------------------------
+    def residual(self, y1, y0, yd0, t0):
+        ga, dt, op = self.ga, self.dt, self.op
+        yd1 = (y1 - y0) / (ga.gamma * dt) - (1 - ga.gamma) / ga.gamma * yd0
+        yf = y0 + ga.alpha_f * (y1 - y0)
+        ydm = yd0 + ga.alpha_m * (yd1 - yd0)
+        yb, yp = op.averages(yf)
+        ydb = op.averages(ydm)[0]
+        F = self.follower_load(t0 + ga.alpha_f * dt)
+        r = op.interval_residual(ydb, yb, yp, F)[:, self.comps]
+        res = np.concatenate([self._bc_residual(y1, t0 + dt), r.ravel()])
+        nb = self.nc // 2
+        res = np.concatenate([res[:nb], res[2 * nb:], res[nb:2 * nb]])  # left, intervals, right
+        return res * self.row_scale, yd1, yb
+
+    def refactor(self, yb):
+        ga, dt = self.ga, self.dt
+        blocks = self.op.node_blocks(yb, ga.alpha_m / (ga.gamma * dt), ga.alpha_f, self.comps)
+        ab = self.system.assemble(blocks, self.row_scale, self.col_scale)
+        self.factors = self.system.factor(ab)
+        self.stats["factorizations"] += 1
+
+    def step(self, y0, yd0, t0, tol, max_iter):
+        """One step from (y0, yd0) at t0; returns (y1, yd1)."""
+        ga = self.ga
+        y1 = y0 + self.dt * yd0
+        # held components are set exactly; Newton then never moves them
+        res, yd1, yb = self.residual(y1, y0, yd0, t0)
+        norm = np.max(np.abs(res))
+        fresh = False
+        if self.factors is None:
+            self.refactor(yb)
+            fresh = True
+        it = 0
+        while norm > tol:
+            it += 1
+            if it > max_iter:
+                raise ConvergenceError("Newton did not converge", time=t0 + self.dt,
+                                       iteration=it - 1, residual=float(norm))
+            try:
+                dx = self.system.solve(self.factors, -res)
+            except SingularJacobian as exc:  # pragma: no cover - gbtrs does not fail after gbtrf
+                raise ConvergenceError(str(exc), time=t0 + self.dt, iteration=it, residual=norm)
+            y1 = y1.copy()
+            y1[:, self.comps] += (dx * self.col_scale).reshape(self.nodes, self.nc)
+            res, yd1, yb = self.residual(y1, y0, yd0, t0)
+            new = np.max(np.abs(res))
+            if not np.isfinite(new):
+                raise ConvergenceError("state became non-finite", time=t0 + self.dt,
+                                       iteration=it, residual=float("inf"))
+            if new > REFACTOR_RATE * norm and not fresh:
+                try:
+                    self.refactor(yb)
+                except SingularJacobian as exc:
+                    raise ConvergenceError(str(exc), time=t0 + self.dt, iteration=it,
+                                           residual=float(new)) from None
+                fresh = True
+            elif new > REFACTOR_RATE * norm and fresh and it >= 3 and new > norm:
+                raise ConvergenceError("Newton diverged", time=t0 + self.dt, iteration=it,
+                                       residual=float(new))
+            norm = new
+        self.stats["steps"] += 1
+        self.stats["newton_iterations"] += it
+        self.stats["max_residual"] = max(self.stats["max_residual"], float(norm))
+        return y1, yd1
+
+    def consistent_rates(self, y0, t0):
+        """Initial rates ydot_0 and internal force f_0 consistent with y0's v, w, k.
+
+        Solves E1, E2, E4 and dE3/dt = 0 at t0, which are linear in (ydot of v, w, k; f).
+        """
+        op, comps = self.op, self.comps
+        yb, yp = op.averages(y0)
+        Jd, J, Jp = op.jacobians(yb)
+        a, h = op.space_weight, op.h
+        left_y = (1 - a) * J - Jp / h
+        right_y = a * J + Jp / h
+        left = np.broadcast_to((1 - a) * Jd, J.shape).copy()
+        right = np.broadcast_to(a * Jd, J.shape).copy()
+        alg = np.array([6, 7, 8])
+        for blk, blk_y in ((left, left_y), (right, right_y)):
+            blk[:, :, alg] = blk_y[:, :, alg]
+            blk[:, E3_ROWS, :] = blk_y[:, E3_ROWS, :]
+            blk[:, E3_ROWS[:, None], alg[None, :]] = 0.0
+        sel = np.ix_(np.arange(J.shape[0]), comps, comps)
+        blocks = np.concatenate([left[sel], right[sel]], axis=2)
+        z0 = y0.copy()
+        z0[:, FF] = 0.0
+        r = op.interval_residual(np.zeros_like(yb), op.averages(z0)[0], op.averages(z0)[1],
+                                 self.follower_load(t0))
+        r[:, E3_ROWS] = 0.0
+        r = r[:, comps]
+        left_v, right_v = self.bc_values(t0)
+        eps = 1e-7 * max(self.T, 1e-12)
+        dleft, dright = self.bc_values(t0 + eps)
+
+        def bc_part(cols, vals, dvals, node):
+            out = np.empty(cols.size)
+            for j, c in enumerate(cols):  # at most six boundary components
+                if c in alg:
+                    out[j] = z0[node, c] * 0 - vals[j]
+                else:
+                    out[j] = -(dvals[j] - vals[j]) / eps
+            return out
+        res = np.concatenate([bc_part(self.lcols3, left_v, dleft, 0), r.ravel(),
+                              bc_part(self.rcols3, right_v, dright, -1)]) * self.row_scale
+        ab = self.system.assemble(blocks, self.row_scale, self.col_scale)
+        try:
+            z = self.system.solve(self.system.factor(ab), -res)
+        except SingularJacobian:
+            # With both ends held and the rod at rest, the interval equations E4 fix only interval
+            # means of the nodal curvature rates, and nothing else sees their node-to-node mode:
+            # the rate system is singular.  Start from zero rates; generalized-alpha with
+            # rho_inf < 1 damps the start-up transient.
+            self.initial_rates = "zero (rate system singular with both ends held)"
+            return y0.copy(), np.zeros_like(y0)
+        self.initial_rates = "consistent"
+        z = (z * self.col_scale).reshape(self.nodes, self.nc)
+        yd0 = np.zeros_like(y0)
+        y = y0.copy()
+        full = np.zeros_like(y0)
+        full[:, comps] = z
+        yd0[:, DIFFERENTIAL] = full[:, DIFFERENTIAL]
+        y[:, FF] = full[:, FF]
+        return y, yd0
+
+
+def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar_only: bool):
+    """Initial nodal state: the base state plus the scene's disturbance (see `Perturbation`)."""
+    pert = scene.perturbation
+    y0 = base.state_vector()
+    L = scene.rod.length
+    if pert.amplitude == 0.0:
+        return y0
+    if pert.plane in ("in", "both"):
+        shape = lambda s: np.sin(np.pi * s / L) + 0.5 * np.sin(2 * np.pi * s / L)
+        p0 = 1e-3 * scene.rod.EI2 / L ** 3
+        trial = static_state(scene, nodes, normal_load=lambda s: p0 * shape(s))
+        d0 = np.max(np.hypot(trial.x - base.x, trial.z - base.z))
+        p = p0 * pert.amplitude / d0
+        pert_state = static_state(scene, nodes, normal_load=lambda s: p * shape(s))
+        y0 = pert_state.state_vector()
+    if pert.plane in ("out", "both"):
+        s = base.s
+        rod = scene.rod
+        if rod.mass_per_length > 0:
+            omega_ref = 4.730040745 ** 2 * np.sqrt(rod.EI2 / (rod.mass_per_length * L ** 4))
+        else:
+            omega_ref = rod.EI2 / (max(drag_prefactors(scene.drag, rod.diameter)[0], 1e-300) * L ** 4)
+        speed = pert.amplitude * omega_ref
+        if scene.ends.left == "pinned" and scene.ends.right == "pinned":
+            w1 = -speed * (np.pi / L) * np.cos(np.pi * s / L)
+        else:
+            w1 = -speed * (np.pi / L) * np.sin(2 * np.pi * s / L)
+        h = s[1] - s[0]
+        v2 = np.concatenate([[0.0], -h * np.cumsum(0.5 * (w1[:-1] + w1[1:]))])
+        y0[:, 3] = w1
+        y0[:, 1] = v2
+    return y0
+
+
+def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = None,
+             nodes: int | None = None, rho_inf: float | None = None,
+             record: RecordSpec = RecordSpec(), initial: np.ndarray | None = None,
+             base: StaticState | None = None, planar: bool | None = None,
+             tip_load: Callable[[float], float] | None = None,
+             follower_load: Callable[[float], float] | None = None,
+             end_speed: Callable[[float], float] | None = None,
+             space_weight: float = 0.5, progress: bool | Callable[[float], None] = False) -> Trajectory:
+    """Integrate a scene in time.
+
+    Parameters
+    ----------
+    scene : Scene
+        What is simulated; its ``numerics`` give the defaults of the numerical options.
+    t_end, dt, nodes, rho_inf : optional
+        Override ``scene.numerics``.
+    record : RecordSpec
+        What to keep.
+    initial : ndarray, shape (N + 1, 12), optional
+        Initial nodal state [v, w, f, k]; default: the static state plus the scene's perturbation.
+        Its v, w, k must satisfy the constraint E3; f and the rates are made consistent.
+    base : StaticState, optional
+        Reference rest state (for the default initial state); computed when not given.
+    planar : bool, optional
+        Solve only the in-plane unknowns; default: the scene's perturbation is in-plane.
+    tip_load, follower_load : callable, optional
+        Time-dependent tip load P(t) (N) and follower density F(t) (N/m) replacing the scene's.
+    end_speed : callable, optional
+        Speed V(t) (m/s) at which the held right end moves toward s = 0 along e3 (pre-stress the
+        paper's way).
+    space_weight : float
+        Interval weight a_s of the box scheme.
+    progress : bool or callable
+        True prints a progress line on stderr; a callable receives the fraction done.
+
+    Returns
+    -------
+    Trajectory
+        On a Newton failure a `ConvergenceError` is raised whose ``partial`` is the trajectory
+        computed until then.
+    """
+    num = scene.numerics
+    t_end = num.t_end if t_end is None else t_end
+    dt = num.dt if dt is None else dt
+    nodes = nodes or num.nodes
+    rho_inf = num.rho_inf if rho_inf is None else rho_inf
+    if planar is None:
+        planar = scene.is_planar
+    if scene.rod.mass_per_length == 0 and scene.drag.law == "none":
+        raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
+    t_wall = time.perf_counter()
+    stepper = _Stepper(scene, nodes, dt, rho_inf, planar, space_weight, tip_load, follower_load,
+                       end_speed)
+    start = "given"
+    if initial is None:
+        base_scene = scene
+        if base is None:
+            try:
+                base = static_state(scene, nodes, space_weight=space_weight)
+                start = "static state under the scene's loads"
+            except ConvergenceError:
+                # past a fold there is no loaded rest state: start as the paper does, from the
+                # unloaded pre-stressed rod, with the loads applied at t = 0
+                base_scene = scene.with_values(**{"loads.follower_density": 0.0,
+                                                  "loads.tip_follower": 0.0})
+                base = static_state(base_scene, nodes, space_weight=space_weight)
+                start = "unloaded static state (no rest state under the full load), loads from t = 0"
+        initial = _perturbed_initial_state(base_scene, base, nodes, planar)
+    y, yd = stepper.consistent_rates(np.asarray(initial, float), 0.0)
+    n_steps = int(round(t_end / dt))
+    recorder = _Recorder(scene, stepper, record, n_steps, dt)
+    recorder.add(0, 0.0, y)
+    tol, max_iter = num.newton_tol, num.newton_max_iter
+    report = _progress_printer(progress)
+    failure = None
+    for n in range(n_steps):
+        t0 = n * dt
+        try:
+            y_new, yd_new = stepper.step(y, yd, t0, tol, max_iter)
+        except ConvergenceError as exc:
+            exc.partial = recorder.result(y, stepper, time.perf_counter() - t_wall,
+                                          dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t0),
+                                          failure=str(exc))
+            raise
+        recorder.advance_left_end(y, y_new, dt)
+        y, yd = y_new, yd_new
+        recorder.add(n + 1, (n + 1) * dt, y)
+        if report and (n + 1) % max(1, n_steps // 20) == 0:
+            report((n + 1) / n_steps)
+    settings = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=n_steps * dt,
+                    space_weight=space_weight, planar=bool(planar),
+                    newton_tol=tol, initial_state=start, initial_rates=stepper.initial_rates)
+    return recorder.result(y, stepper, time.perf_counter() - t_wall, settings)
+
+
+def _progress_printer(progress):
+    if callable(progress):
+        return progress
+    if progress:
+        return lambda frac: print(f"\rsimulate: {100 * frac:5.1f} %", end="\n" if frac >= 1 else "",
+                                  file=sys.stderr, flush=True)
+    return None
+
+
+class _Recorder:
+    """Keeps only what the `RecordSpec` asks for."""
+
+    def __init__(self, scene, stepper, spec: RecordSpec, n_steps, dt):
+        self.scene, self.spec, self.stepper = scene, spec, stepper
+        op = stepper.op
+        self.h = op.h
+        self.s = op.s
+        self.mid = int(np.argmin(np.abs(op.s - 0.5 * op.length)))
+        self.t: list = []
+        self.data: dict[str, list] = {}
+        self.shape_times = sorted(spec.shapes_at)
+        self.shape_steps = {int(round(t / dt)) for t in self.shape_times}
+        self.pos_idx = [int(np.argmin(np.abs(op.s - s))) for s in spec.positions_at]
+        self.planar = stepper.comps.size == 6
+        self.frame0 = np.eye(3)
+        self.theta0 = 0.0
+        self.r0 = np.zeros(3)
+        self.clamp = np.array([0.0, 0.0, scene.prestress.end_to_end * scene.rod.length])
+        self.held_right = scene.ends.right in ("clamped", "pinned")
+
+    def advance_left_end(self, y0, y1, dt):
+        """A left end that turns or moves carries its frame and position forward (midpoint)."""
+        if self.scene.ends.left == "clamped":
+            return
+        w = 0.5 * (y0[0, W] + y1[0, W])
+        if self.planar:
+            self.theta0 += dt * w[1]
+        half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
+        if self.scene.ends.left == "free":
+            self.r0 = self.r0 + dt * half @ (0.5 * (y0[0, V] + y1[0, V]))
+        self.frame0 = self.frame0 @ rotation_exp((dt * w)[None])[0]
+        if self.stepper.end_speed is not None:
+            pass
+
+    def _positions(self, y):
+        kb = self.stepper.op.averages(y)[0][:, K]
+        if self.planar:
+            return reconstruct_planar(kb[:, 1], self.h, self.theta0, self.r0)[1]
+        return reconstruct(kb, self.h, self.frame0, self.r0)[1]
+
+    def add(self, n, t, y):
+        spec = self.spec
+        keep_shape = n in self.shape_steps
+        if n % spec.every and not keep_shape:
+            return
+        need_pos = spec.closure or spec.positions_at or keep_shape or spec.out_of_plane
+        pos = self._positions(y) if need_pos else None
+        if keep_shape:
+            self.data.setdefault("shapes", []).append(pos)
+            self.data.setdefault("shape_times", []).append(t)
+        if n % spec.every:
+            return
+        self.t.append(t)
+        d = self.data
+        if spec.shear_midspan:
+            d.setdefault("shear_midspan", []).append(y[self.mid, 6])
+        if spec.positions_at:
+            d.setdefault("positions", []).append(pos[self.pos_idx])
+        if spec.closure:
+            if self.held_right:
+                target = self.clamp.copy()
+                if self.stepper.end_speed is not None:
+                    target[2] = self.scene.rod.length - self._travel(t)
+                d.setdefault("closure", []).append(np.linalg.norm(pos[-1] - target)
+                                                   / self.scene.rod.length)
+            else:
+                d.setdefault("closure", []).append(0.0)
+        if spec.out_of_plane:
+            d.setdefault("out_of_plane", []).append(np.max(np.abs(pos[:, 1])))
+        if spec.energy:
+            op = self.stepper.op
+            yb = op.averages(y)[0]
+            kin = 0.5 * self.h * np.sum(op.mass * np.sum(yb[:, V] ** 2, 1)
+                                        + np.sum(op.inertia * yb[:, W] ** 2, 1))
+            ela = 0.5 * self.h * np.sum(op.stiffness * yb[:, K] ** 2)
+            d.setdefault("kinetic", []).append(kin)
+            d.setdefault("elastic", []).append(ela)
+
+    def _travel(self, t):
+        """Distance the right end has moved by time t (trapezoid on the recorded speed)."""
+        from scipy.integrate import quad
+        return quad(self.stepper.end_speed, 0.0, t, limit=200)[0]
+
+    def result(self, y, stepper, runtime, settings, failure=None):
+        records = {k: np.asarray(v) for k, v in self.data.items()}
+        return Trajectory(t=np.asarray(self.t), records=records, state=y.copy(),
+                          stats=dict(stepper.stats), runtime_s=runtime, settings=settings,
+                          s=self.s.copy(), failure=failure)
