@@ -37,6 +37,15 @@ FULL = np.arange(12)
 E3 = np.array([0.0, 0.0, 1.0])
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a x b for arrays of shape (n, 3) (np.cross costs more in overhead than in work)."""
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def skew(a: np.ndarray) -> np.ndarray:
     """Cross-product matrices: skew(a) @ b = a x b; a has shape (..., 3), result (..., 3, 3)."""
     z = np.zeros(a.shape[:-1])
@@ -111,11 +120,11 @@ class RodOperator:
         load = self.drag.force(v, self.drag_coeffs)
         load[:, 2] -= self.follower_density if follower is None else follower
         r = np.empty_like(yb)
-        r[:, V] = (self.mass * (yd[:, V] + np.cross(w, v)) - yp[:, FF] - np.cross(k, f) - load)
-        r[:, W] = (I * yd[:, W] + np.cross(w, I * w) - B * yp[:, K] - np.cross(k, B * k)
-                   + np.cross(f, E3))
-        r[:, FF] = np.cross(w, E3) - yp[:, V] - np.cross(k, v)
-        r[:, K] = yd[:, K] - yp[:, W] - np.cross(k, w)
+        r[:, V] = (self.mass * (yd[:, V] + cross(w, v)) - yp[:, FF] - cross(k, f) - load)
+        r[:, W] = (I * yd[:, W] + cross(w, I * w) - B * yp[:, K] - cross(k, B * k)
+                   + cross(f, E3))
+        r[:, FF] = cross(w, E3) - yp[:, V] - cross(k, v)
+        r[:, K] = yd[:, K] - yp[:, W] - cross(k, w)
         return r
 
     def jacobians(self, yb: np.ndarray):

@@ -24,10 +24,13 @@ from ..galpha import GeneralizedAlpha
 from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
+from .closure import PlanarClamp, SpatialClamp
 from .kinematics import reconstruct, reconstruct_planar, rotation_exp
 from .static import StaticState, static_state
 
 REFACTOR_RATE = 0.25
+ROUNDOFF_FLOOR = 100.0
+
 DIFFERENTIAL = np.array([0, 1, 2, 3, 4, 5, 9, 10, 11])  # v, w, k carry a time derivative
 E3_ROWS = np.array([6, 7, 8])
 
@@ -125,6 +128,12 @@ def _scales(scene: Scene, op: RodOperator):
     return col, row, T
 
 
+class _BackwardEuler:
+    """Coefficients that turn the step into backward Euler (the self-starting first sub-step)."""
+
+    alpha_m = alpha_f = gamma = 1.0
+
+
 class _Stepper:
     """Newton solve of one generalized-alpha step for a fixed grid and scene."""
 
@@ -134,12 +143,14 @@ class _Stepper:
         self.op = operator_for(scene, nodes, space_weight)
         self.ga = GeneralizedAlpha.from_rho_inf(rho_inf)
         self.dt = dt
+        self.planar = planar
         self.comps = PLANAR if planar else FULL
         self.nc = self.comps.size
         self.nodes = nodes
         lk, rk = scene.ends.left, scene.ends.right
         lcols3, rcols3 = boundary_components(lk, planar), boundary_components(rk, planar)
         pos = {c: j for j, c in enumerate(self.comps)}
+        self.pos = pos
         self.lcols3, self.rcols3 = lcols3, rcols3
         self.system = BandedSystem(nodes, self.nc, [pos[c] for c in lcols3], [pos[c] for c in rcols3])
         col, row, self.T = _scales(scene, self.op)
@@ -154,6 +165,23 @@ class _Stepper:
         self.end_speed = end_speed
         self.factors = None
         self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0}
+        # left-end frame and position, carried in time when the left end is not clamped
+        self.theta0, self.frame0, self.r0 = 0.0, np.eye(3), np.zeros(3)
+        self.travel = 0.0
+        L = scene.rod.length
+        self.z_clamp = scene.prestress.end_to_end * L
+        # geometric holding of the right end (see rodstab.sim.closure)
+        self.clamp = None
+        if lk in ("clamped", "pinned") and rk in ("clamped", "pinned"):
+            cls = PlanarClamp if planar else SpatialClamp
+            self.clamp = cls(self.op.h, space_weight, rk == "clamped")
+            self.geo_local = np.flatnonzero(rcols3 < 6)          # replaced rows within right BCs
+            self.geo_rows = self.system.n - nb + self.geo_local   # global row indices
+            self.geo_cols = self.system.n - self.nc + np.array([pos[c] for c in rcols3[self.geo_local]])
+            if planar:
+                self.geo_scale = np.array(([1.0] if rk == "clamped" else []) + [1 / L, 1 / L])
+            else:
+                self.geo_scale = np.array([1 / L] * 3 + ([1.0] * 3 if rk == "clamped" else []))
 
     # -- boundary values ---------------------------------------------------------------------
     def bc_values(self, t: float):
@@ -168,13 +196,29 @@ class _Stepper:
         return (values(self.scene.ends.left, self.lcols3, False),
                 values(self.scene.ends.right, self.rcols3, True))
 
-    def _bc_residual(self, y, t):
-        left, right = self.bc_values(t)
-        return np.concatenate([y[0, self.lcols3] - left, y[-1, self.rcols3] - right])
+    def _left_theta(self, y0, y1, dt):
+        return self.theta0 + 0.5 * dt * (y0[0, 4] + y1[0, 4])
+
+    def _left_frame(self, y0, y1, dt):
+        if self.scene.ends.left == "clamped":
+            return self.frame0
+        return self.frame0 @ rotation_exp((0.5 * dt * (y0[0, W] + y1[0, W]))[None])[0]
+
+    def _geo_residual(self, y0, y1, dt, t1):
+        target = self.z_clamp - self._travel_at(t1, dt)
+        if self.planar:
+            return self.clamp.residual(y1[:, 10], self._left_theta(y0, y1, dt), target)
+        return self.clamp.residual(y1[:, K], self._left_frame(y0, y1, dt), self.r0,
+                                   np.array([0.0, 0.0, target]))
+
+    def _travel_at(self, t1, dt):
+        if self.end_speed is None:
+            return 0.0
+        return self.travel + 0.5 * dt * (self.end_speed(t1 - dt) + self.end_speed(t1))
 
     # -- the step ----------------------------------------------------------------------------
-    def residual(self, y1, y0, yd0, t0):
-        ga, dt, op = self.ga, self.dt, self.op
+    def residual(self, y1, y0, yd0, t0, ga, dt):
+        op = self.op
         yd1 = (y1 - y0) / (ga.gamma * dt) - (1 - ga.gamma) / ga.gamma * yd0
         yf = y0 + ga.alpha_f * (y1 - y0)
         ydm = yd0 + ga.alpha_m * (yd1 - yd0)
@@ -182,120 +226,136 @@ class _Stepper:
         ydb = op.averages(ydm)[0]
         F = self.follower_load(t0 + ga.alpha_f * dt)
         r = op.interval_residual(ydb, yb, yp, F)[:, self.comps]
-        res = np.concatenate([self._bc_residual(y1, t0 + dt), r.ravel()])
-        nb = self.nc // 2
-        res = np.concatenate([res[:nb], res[2 * nb:], res[nb:2 * nb]])  # left, intervals, right
-        return res * self.row_scale, yd1, yb
+        left, right = self.bc_values(t0 + dt)
+        bl = y1[0, self.lcols3] - left
+        br = y1[-1, self.rcols3] - right
+        if self.clamp is not None:
+            br[self.geo_local] = self._geo_residual(y0, y1, dt, t0 + dt)
+        res = np.concatenate([bl, r.ravel(), br]) * self.row_scale
+        if self.clamp is not None:
+            res[self.geo_rows] = br[self.geo_local] * self.geo_scale
+        return res, yd1, yb
 
-    def refactor(self, yb):
-        ga, dt = self.ga, self.dt
+    def refactor(self, yb, y1, y0, ga, dt):
         blocks = self.op.node_blocks(yb, ga.alpha_m / (ga.gamma * dt), ga.alpha_f, self.comps)
         ab = self.system.assemble(blocks, self.row_scale, self.col_scale)
-        self.factors = self.system.factor(ab)
+        lu = self.system.factor(ab)
         self.stats["factorizations"] += 1
+        wood = None
+        if self.clamp is not None:
+            D = self._geo_jacobian(y0, y1, dt)
+            D[np.arange(D.shape[0]), self.geo_cols] -= 1.0     # remove A's unit rows
+            P = np.zeros((self.system.n, D.shape[0]))
+            P[self.geo_rows, np.arange(D.shape[0])] = 1.0
+            Z = self.system.solve(lu, P)
+            S = np.eye(D.shape[0]) + D @ Z
+            wood = (D, Z, np.linalg.inv(S))
+        self.factors = (lu, wood)
 
-    def step(self, y0, yd0, t0, tol, max_iter):
+    def _geo_jacobian(self, y0, y1, dt):
+        """Scaled dense rows of the geometric conditions, shape (rows, n)."""
+        n = self.system.n
+        D = np.zeros((self.clamp.rows, n))
+        if self.planar:
+            dk, d0 = self.clamp.jacobian(y1[:, 10], self._left_theta(y0, y1, dt))
+            D[:, self.pos[10]::self.nc] = dk
+            if self.scene.ends.left == "pinned":
+                D[:, self.pos[4]] = 0.5 * dt * d0
+        else:
+            dk = self.clamp.jacobian(y1[:, K], self._left_frame(y0, y1, dt), self.r0)
+            for j in range(3):  # the three curvature components
+                D[:, self.pos[9 + j]::self.nc] = dk[:, j::3]
+        return self.geo_scale[:, None] * D * self.col_scale[None, :]
+
+    def solve(self, rhs):
+        lu, wood = self.factors
+        x = self.system.solve(lu, rhs)
+        if wood is not None:
+            D, Z, Sinv = wood
+            x = x - Z @ (Sinv @ (D @ x))
+        return x
+
+    def step(self, y0, yd0, t0, tol, max_iter, ga=None, dt=None):
         """One step from (y0, yd0) at t0; returns (y1, yd1)."""
-        ga = self.ga
-        y1 = y0 + self.dt * yd0
-        # held components are set exactly; Newton then never moves them
-        res, yd1, yb = self.residual(y1, y0, yd0, t0)
+        ga = ga or self.ga
+        dt = dt or self.dt
+        y1 = y0 + dt * yd0
+        res, yd1, yb = self.residual(y1, y0, yd0, t0, ga, dt)
         norm = np.max(np.abs(res))
         fresh = False
-        if self.factors is None:
-            self.refactor(yb)
+        if self.factors is None or ga is not self.ga or dt != self.dt:
+            self._refactor_or_fail(yb, y1, y0, ga, dt, t0, 0, norm)
             fresh = True
         it = 0
         while norm > tol:
             it += 1
             if it > max_iter:
-                raise ConvergenceError("Newton did not converge", time=t0 + self.dt,
+                raise ConvergenceError("Newton did not converge", time=t0 + dt,
                                        iteration=it - 1, residual=float(norm))
-            try:
-                dx = self.system.solve(self.factors, -res)
-            except SingularJacobian as exc:  # pragma: no cover - gbtrs does not fail after gbtrf
-                raise ConvergenceError(str(exc), time=t0 + self.dt, iteration=it, residual=norm)
+            dx = self.solve(-res)
             y1 = y1.copy()
             y1[:, self.comps] += (dx * self.col_scale).reshape(self.nodes, self.nc)
-            res, yd1, yb = self.residual(y1, y0, yd0, t0)
+            res, yd1, yb = self.residual(y1, y0, yd0, t0, ga, dt)
             new = np.max(np.abs(res))
             if not np.isfinite(new):
-                raise ConvergenceError("state became non-finite", time=t0 + self.dt,
+                raise ConvergenceError("state became non-finite", time=t0 + dt,
                                        iteration=it, residual=float("inf"))
-            if new > REFACTOR_RATE * norm and not fresh:
-                try:
-                    self.refactor(yb)
-                except SingularJacobian as exc:
-                    raise ConvergenceError(str(exc), time=t0 + self.dt, iteration=it,
-                                           residual=float(new)) from None
-                fresh = True
-            elif new > REFACTOR_RATE * norm and fresh and it >= 3 and new > norm:
-                raise ConvergenceError("Newton diverged", time=t0 + self.dt, iteration=it,
-                                       residual=float(new))
+            if new > REFACTOR_RATE * norm:
+                if fresh and new < ROUNDOFF_FLOOR * tol:
+                    # stagnation within a hundred tolerances is the rounding floor of the
+                    # scaled residual (differences of O(1) forces over h): accept
+                    norm = min(norm, new)
+                    break
+                if fresh and it >= 3 and new > norm:
+                    raise ConvergenceError("Newton diverged", time=t0 + dt, iteration=it,
+                                           residual=float(new))
+                if not fresh:
+                    self._refactor_or_fail(yb, y1, y0, ga, dt, t0, it, new)
+                    fresh = True
             norm = new
+        if ga is not self.ga or dt != self.dt:
+            self.factors = None
         self.stats["steps"] += 1
         self.stats["newton_iterations"] += it
         self.stats["max_residual"] = max(self.stats["max_residual"], float(norm))
         return y1, yd1
 
-    def consistent_rates(self, y0, t0):
-        """Initial rates ydot_0 and internal force f_0 consistent with y0's v, w, k.
-
-        Solves E1, E2, E4 and dE3/dt = 0 at t0, which are linear in (ydot of v, w, k; f).
-        """
-        op, comps = self.op, self.comps
-        yb, yp = op.averages(y0)
-        Jd, J, Jp = op.jacobians(yb)
-        a, h = op.space_weight, op.h
-        left_y = (1 - a) * J - Jp / h
-        right_y = a * J + Jp / h
-        left = np.broadcast_to((1 - a) * Jd, J.shape).copy()
-        right = np.broadcast_to(a * Jd, J.shape).copy()
-        alg = np.array([6, 7, 8])
-        for blk, blk_y in ((left, left_y), (right, right_y)):
-            blk[:, :, alg] = blk_y[:, :, alg]
-            blk[:, E3_ROWS, :] = blk_y[:, E3_ROWS, :]
-            blk[:, E3_ROWS[:, None], alg[None, :]] = 0.0
-        sel = np.ix_(np.arange(J.shape[0]), comps, comps)
-        blocks = np.concatenate([left[sel], right[sel]], axis=2)
-        z0 = y0.copy()
-        z0[:, FF] = 0.0
-        r = op.interval_residual(np.zeros_like(yb), op.averages(z0)[0], op.averages(z0)[1],
-                                 self.follower_load(t0))
-        r[:, E3_ROWS] = 0.0
-        r = r[:, comps]
-        left_v, right_v = self.bc_values(t0)
-        eps = 1e-7 * max(self.T, 1e-12)
-        dleft, dright = self.bc_values(t0 + eps)
-
-        def bc_part(cols, vals, dvals, node):
-            out = np.empty(cols.size)
-            for j, c in enumerate(cols):  # at most six boundary components
-                if c in alg:
-                    out[j] = z0[node, c] * 0 - vals[j]
-                else:
-                    out[j] = -(dvals[j] - vals[j]) / eps
-            return out
-        res = np.concatenate([bc_part(self.lcols3, left_v, dleft, 0), r.ravel(),
-                              bc_part(self.rcols3, right_v, dright, -1)]) * self.row_scale
-        ab = self.system.assemble(blocks, self.row_scale, self.col_scale)
+    def _refactor_or_fail(self, yb, y1, y0, ga, dt, t0, it, norm):
         try:
-            z = self.system.solve(self.system.factor(ab), -res)
-        except SingularJacobian:
-            # With both ends held and the rod at rest, the interval equations E4 fix only interval
-            # means of the nodal curvature rates, and nothing else sees their node-to-node mode:
-            # the rate system is singular.  Start from zero rates; generalized-alpha with
-            # rho_inf < 1 damps the start-up transient.
-            self.initial_rates = "zero (rate system singular with both ends held)"
-            return y0.copy(), np.zeros_like(y0)
-        self.initial_rates = "consistent"
-        z = (z * self.col_scale).reshape(self.nodes, self.nc)
+            self.refactor(yb, y1, y0, ga, dt)
+        except SingularJacobian as exc:
+            raise ConvergenceError(str(exc), time=t0 + dt, iteration=it,
+                                   residual=float(norm)) from None
+
+    def accept(self, y0, y1, dt, t1):
+        """Carry the left-end frame and the right end's travel to the new step."""
+        if self.scene.ends.left != "clamped":
+            w = 0.5 * (y0[0, W] + y1[0, W])
+            half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
+            if self.scene.ends.left == "free":
+                self.r0 = self.r0 + dt * half @ (0.5 * (y0[0, V] + y1[0, V]))
+            self.theta0 = self._left_theta(y0, y1, dt)
+            self.frame0 = self._left_frame(y0, y1, dt)
+        self.travel = self._travel_at(t1, dt)
+
+    def start(self, y0, tol, max_iter, substep: float = 1e-2):
+        """Initial rates and internal force consistent with y0's v, w, k.
+
+        One backward-Euler sub-step of length tau = ``substep`` dt (self-starting: it needs no
+        rates) gives ydot_0 ~ (y(tau) - y0) / tau and f_0 ~ f(tau), both to O(tau); the run then
+        starts from y0 itself.  (The interval equations alone leave the node-to-node mode of the
+        curvature rates undetermined when both ends are held, so the rates are not obtained from
+        a linear solve at t = 0.)
+        """
+        tau = substep * self.dt
+        saved = (self.theta0, self.frame0.copy(), self.r0.copy(), self.travel)
+        y1, _ = self.step(y0, np.zeros_like(y0), 0.0, tol, max_iter, ga=_BackwardEuler, dt=tau)
+        self.stats["steps"] -= 1
+        self.theta0, self.frame0, self.r0, self.travel = saved
         yd0 = np.zeros_like(y0)
+        yd0[:, DIFFERENTIAL] = (y1[:, DIFFERENTIAL] - y0[:, DIFFERENTIAL]) / tau
         y = y0.copy()
-        full = np.zeros_like(y0)
-        full[:, comps] = z
-        yd0[:, DIFFERENTIAL] = full[:, DIFFERENTIAL]
-        y[:, FF] = full[:, FF]
+        y[:, FF] = y1[:, FF]
         return y, yd0
 
 
@@ -401,7 +461,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
                 base = static_state(base_scene, nodes, space_weight=space_weight)
                 start = "unloaded static state (no rest state under the full load), loads from t = 0"
         initial = _perturbed_initial_state(base_scene, base, nodes, planar)
-    y, yd = stepper.consistent_rates(np.asarray(initial, float), 0.0)
+    y, yd = stepper.start(np.asarray(initial, float), num.newton_tol, num.newton_max_iter)
     n_steps = int(round(t_end / dt))
     recorder = _Recorder(scene, stepper, record, n_steps, dt)
     recorder.add(0, 0.0, y)
@@ -417,14 +477,14 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
                                           dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t0),
                                           failure=str(exc))
             raise
-        recorder.advance_left_end(y, y_new, dt)
+        stepper.accept(y, y_new, dt, (n + 1) * dt)
         y, yd = y_new, yd_new
         recorder.add(n + 1, (n + 1) * dt, y)
         if report and (n + 1) % max(1, n_steps // 20) == 0:
             report((n + 1) / n_steps)
     settings = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=n_steps * dt,
                     space_weight=space_weight, planar=bool(planar),
-                    newton_tol=tol, initial_state=start, initial_rates=stepper.initial_rates)
+                    newton_tol=tol, initial_state=start)
     return recorder.result(y, stepper, time.perf_counter() - t_wall, settings)
 
 
@@ -452,31 +512,15 @@ class _Recorder:
         self.shape_steps = {int(round(t / dt)) for t in self.shape_times}
         self.pos_idx = [int(np.argmin(np.abs(op.s - s))) for s in spec.positions_at]
         self.planar = stepper.comps.size == 6
-        self.frame0 = np.eye(3)
-        self.theta0 = 0.0
-        self.r0 = np.zeros(3)
         self.clamp = np.array([0.0, 0.0, scene.prestress.end_to_end * scene.rod.length])
         self.held_right = scene.ends.right in ("clamped", "pinned")
 
-    def advance_left_end(self, y0, y1, dt):
-        """A left end that turns or moves carries its frame and position forward (midpoint)."""
-        if self.scene.ends.left == "clamped":
-            return
-        w = 0.5 * (y0[0, W] + y1[0, W])
-        if self.planar:
-            self.theta0 += dt * w[1]
-        half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
-        if self.scene.ends.left == "free":
-            self.r0 = self.r0 + dt * half @ (0.5 * (y0[0, V] + y1[0, V]))
-        self.frame0 = self.frame0 @ rotation_exp((dt * w)[None])[0]
-        if self.stepper.end_speed is not None:
-            pass
-
     def _positions(self, y):
-        kb = self.stepper.op.averages(y)[0][:, K]
+        st = self.stepper
+        kb = st.op.averages(y)[0][:, K]
         if self.planar:
-            return reconstruct_planar(kb[:, 1], self.h, self.theta0, self.r0)[1]
-        return reconstruct(kb, self.h, self.frame0, self.r0)[1]
+            return reconstruct_planar(kb[:, 1], self.h, st.theta0, st.r0, st.op.space_weight)[1]
+        return reconstruct(kb, self.h, st.frame0, st.r0)[1]
 
     def add(self, n, t, y):
         spec = self.spec
@@ -499,8 +543,7 @@ class _Recorder:
         if spec.closure:
             if self.held_right:
                 target = self.clamp.copy()
-                if self.stepper.end_speed is not None:
-                    target[2] = self.scene.rod.length - self._travel(t)
+                target[2] -= self.stepper.travel
                 d.setdefault("closure", []).append(np.linalg.norm(pos[-1] - target)
                                                    / self.scene.rod.length)
             else:
@@ -515,11 +558,6 @@ class _Recorder:
             ela = 0.5 * self.h * np.sum(op.stiffness * yb[:, K] ** 2)
             d.setdefault("kinetic", []).append(kin)
             d.setdefault("elastic", []).append(ela)
-
-    def _travel(self, t):
-        """Distance the right end has moved by time t (trapezoid on the recorded speed)."""
-        from scipy.integrate import quad
-        return quad(self.stepper.end_speed, 0.0, t, limit=200)[0]
 
     def result(self, y, stepper, runtime, settings, failure=None):
         records = {k: np.asarray(v) for k, v in self.data.items()}

@@ -68,10 +68,15 @@ def reconstruct(kappa_bar: np.ndarray, h: float, frame0: np.ndarray, r0: np.ndar
     return frames, positions
 
 
-def reconstruct_planar(k2_bar: np.ndarray, h: float, theta0: float, r0: np.ndarray):
-    """Planar version: angles theta (N + 1,) and positions (N + 1, 3) in the (e1, e3) plane."""
+def reconstruct_planar(k2_bar: np.ndarray, h: float, theta0: float, r0: np.ndarray,
+                       weight: float = 0.5):
+    """Planar version: angles theta (N + 1,) and positions (N + 1, 3) in the (e1, e3) plane.
+
+    The tangent of interval i is taken at theta_{i-1} + weight h k2_bar_i (the interval weight
+    of the box scheme; 1/2 is the midpoint).
+    """
     theta = np.concatenate([[theta0], theta0 + h * np.cumsum(k2_bar)])
-    mean = 0.5 * (theta[:-1] + theta[1:])
+    mean = theta[:-1] + weight * h * k2_bar
     pos = np.zeros((theta.size, 3))
     pos[0] = r0
     pos[1:, 0] = r0[0] + h * np.cumsum(np.sin(mean))

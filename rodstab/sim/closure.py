@@ -1,0 +1,139 @@
+"""Holding the right end by its position and orientation (geometric clamping).
+
+In body-frame unknowns a clamp can be imposed in two ways: by its velocities (v = w = 0 at s = L),
+or by the shape reconstructed from the curvature reaching the clamp.  The box scheme's discrete
+compatibility equations are second-order approximations of the exact discrete kinematics, so
+with velocity conditions the reconstructed end drifts from the clamp by O(h^2) of the
+deformation (about 1 % of L for the beating rod at 64 nodes).  rodstab imposes the geometric
+condition instead: the reconstructed end position (and, for a clamp, the end angle) equals the
+clamp's at every step, so the closure error is the Newton tolerance; the end velocities are then
+zero to discretisation error.
+
+The condition depends on every node's curvature, so its rows are dense.  They replace the
+velocity rows of the band matrix through the Woodbury identity: with A the band matrix (velocity
+rows) and Ã = A + P D its geometric version (P selects the replaced rows),
+Ã^{-1} b = x0 - Z (I + D Z)^{-1} D x0, x0 = A^{-1} b, Z = A^{-1} P: nb extra band solves per
+factorisation.
+
+Reconstruction (see `rodstab.sim.kinematics`): theta_i = theta_{i-1} + h k_bar_i and
+R_i = R_{i-1} + h (sin, cos)(theta_{i-1} + a h k_bar_i) in the plane, with a the interval weight.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .kinematics import reconstruct
+
+
+class PlanarClamp:
+    """Right-end conditions theta_N = 0 (clamped only), x_N = 0, z_N = z_target(t).
+
+    Parameters
+    ----------
+    h, a : float
+        Interval length and weight.
+    clamped : bool
+        True for a clamp (angle and position), False for a pin (position only).
+    comps : ndarray
+        Positions of k2 (and w2 at node 0) in the planar unknown vector per node.
+    """
+
+    def __init__(self, h: float, a: float, clamped: bool):
+        self.h, self.a, self.clamped = h, a, clamped
+        self.rows = 3 if clamped else 2
+
+    def _angles(self, k2, theta0):
+        kb = (1 - self.a) * k2[:-1] + self.a * k2[1:]
+        theta = theta0 + self.h * np.concatenate([[0.0], np.cumsum(kb)])
+        mid = theta[:-1] + self.a * self.h * kb
+        return theta, mid
+
+    def residual(self, k2, theta0, z_target):
+        """[theta_N, x_N, z_N - z_target] (pin: without theta_N), in rad and m."""
+        theta, mid = self._angles(k2, theta0)
+        x = self.h * np.sum(np.sin(mid))
+        z = self.h * np.sum(np.cos(mid))
+        out = [x, z - z_target]
+        return np.array([theta[-1]] + out) if self.clamped else np.array(out)
+
+    def jacobian(self, k2, theta0):
+        """Derivatives with respect to the nodal k2 (shape (rows, N + 1)) and theta0 (rows,)."""
+        h, a = self.h, self.a
+        theta, mid = self._angles(k2, theta0)
+        c, s = np.cos(mid), np.sin(mid)
+        # d mid_i / d kbar_k = h (k < i), a h (k = i)
+        later_c = np.concatenate([np.cumsum(c[::-1])[::-1][1:], [0.0]])
+        later_s = np.concatenate([np.cumsum(s[::-1])[::-1][1:], [0.0]])
+        dx_dkb = h * h * (later_c + a * c)
+        dz_dkb = -h * h * (later_s + a * s)
+        dth_dkb = np.full(k2.size - 1, h)
+
+        def to_nodes(d):
+            out = np.zeros(k2.size)
+            out[:-1] += (1 - a) * d
+            out[1:] += a * d
+            return out
+        rows = [to_nodes(dx_dkb), to_nodes(dz_dkb)]
+        d0 = [h * np.sum(c), -h * np.sum(s)]
+        if self.clamped:
+            rows.insert(0, to_nodes(dth_dkb))
+            d0.insert(0, 1.0)
+        return np.array(rows), np.array(d0)
+
+
+class SpatialClamp:
+    """3D right-end conditions: R_N = target (3 rows) and, for a clamp, the orientation error
+    vee(log(Lambda_N)) (3 rows, target frame the identity).
+
+    The Jacobian treats a curvature change on interval i as a small rotation h Lambda_i dk_bar_i
+    of everything beyond it (first order in h k_bar): exact residual, approximate Jacobian, which
+    only slows Newton's contraction slightly.
+    """
+
+    def __init__(self, h: float, a: float, clamped: bool):
+        self.h, self.a, self.clamped = h, a, clamped
+        self.rows = 6 if clamped else 3
+
+    def _shape(self, kappa, frame0, r0):
+        kb = (1 - self.a) * kappa[:-1] + self.a * kappa[1:]
+        return kb, *reconstruct(kb, self.h, frame0, r0)
+
+    def residual(self, kappa, frame0, r0, target):
+        kb, frames, pos = self._shape(kappa, frame0, r0)
+        out = [pos[-1] - target]
+        if self.clamped:
+            out.append(_rotation_log(frames[-1]))
+        return np.concatenate(out)
+
+    def jacobian(self, kappa, frame0, r0):
+        h, a = self.h, self.a
+        kb, frames, pos = self._shape(kappa, frame0, r0)
+        mid = 0.5 * (pos[:-1] + pos[1:])
+        lever = pos[-1] - mid                                  # (N, 3)
+        # rotation increment in inertial components per unit k_bar_i: h Lambda_mid_i
+        lam = 0.5 * (frames[:-1] + frames[1:])                 # (N, 3, 3)
+        # d R_N / d kbar_i = - skew(lever_i) h Lambda_i
+        dR = -h * (_skew_batch(lever) @ lam)                   # (N, 3, 3)
+        blocks = [dR]
+        if self.clamped:
+            blocks.append(h * lam)                             # small-angle orientation error
+        D = np.concatenate(blocks, axis=1)                     # (N, rows, 3)
+        nodes = np.zeros((kappa.shape[0], D.shape[1], 3))
+        nodes[:-1] += (1 - a) * D
+        nodes[1:] += a * D
+        return nodes.transpose(1, 0, 2).reshape(D.shape[1], -1)  # (rows, 3 (N + 1))
+
+
+def _skew_batch(v):
+    from .discrete import skew
+    return skew(v)
+
+
+def _rotation_log(R: np.ndarray) -> np.ndarray:
+    """vee(log R) for a rotation matrix (small and moderate angles)."""
+    c = np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)
+    angle = np.arccos(c)
+    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-8:
+        return w
+    return w * angle / np.sin(angle)
