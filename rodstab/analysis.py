@@ -58,3 +58,38 @@ def summary(traj: Trajectory) -> dict:
         "closure_error_max": closure,
         "settings": {k: v for k, v in traj.settings.items()},
     }
+
+
+def fit_frequencies(t: np.ndarray, signal: np.ndarray, n_modes: int = 1) -> np.ndarray:
+    """Angular frequencies (rad/s) of the ``n_modes`` strongest sinusoids in a signal.
+
+    Peaks of the windowed FFT seed a nonlinear least-squares fit of
+    c + sum_k (a_k cos w_k t + b_k sin w_k t); for a clean record of many periods the frequencies
+    come out to far better than a bin width.
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, float)
+    x = np.asarray(signal, float)
+    x = (x - x.mean()) / max(np.std(x), 1e-300)
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    freqs = np.fft.rfftfreq(x.size, t[1] - t[0]) * 2 * np.pi
+    peaks = [k for k in range(1, spec.size - 1) if spec[k] >= spec[k - 1] and spec[k] >= spec[k + 1]]
+    peaks = sorted(peaks, key=lambda k: -spec[k])[:n_modes]
+    w0 = np.sort(freqs[peaks])
+    tt = t - t[0]
+
+    def model(p):
+        w = p[:n_modes]
+        basis = [np.ones_like(tt)]
+        for wk in w:
+            basis += [np.cos(wk * tt), np.sin(wk * tt)]
+        return np.stack(basis, 1)
+
+    def resid(w):
+        A = model(w)
+        coef = np.linalg.lstsq(A, x, rcond=None)[0]
+        return A @ coef - x
+
+    sol = least_squares(resid, w0, x_scale=np.maximum(w0, 1e-12), xtol=1e-14, ftol=1e-14)
+    return np.sort(sol.x)

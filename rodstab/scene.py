@@ -130,8 +130,12 @@ class Rod:
     def rotary_inertia(self) -> np.ndarray:
         """Diagonal of the moment-of-inertia tensor per unit length (kg m), shape (3,).
 
-        The density is m / A, so I_m = (m / A) diag(I1, I2, I3).
+        The density is m / A, so I_m = (m / A) diag(I1, I2, I3).  When ``bending_stiffness``
+        is given (a scene without material data), the second moments are those of the circular
+        section of the given diameter: I_m = m d^2 diag(1/16, 1/16, 1/8).
         """
+        if self.bending_stiffness is not None:
+            return self.mass_per_length * self.diameter ** 2 * np.array([1 / 16, 1 / 16, 1 / 8])
         rho = self.mass_per_length / self.area
         i2 = self.I1 if self.I2 is None else self.I2
         return rho * np.array([self.I1, i2, self.I3])

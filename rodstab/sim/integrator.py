@@ -56,6 +56,9 @@ class RecordSpec:
         |R(L) - R_clamp| / L for a held right end, key ``"closure"``.
     out_of_plane : bool
         Largest |R_2| over the rod (m), key ``"out_of_plane"``.
+    state_at : sequence of float
+        Arc lengths (m) whose whole nodal state [v, w, f, k] (body frame) is kept, key
+        ``"state"`` of shape (n_t, n_s, 12).
     """
 
     every: int = 1
@@ -65,6 +68,7 @@ class RecordSpec:
     energy: bool = False
     closure: bool = True
     out_of_plane: bool = False
+    state_at: Sequence[float] = ()
 
 
 @dataclass(frozen=True)
@@ -276,10 +280,20 @@ class _Stepper:
         return x
 
     def step(self, y0, yd0, t0, tol, max_iter, ga=None, dt=None):
-        """One step from (y0, yd0) at t0; returns (y1, yd1)."""
-        ga = ga or self.ga
-        dt = dt or self.dt
-        y1 = y0 + dt * yd0
+        """One step from (y0, yd0) at t0; returns (y1, yd1).
+
+        Newton starts from the constant-rate predictor y0 + dt ydot0; when that diverges (steps
+        far beyond the resolved periods, where the rates say little about the next state) it
+        starts again from y0 itself with a fresh Jacobian.
+        """
+        try:
+            return self._newton(y0, yd0, t0, tol, max_iter, ga or self.ga, dt or self.dt, True)
+        except ConvergenceError:
+            self.factors = None
+            return self._newton(y0, yd0, t0, tol, max_iter, ga or self.ga, dt or self.dt, False)
+
+    def _newton(self, y0, yd0, t0, tol, max_iter, ga, dt, extrapolate):
+        y1 = y0 + dt * yd0 if extrapolate else y0.copy()
         res, yd1, yb = self.residual(y1, y0, yd0, t0, ga, dt)
         norm = np.max(np.abs(res))
         fresh = False
@@ -511,6 +525,7 @@ class _Recorder:
         self.shape_times = sorted(spec.shapes_at)
         self.shape_steps = {int(round(t / dt)) for t in self.shape_times}
         self.pos_idx = [int(np.argmin(np.abs(op.s - s))) for s in spec.positions_at]
+        self.state_idx = [int(np.argmin(np.abs(op.s - s))) for s in spec.state_at]
         self.planar = stepper.comps.size == 6
         self.clamp = np.array([0.0, 0.0, scene.prestress.end_to_end * scene.rod.length])
         self.held_right = scene.ends.right in ("clamped", "pinned")
@@ -540,6 +555,8 @@ class _Recorder:
             d.setdefault("shear_midspan", []).append(y[self.mid, 6])
         if spec.positions_at:
             d.setdefault("positions", []).append(pos[self.pos_idx])
+        if spec.state_at:
+            d.setdefault("state", []).append(y[self.state_idx])
         if spec.closure:
             if self.held_right:
                 target = self.clamp.copy()

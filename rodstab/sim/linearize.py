@@ -1,0 +1,61 @@
+"""Small motions about a rest state, from the simulator's own discrete Jacobian.
+
+The semi-discrete box scheme is M ydot + G(y) = 0 with M = dR/dydot, constant, and G's
+derivative J = dR/dy from `RodOperator.jacobians`.  About a rest state y* the perturbations obey
+M dy' + J dy = 0, so the discrete spectrum is the finite part of the pencil (-J, M): the
+eigenvalues the time integrator would reproduce as dt -> 0.  Boundary rows hold their
+components at zero (velocity conditions).
+
+The spectral module's eigenvalues are checked against these (same scene, same base state): they
+must agree to the simulator's O(h^2) discretisation error.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from ..scene import Scene
+from .banded import BandedSystem
+from .discrete import boundary_components
+from .integrator import operator_for
+
+# Transverse in-plane subset (v1, w2, f1, k2): about a straight rod with no axial force it
+# decouples from the axial unknowns, whose inextensible tension is otherwise undetermined.
+TRANSVERSE_IN_PLANE = np.array([0, 4, 6, 10])
+
+
+def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
+                      space_weight: float = 0.5) -> np.ndarray:
+    """Finite eigenvalues lambda (1/s) of the linearised discrete rod, sorted by imaginary part.
+
+    Parameters
+    ----------
+    scene : Scene
+        Rod, ends, loads and drag.
+    y_rest : ndarray, shape (N + 1, 12)
+        Rest state (v = w = 0), e.g. `StaticState.state_vector()`.
+    comps : ndarray of int
+        Unknowns kept (e.g. `rodstab.sim.discrete.PLANAR` or `TRANSVERSE_IN_PLANE`); the
+        equations kept are the same indices, and each end holds the kept components of its kind.
+    """
+    nodes = y_rest.shape[0]
+    op = operator_for(scene, nodes, space_weight)
+    yb = op.averages(y_rest)[0]
+    pos = {c: j for j, c in enumerate(comps)}
+
+    def bcs(kind):
+        cols = boundary_components(kind, planar=False)
+        return [pos[c] for c in cols if c in pos]
+    left, right = bcs(scene.ends.left), bcs(scene.ends.right)
+    nc = comps.size
+    if len(left) != nc // 2 or len(right) != nc // 2:
+        raise ValueError("the component subset does not leave half its size of conditions per end")
+    system = BandedSystem(nodes, nc, left, right)
+    J = system.dense(op.node_blocks(yb, 0.0, 1.0, comps))
+    M = system.dense(op.node_blocks(yb, 1.0, 0.0, comps))
+    nb = nc // 2
+    M[:nb] = 0.0
+    M[-nb:] = 0.0
+    lam = scipy.linalg.eigvals(-J, M)
+    lam = lam[np.isfinite(lam)]
+    return lam[np.argsort(lam.imag)]
