@@ -7,6 +7,7 @@ status 3 and one line saying where it failed (and ``--out`` still receives what 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 import time
@@ -18,6 +19,12 @@ from .errors import ConvergenceError, RodstabError, SceneError
 from .scene import Scene, load_scene, with_numerics
 
 DEFAULT_SCENE = Path(__file__).parent / "scenes" / "prestressed_stokes.toml"
+
+# Modules that add commands: each has ``register(subparsers, common)``, where ``common(parser)``
+# adds the SCENE argument and --json, and sets ``func`` on its parsers; ``func(args)`` returns
+# the JSON-ready dict and raises rodstab errors on bad input or failure.
+COMMAND_MODULES = ("rodstab.stability.commands", "rodstab.sweep.commands",
+                   "rodstab.studies.commands", "rodstab.onset.commands")
 
 
 def _write_outputs(out: Path, name: str, traj, summary: dict, scene: Scene) -> list[str]:
@@ -114,6 +121,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--param", choices=["follower_density", "tip_follower"])
     s.add_argument("--chebyshev-points", type=int, dest="chebyshev_points")
     s.set_defaults(func=cmd_critical)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            # an area not installed in this build; any other missing import is a real error
+            if not (exc.name and name.startswith(exc.name)):
+                raise
+            continue
+        module.register(sub, common)
     return p
 
 

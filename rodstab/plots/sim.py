@@ -1,18 +1,11 @@
-"""All plotting lives here (numerical modules never import matplotlib)."""
+"""Figures of time runs and static states."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    plt.rcParams.update({"figure.dpi": 120, "axes.grid": True, "grid.alpha": 0.3,
-                         "font.size": 9})
-    return plt
+from .style import style as _plt
 
 
 def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
