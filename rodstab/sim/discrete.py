@@ -169,19 +169,73 @@ class RodOperator:
         Jp[K, W] = -np.eye(3)
         return Jd, J, Jp
 
+    def planar_residual(self, yd, yb, yp, follower=None):
+        """E1-E4 restricted to the planar rows [E1_1, E1_3, E2_2, E3_1, E3_3, E4_2], shape (N, 6).
+
+        Same equations as `interval_residual` with v2 = w1 = w3 = f2 = k1 = k3 = 0, written out
+        component by component: a planar step costs a third of the 3D arithmetic.
+        """
+        v1, v3, w2 = yb[:, 0], yb[:, 2], yb[:, 4]
+        f1, f3, k2 = yb[:, 6], yb[:, 8], yb[:, 10]
+        load = self.drag.force(yb[:, V], self.drag_coeffs)
+        F = self.follower_density if follower is None else follower
+        m = self.mass
+        r = np.empty((yb.shape[0], 6))
+        r[:, 0] = m * (yd[:, 0] + w2 * v3) - yp[:, 6] - k2 * f3 - load[:, 0]
+        r[:, 1] = m * (yd[:, 2] - w2 * v1) - yp[:, 8] + k2 * f1 - load[:, 2] + F
+        r[:, 2] = self.inertia[1] * yd[:, 4] - self.stiffness[1] * yp[:, 10] - f1
+        r[:, 3] = w2 - yp[:, 0] - k2 * v3
+        r[:, 4] = -yp[:, 2] + k2 * v1
+        r[:, 5] = yd[:, 10] - yp[:, 4]
+        return r
+
+    def planar_jacobians(self, yb: np.ndarray):
+        """`jacobians` restricted to PLANAR rows and columns, built directly."""
+        n = yb.shape[0]
+        v1, v3, w2 = yb[:, 0], yb[:, 2], yb[:, 4]
+        f1, f3, k2 = yb[:, 6], yb[:, 8], yb[:, 10]
+        m = self.mass
+        dd = self.drag.jacobian(yb[:, V], self.drag_coeffs)
+        J = np.zeros((n, 6, 6))
+        # columns: 0 v1, 1 v3, 2 w2, 3 f1, 4 f3, 5 k2
+        J[:, 0, 0] = -dd[:, 0, 0]
+        J[:, 0, 1] = m * w2 - dd[:, 0, 2]
+        J[:, 0, 2] = m * v3
+        J[:, 0, 4] = -k2
+        J[:, 0, 5] = -f3
+        J[:, 1, 0] = -m * w2 - dd[:, 2, 0]
+        J[:, 1, 1] = -dd[:, 2, 2]
+        J[:, 1, 2] = -m * v1
+        J[:, 1, 3] = k2
+        J[:, 1, 5] = f1
+        J[:, 2, 3] = -1.0
+        J[:, 3, 1] = -k2
+        J[:, 3, 2] = 1.0
+        J[:, 3, 5] = -v3
+        J[:, 4, 0] = k2
+        J[:, 4, 5] = v1
+        Jd = np.diag([m, m, self.inertia[1], 0.0, 0.0, 1.0])
+        Jp = np.zeros((6, 6))
+        Jp[0, 3] = Jp[1, 4] = Jp[3, 0] = Jp[4, 1] = Jp[5, 2] = -1.0
+        Jp[2, 5] = -self.stiffness[1]
+        return Jd, J, Jp
+
     def node_blocks(self, yb: np.ndarray, c_ydot: float, c_y: float, comps: np.ndarray):
         """Derivatives of the interval residuals with respect to the two nodes' unknowns.
 
         The unknown is y_{n+1}; the residual sees it through ydot (factor ``c_ydot``) and y
         (factor ``c_y``).  Returns shape (N, nc, 2 nc) restricted to ``comps``.
         """
-        Jd, J, Jp = self.jacobians(yb)
+        planar = comps.size == PLANAR.size and np.array_equal(comps, PLANAR)
+        Jd, J, Jp = self.planar_jacobians(yb) if planar else self.jacobians(yb)
         a, h = self.space_weight, self.h
         base = c_y * J
         left = (1.0 - a) * base - (c_y / h) * Jp + (c_ydot * (1.0 - a)) * Jd
         right = a * base + (c_y / h) * Jp + (c_ydot * a) * Jd
-        sel = np.ix_(np.arange(J.shape[0]), comps, comps)
-        return np.concatenate([left[sel], right[sel]], axis=2)
+        if not planar:
+            sel = np.ix_(np.arange(J.shape[0]), comps, comps)
+            left, right = left[sel], right[sel]
+        return np.concatenate([left, right], axis=2)
 
 
 def boundary_components(kind: str, planar: bool) -> np.ndarray:

@@ -201,6 +201,8 @@ class _Stepper:
                 values(self.scene.ends.right, self.rcols3, True))
 
     def _left_theta(self, y0, y1, dt):
+        if self.scene.ends.left == "clamped":
+            return self.theta0
         return self.theta0 + 0.5 * dt * (y0[0, 4] + y1[0, 4])
 
     def _left_frame(self, y0, y1, dt):
@@ -229,7 +231,10 @@ class _Stepper:
         yb, yp = op.averages(yf)
         ydb = op.averages(ydm)[0]
         F = self.follower_load(t0 + ga.alpha_f * dt)
-        r = op.interval_residual(ydb, yb, yp, F)[:, self.comps]
+        if self.planar:
+            r = op.planar_residual(ydb, yb, yp, F)
+        else:
+            r = op.interval_residual(ydb, yb, yp, F)[:, self.comps]
         left, right = self.bc_values(t0 + dt)
         bl = y1[0, self.lcols3] - left
         br = y1[-1, self.rcols3] - right
