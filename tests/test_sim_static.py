@@ -54,3 +54,14 @@ def test_cantilever_under_follower_load_stays_straight():
 def test_straight_held_rod_with_load_is_rejected():
     with pytest.raises(SceneError, match="prestress.end_to_end"):
         static_state(unit_rod(loads={"follower_density": 1.0}))
+
+
+def test_pinned_free_rod_turns_freely_under_follower_loads():
+    from rodstab.errors import ConvergenceError
+    scene = unit_rod(ends={"left": "pinned", "right": "free"}, loads={"follower_density": 4.0})
+    state = static_state(scene, nodes=33)
+    assert state.compression == pytest.approx(4.0, rel=1e-12)
+    assert np.max(np.abs(state.kappa)) < 1e-12
+    # a transverse load that follows the rod has a net moment about the pin: no rest state
+    with pytest.raises(ConvergenceError, match="net moment"):
+        static_state(scene, nodes=33, normal_load=lambda s: 1e-3 * np.ones_like(s))

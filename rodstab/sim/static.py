@@ -99,7 +99,13 @@ class _PlanarStatics:
         self.s = np.linspace(0.0, self.L, nodes)
         self.s_bar = (1 - self.a) * self.s[:-1] + self.a * self.s[1:]
         left, right = scene.ends.left, scene.ends.right
-        self.system = BandedSystem(nodes, 6, _BC_COLS[left], _BC_COLS[right])
+        # A pin with a free far end: every load follows the rod, so a rigid turn about the pin is
+        # again an equilibrium and the angle there is a free gauge.  Fix it (theta_0 = 0) in place
+        # of the pin's moment condition, which an equilibrium then satisfies by itself (checked
+        # after the solve: the net moment of the loads about the pin must vanish).
+        self.gauge = left == "pinned" and right == "free"
+        left_cols = _BC_COLS["clamped"] if self.gauge else _BC_COLS[left]
+        self.system = BandedSystem(nodes, 6, left_cols, _BC_COLS[right])
         L, EI = self.L, self.EI
         col = np.array([EI / L ** 2, EI / L ** 2, 1 / L, 1.0, L, L])
         row = np.array([EI / L ** 3, EI / L ** 3, EI / L ** 2, 1 / L, 1.0, 1.0])
@@ -111,7 +117,7 @@ class _PlanarStatics:
     def bc_values(self, end_to_end: float, tip: float) -> tuple[np.ndarray, np.ndarray]:
         ends = self.scene.ends
         vals = {"clamped": lambda zl: [0.0, 0.0, zl], "pinned": lambda zl: [0.0, zl, 0.0]}
-        left = np.array(vals[ends.left](0.0), float)
+        left = np.array(vals["clamped" if self.gauge else ends.left](0.0), float)
         if ends.right == "free":
             right = np.array([0.0, -tip, 0.0])
         else:
@@ -278,6 +284,10 @@ def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
     if normal_load is not None:
         u, it, res = solver.newton(u, F_target, P_target, r_target, p_bar, tol, max_iter)
         total += it
+    if solver.gauge and abs(u[0, K2]) > 1e-8 * max(np.max(np.abs(u[:, K2])), 1 / solver.L):
+        raise ConvergenceError("no rest state: the loads have a net moment about the pin "
+                               f"(bending moment {solver.EI * u[0, K2]:.3e} N m at s = 0)",
+                               time=None, iteration=total, residual=float(res))
     f = np.zeros((nodes, 3))
     kappa = np.zeros((nodes, 3))
     f[:, 0], f[:, 2], kappa[:, 1] = u[:, F1], u[:, F3], u[:, K2]
