@@ -44,8 +44,7 @@ def test_step_jacobian_matches_finite_differences(law, planar):
     scale = np.abs(fd).max()
     interior = np.setdiff1d(np.arange(n), st.geo_rows)
     assert np.abs(fd - A)[interior].max() < 1e-5 * scale
-    # the 3D clamp rows use a first-order (small rotation) Jacobian; the planar ones are exact
-    assert np.abs(fd - A)[st.geo_rows].max() < (1e-5 if planar else 2e-3) * scale
+    assert np.abs(fd - A)[st.geo_rows].max() < 1e-5 * scale
 
 
 def test_planar_fast_path_equals_the_3d_equations():

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import reconstruct
+from .kinematics import reconstruct, rotation_exp
 
 
 class PlanarClamp:
@@ -83,11 +83,12 @@ class PlanarClamp:
 
 class SpatialClamp:
     """3D right-end conditions: R_N = target (3 rows) and, for a clamp, the orientation error
-    vee(log(Lambda_N)) (3 rows, target frame the identity).
+    e = vee(log(Lambda_N)) (3 rows, target frame the identity).
 
-    The Jacobian treats a curvature change on interval i as a small rotation h Lambda_i dk_bar_i
-    of everything beyond it (first order in h k_bar): exact residual, approximate Jacobian, which
-    only slows Newton's contraction slightly.
+    Jacobian: a change d k_bar_i turns everything beyond interval i by the inertial rotation
+    d phi = Lambda_i J_r(h k_bar_i) h d k_bar_i (J_r the right Jacobian of SO(3)); interval i's own
+    tangent turns by Lambda_{i-1} H_i J_r(h k_bar_i / 2) (h / 2) d k_bar_i (H_i its half-step
+    rotation).  Then d R_N = d phi x (R_N - R_i) + h d phi_half x t_i and d e = J_l(e)^{-1} d phi.
     """
 
     def __init__(self, h: float, a: float, clamped: bool):
@@ -106,22 +107,46 @@ class SpatialClamp:
         return np.concatenate(out)
 
     def jacobian(self, kappa, frame0, r0):
+        """Derivatives with respect to the nodal curvature, shape (rows, 3 (N + 1))."""
         h, a = self.h, self.a
         kb, frames, pos = self._shape(kappa, frame0, r0)
-        mid = 0.5 * (pos[:-1] + pos[1:])
-        lever = pos[-1] - mid                                  # (N, 3)
-        # rotation increment in inertial components per unit k_bar_i: h Lambda_mid_i
-        lam = 0.5 * (frames[:-1] + frames[1:])                 # (N, 3, 3)
-        # d R_N / d kbar_i = - skew(lever_i) h Lambda_i
-        dR = -h * (_skew_batch(lever) @ lam)                   # (N, 3, 3)
+        turn = frames[1:] @ _right_jacobian(h * kb) * h                   # d phi / d k_bar_i
+        half_frames = frames[:-1] @ rotation_exp(0.5 * h * kb)
+        turn_half = half_frames @ _right_jacobian(0.5 * h * kb) * (0.5 * h)
+        tangent = half_frames[:, :, 2]
+        dR = (-_skew_batch(pos[-1] - pos[1:]) @ turn
+              - h * _skew_batch(tangent) @ turn_half)                     # (N, 3, 3)
         blocks = [dR]
         if self.clamped:
-            blocks.append(h * lam)                             # small-angle orientation error
-        D = np.concatenate(blocks, axis=1)                     # (N, rows, 3)
+            e = _rotation_log(frames[-1])
+            blocks.append(_left_jacobian_inverse(e)[None] @ turn)
+        D = np.concatenate(blocks, axis=1)                               # (N, rows, 3)
         nodes = np.zeros((kappa.shape[0], D.shape[1], 3))
         nodes[:-1] += (1 - a) * D
         nodes[1:] += a * D
-        return nodes.transpose(1, 0, 2).reshape(D.shape[1], -1)  # (rows, 3 (N + 1))
+        return nodes.transpose(1, 0, 2).reshape(D.shape[1], -1)
+
+
+def _right_jacobian(phi: np.ndarray) -> np.ndarray:
+    """J_r(phi) = I - (1 - cos t)/t^2 S + (t - sin t)/t^3 S^2, S = skew(phi); (n, 3) -> (n, 3, 3)."""
+    t = np.linalg.norm(phi, axis=1)
+    small = t < 1e-6
+    ts = np.where(small, 1.0, t)
+    b = np.where(small, 0.5 - t ** 2 / 24, (1 - np.cos(ts)) / ts ** 2)
+    c = np.where(small, 1 / 6 - t ** 2 / 120, (ts - np.sin(ts)) / ts ** 3)
+    S = _skew_batch(phi)
+    return np.eye(3)[None] - b[:, None, None] * S + c[:, None, None] * (S @ S)
+
+
+def _left_jacobian_inverse(e: np.ndarray) -> np.ndarray:
+    """J_l(e)^{-1} = I - S/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) S^2, S = skew(e)."""
+    t = np.linalg.norm(e)
+    S = _skew_batch(e[None])[0]
+    if t < 1e-6:
+        coef = 1 / 12
+    else:
+        coef = 1 / t ** 2 - (1 + np.cos(t)) / (2 * t * np.sin(t))
+    return np.eye(3) - 0.5 * S + coef * (S @ S)
 
 
 def _skew_batch(v):
