@@ -224,9 +224,12 @@ def _march(solver, u, values, make_args, tol, max_iter, label):
             except ConvergenceError as exc:
                 step /= 2
                 if abs(step) < 1e-6 * max(abs(target), 1e-12):
-                    raise ConvergenceError(f"static continuation in {label} stalled at {current:.6g}",
-                                           time=None, iteration=exc.iteration,
-                                           residual=exc.residual) from None
+                    hint = (" of the full load: past a fold of the static branch there is no "
+                            "nearby rest state (`rodstab critical` locates the fold)"
+                            if label == "loads" else "")
+                    raise ConvergenceError(f"static continuation in {label} stalled at "
+                                           f"{current:.6g}{hint}", time=None,
+                                           iteration=exc.iteration, residual=exc.residual) from None
                 continue
             u, current = u_new, trial
             total += it
