@@ -86,13 +86,29 @@ def cmd_critical(args) -> dict:
     except ImportError as exc:  # pragma: no cover - depends on the installed modules
         raise RodstabError(f"critical: the spectral module is not available ({exc})") from None
     scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points)
-    cp = critical_load(scene, args.param)
-    d = {k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
-                                      "error_estimate", "runtime_s")}
-    for extra in ("family", "N"):
-        if hasattr(cp, extra):
-            d[extra] = getattr(cp, extra)
-    return {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in d.items()}
+    if args.family == "in-plane":
+        cp = critical_load(scene, args.param)
+        d = {k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
+                                          "error_estimate", "runtime_s", "N")}
+        d["family"] = "in-plane"
+    else:
+        from .stability.outofplane import critical_load_3d, critical_load_out_of_plane
+        if args.family == "out-of-plane":
+            cp = critical_load_out_of_plane(scene, args.param)
+            d = cp.to_json() if hasattr(cp, "to_json") else {
+                k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
+                                            "error_estimate", "runtime_s", "N")}
+            d["family"] = "out-of-plane"
+        else:
+            d = critical_load_3d(scene, args.param).to_json()
+    return json.loads(json.dumps(d, default=_plain))
+
+
+def _plain(value):
+    """JSON form of numpy scalars and arrays."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value.item() if hasattr(value, "item") else str(value)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -120,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = common(sub.add_parser("critical", help="critical follower load from the spectrum"))
     s.add_argument("--param", choices=["follower_density", "tip_follower"])
     s.add_argument("--chebyshev-points", type=int, dest="chebyshev_points")
+    s.add_argument("--family", choices=["both", "in-plane", "out-of-plane"], default="both",
+                   help="perturbation family: the first loss over both (default), or one")
     s.set_defaults(func=cmd_critical)
     for name in COMMAND_MODULES:
         try:

@@ -1,0 +1,928 @@
+"""Out-of-plane (bend-twist) stability of a planar equilibrium, by Chebyshev collocation.
+
+Model
+-----
+About a planar base state (tangent angle theta, a1 = (cos, 0, -sin), a2 = e2, a3 = (sin, 0, cos),
+curvature kappa = theta', internal force n0 = f1 a1 + f3 a3) a small motion is a displacement u,
+a small rotation phi of the frame and a change dn of the internal force.  At linear order the
+in-plane part (u along a1, a3; phi along a2) and the out-of-plane part decouple: the reflection
+y -> -y through the plane of the base state is a symmetry of every scene.  The out-of-plane part
+is the displacement u2 along e2, the rotations phi1 (about a1: out-of-plane bending) and phi3
+(about a3: twist), the force N2 = dn . e2 and the moments
+
+    M1 = EI1 (phi1' + kappa phi3) - EI2 kappa phi3,   M3 = GJ (phi3' - kappa phi1) + EI2 kappa phi1
+
+(the change of the curvature is dk1 = phi1' + kappa phi3, dk3 = phi3' - kappa phi1; the base
+moment EI2 kappa a2 is carried round by phi).  Linear and angular momentum and the kinematics
+u' = phi x a3 give, with the compressive follower density F = q EI / L^3 tilting with a3
+(its e2 component is +F phi1),
+
+    m u2_tt + zeta_n u2_t = N2' + F phi1                          (force, e2)
+    I1 phi1_tt            = M1' + kappa M3 - N2 - f3 phi1         (moment, a1)
+    I3 phi3_tt            = M3' - kappa M1 + f1 phi1              (moment, a3)
+    0                     = u2' + phi1                            (inextensible, unshearable)
+
+(drag: linearised Stokes, zeta_n = rho_f d Cn / 2; Morrison's quadratic drag linearises to zero
+about rest).  The base curvature couples bending to twist and the base shear f1 and tension f3
+load the out-of-plane bending.  Space is in units of L, forces of EI2 / L^2 and time in seconds,
+as in `rodstab.stability.linear`.
+
+End conditions (three per end): clamped u2 = phi1 = phi3 = 0; pinned (the simulator's k = 0)
+u2 = dk1 = dk3 = 0; free dk1 = dk3 = 0 and N2 = 0 (left) or N2 = P phi1 (right, the tip follower
+P tilting with a3).  The phi1 and phi3 rows at both ends, the u2 row at s = 0 and the N2 row at
+s = L are replaced by these.
+
+Unknowns and rows are four blocks of N + 1: u2 / L, phi1, phi3, N2 L^2 / EI2.
+
+Neutral mode
+------------
+For an isotropic section (EI1 = EI2) and a base state whose end tangents lie on the chord (e3,
+e.g. clamped-clamped), turning the whole rod by alpha about the chord and each section back by
+alpha about its own tangent restores the clamps and changes neither the bending nor the twist
+energy, and the follower load turns with the rod: u2 = alpha x, phi1 = -alpha sin(theta),
+phi3 = alpha (cos(theta) - 1), N2 = alpha n_x is an exact null vector of K at every load
+(`neutral_mode`).  Its eigenvalue 0 is reported as neutral, not as a loss of stability.  Under
+non-conservative loads the other real eigenvalue of that mode (the decay of a rotation about the
+chord) can pass through zero: then 0 is a double eigenvalue, K y = -C x0 (damped; -M x0 undamped)
+is solvable, and a steady rotation about the chord sets in (kind ``drift``).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..scene import Scene
+from . import bifurcation, cheb
+from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
+from .eigen import default_refinement, drift, eigenvalues
+from .linear import Operators, drag_coefficients, time_scale
+
+__all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral_mode",
+           "deflate", "Deflation", "OutOfPlaneSpectrum",
+           "spectrum", "CriticalPoint3D", "critical_load_out_of_plane", "critical_load_3d",
+           "LoadFreeStability", "load_free_stability", "FAMILIES"]
+
+FAMILIES = ("in-plane", "out-of-plane")
+KINDS_3D = ("hopf", "flutter", "fold", "divergence", "drift")
+BLOCKS = ("u2", "phi1", "phi3", "n2")
+
+
+class OutOfPlaneDiscretization:
+    """Collocation operators and row layout of the out-of-plane problem at degree N.
+
+    Unknown and row vectors are four blocks of N + 1: u2, phi1, phi3, n2 (dimensionless).
+    """
+
+    def __init__(self, scene: Scene, N: int):
+        if N < 8:
+            raise SceneError("numerics.chebyshev_points", f"must be >= 8, got {N}")
+        self.scene, self.N, self.n1 = scene, N, N + 1
+        self.size = 4 * self.n1
+        self.s = cheb.points(N, 1.0)
+        self.D = cheb.diff_matrix(N, 1.0)
+        self.D2 = self.D @ self.D
+        n1 = self.n1
+        self.sl = {b: slice(k * n1, (k + 1) * n1) for k, b in enumerate(BLOCKS)}
+        self.bc_rows = np.array([0, n1, n1 + N, 2 * n1, 2 * n1 + N, 3 * n1 + N])
+        rod = scene.rod
+        self.b1 = rod.EI1 / rod.EI2
+        self.g = rod.GJ / rod.EI2
+        self.left, self.right = scene.ends.left, scene.ends.right
+
+    def split(self, v: np.ndarray):
+        """The four fields (u2, phi1, phi3, n2) of a vector, each (N+1,) (views)."""
+        return [v[self.sl[b]] for b in BLOCKS]
+
+    def resample(self, v: np.ndarray, N_from: int) -> np.ndarray:
+        """A vector on an N_from grid, interpolated onto this grid."""
+        P = cheb.interp_matrix(N_from, 1.0, self.s)
+        return np.concatenate([P @ f for f in np.split(v, 4)])
+
+    def base_fields(self, base: BaseState):
+        """Dimensionless (theta, kappa, f1, f3, nx) of a base state on this grid."""
+        disc = Discretization(self.scene, base.N)
+        th, x, z, nx, nz = disc.split(base.u)
+        if base.N != self.N:
+            P = cheb.interp_matrix(base.N, 1.0, self.s)
+            th, nx, nz = P @ th, P @ nx, P @ nz
+        c, s_ = np.cos(th), np.sin(th)
+        return th, self.D @ th, nx * c - nz * s_, nx * s_ + nz * c, nx
+
+    def stiffness(self, base: BaseState) -> np.ndarray:
+        """K = -dR/dv of the static out-of-plane residual, shape (size, size)."""
+        q, P, _ = Discretization(self.scene, base.N).dimensionless(base.params)
+        th, kap, f1, f3, _ = self.base_fields(base)
+        D, D2, I = self.D, self.D2, np.eye(self.n1)
+        b1, g = self.b1, self.g
+        K_ = np.diag(kap)
+        Z = np.zeros((self.n1, self.n1))
+        # M1 = b1 phi1' + (b1 - 1) kappa phi3,  M3 = g phi3' + (1 - g) kappa phi1
+        M1_p1, M1_p3 = b1 * D, (b1 - 1.0) * K_
+        M3_p1, M3_p3 = (1.0 - g) * K_, g * D
+        R = np.block([
+            [D, I, Z, Z],                                                       # u2' + phi1
+            [Z, D @ M1_p1 + K_ @ M3_p1 - np.diag(f3), D @ M1_p3 + K_ @ M3_p3, -I],   # a1 moment
+            [Z, D @ M3_p1 - K_ @ M1_p1 + np.diag(f1), D @ M3_p3 - K_ @ M1_p3, Z],    # a3 moment
+            [Z, q * I, Z, D],                                                   # e2 force
+        ])
+        R[self.bc_rows] = self._bc_rows(kap, P, M1_p1, M1_p3, M3_p1, M3_p3)
+        return -R
+
+    def _bc_rows(self, kap, P, M1_p1, M1_p3, M3_p1, M3_p3) -> np.ndarray:
+        N, n1 = self.N, self.n1
+        G = np.zeros((6, self.size))
+        col = {b: self.sl[b].start for b in BLOCKS}
+        # rows: u2@0, phi1@0, phi1@N, phi3@0, phi3@N, n2@N (same order as bc_rows)
+        for end, i, (r_a, r_b) in (("left", 0, (1, 3)), ("right", N, (2, 4))):
+            kind = self.left if end == "left" else self.right
+            if kind == "clamped":
+                G[r_a, col["phi1"] + i] = 1.0
+                G[r_b, col["phi3"] + i] = 1.0
+            else:  # pinned or free: curvature change zero (moment-free about a1 and a3)
+                G[r_a, self.sl["phi1"]] = self.D[i]
+                G[r_a, col["phi3"] + i] = kap[i]
+                G[r_b, self.sl["phi3"]] = self.D[i]
+                G[r_b, col["phi1"] + i] = -kap[i]
+        if self.left == "free":
+            G[0, col["n2"]] = 1.0
+        else:
+            G[0, col["u2"]] = 1.0
+        if self.right == "free":
+            G[5, col["n2"] + N] = 1.0
+            G[5, col["phi1"] + N] = -P
+        else:
+            G[5, col["u2"] + N] = 1.0
+        return G
+
+
+def operators(scene: Scene, base: BaseState, N: int | None = None) -> Operators:
+    """M, C, K of the out-of-plane problem (lambda^2 M + lambda C + K) v = 0 about ``base``.
+
+    Parameters
+    ----------
+    scene : Scene
+        Rod, ends and drag (the loads are those of ``base.params``).
+    base : BaseState
+        Planar equilibrium; its grid is used unless ``N`` is given (then it is interpolated).
+
+    Returns
+    -------
+    Operators
+        Shape (4 (N+1), 4 (N+1)) each; blocks (u2, phi1, phi3, n2).
+    """
+    disc = OutOfPlaneDiscretization(scene, base.N if N is None else N)
+    K = disc.stiffness(base)
+    n, n1, sl = disc.size, disc.n1, disc.sl
+    rod = scene.rod
+    L, EI = rod.length, rod.EI2
+    M = np.zeros((n, n))
+    C = np.zeros((n, n))
+    idx = np.arange(n1)
+    Im = rod.rotary_inertia if rod.mass_per_length > 0 else np.zeros(3)
+    for row, coef in (("n2", rod.mass_per_length * L ** 4 / EI), ("phi1", Im[0] * L ** 2 / EI),
+                      ("phi3", Im[2] * L ** 2 / EI)):
+        if coef != 0.0:
+            M[sl[row].start + idx, sl[{"n2": "u2"}.get(row, row)].start + idx] = coef
+    zn, _ = drag_coefficients(scene)
+    if zn > 0:
+        # the out-of-plane velocity is normal to the tangent: only the normal coefficient acts
+        C[sl["n2"].start + idx, sl["u2"].start + idx] = zn * L ** 4 / EI
+    M[disc.bc_rows] = 0.0
+    C[disc.bc_rows] = 0.0
+    return Operators(M=M, C=C, K=K, N=disc.N, inertial=bool(np.any(M)), damped=bool(np.any(C)))
+
+
+def has_neutral_mode(scene: Scene, base: BaseState) -> bool:
+    """Whether the rotation about the chord is a symmetry of this scene and base state.
+
+    Pinned-pinned: always (a rigid rotation moves no held quantity).  With a clamped end: only
+    for an isotropic section (EI1 = EI2) whose clamped end tangents lie on the chord.
+    """
+    ends = (scene.ends.left, scene.ends.right)
+    if any(k not in ("clamped", "pinned") for k in ends):
+        return False
+    if ends == ("pinned", "pinned"):
+        return True
+    rod = scene.rod
+    if abs(rod.EI1 - rod.EI2) > 1e-12 * rod.EI2:
+        return False
+    ok = [abs(th) < 1e-9 for th, k in zip((base.theta[0], base.theta[-1]), ends) if k == "clamped"]
+    return all(ok)
+
+
+def neutral_mode(scene: Scene, base: BaseState, N: int | None = None) -> np.ndarray | None:
+    """The exact null vector of K implied by rotation about the chord, or None.
+
+    Returns
+    -------
+    x0 : ndarray, shape (4 (N+1),) or None
+        (u2, phi1, phi3, n2) = (x / L, -sin theta, cos theta - 1, n_x L^2 / EI2), unit 2-norm;
+        None when the scene has no such symmetry (anisotropic section, free end, end tangents
+        off the chord).
+    """
+    if not has_neutral_mode(scene, base):
+        return None
+    disc = OutOfPlaneDiscretization(scene, base.N if N is None else N)
+    th, _, _, _, nx = disc.base_fields(base)
+    dbase = Discretization(scene, base.N)
+    x = dbase.split(base.u)[1]
+    if base.N != disc.N:
+        x = cheb.interp_matrix(base.N, 1.0, disc.s) @ x
+    if (scene.ends.left, scene.ends.right) == ("pinned", "pinned"):
+        phi3 = np.cos(th)  # plain rigid rotation: nothing holds the end frames
+    else:
+        # rigid rotation, then each section back about its own tangent (restores the clamps)
+        phi3 = np.cos(th) - 1.0
+    v = np.concatenate([x, -np.sin(th), phi3, nx])
+    return v / np.linalg.norm(v)
+
+
+# -- deflation of the neutral mode ---------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Deflation:
+    """The neutral mode removed from a pencil (see `deflate`).
+
+    Attributes
+    ----------
+    x0 : ndarray, shape (n,)
+        Neutral mode (unit).
+    pivot : int
+        The unknown whose column carries the neutral amplitude (x0[pivot] != 0).
+    removed : int
+        Zero eigenvalues removed (2 for an undamped problem, else 1).
+    power : int
+        x = (xi[pivot] / lambda**power) x0 + xi with xi[pivot] set to 0 maps a deflated mode
+        back to a physical one.
+    """
+
+    x0: np.ndarray
+    pivot: int
+    removed: int
+    power: int
+
+    def expand(self, xi: np.ndarray, lam: complex) -> np.ndarray:
+        """Physical mode (n,) of a deflated mode xi (n,) with eigenvalue lam != 0."""
+        x = np.array(xi, dtype=complex if np.iscomplexobj(xi) or np.iscomplexobj(lam) else float)
+        a = x[self.pivot] / lam ** self.power
+        x[self.pivot] = 0.0
+        return x + a * self.x0
+
+    def chain(self, xi: np.ndarray) -> np.ndarray:
+        """y = z / xi[pivot] of a kernel vector xi of K~ (the drift's Jordan vector, K y = -B x0)."""
+        z = np.array(xi, dtype=float)
+        a = z[self.pivot]
+        z[self.pivot] = 0.0
+        return z / a
+
+
+def deflate(ops: Operators, x0: np.ndarray, pivot: int | None = None):
+    """Remove the exact zero eigenvalue(s) of the neutral mode x0 (K x0 = 0) from the pencil.
+
+    Write x = a x0 + z with z[pivot] = 0.  Then P(lambda) x = a lambda (lambda M + C) x0
+    + P(lambda) z, so det P = lambda det G, where G is P with its column ``pivot`` replaced by
+    (lambda M + C) x0, acting on xi = z + lambda a e_pivot: again a quadratic pencil, with every
+    eigenvalue of P except the neutral 0 (M~, C~, K~ are M, C, K with that column set to 0,
+    M x0 and C x0).  Undamped (C = 0): P x0 = lambda^2 M x0 and the column of K~ is M x0
+    (the double zero goes); overdamped (M = 0): the column of K~ is C x0.  Replacing one column
+    keeps the pencil as sparse and as well scaled as it was (an orthogonal complement would mix
+    the light torsion rows into all others and spoil the real parts of fast modes).
+
+    K~ is singular exactly where K y = -B x0 (B = C, or M undamped) is solvable: the drift
+    point, where the neutral eigenvalue becomes double; or where K gets a second null vector
+    (divergence: then the pivot component of the kernel vector vanishes).
+
+    Returns
+    -------
+    ops : Operators
+        The deflated pencil, shape (n, n) each.
+    deflation : Deflation
+    """
+    pivot = int(np.argmax(np.abs(x0[:ops.N + 1]))) if pivot is None else pivot
+    M, C, K = ops.M.copy(), ops.C.copy(), ops.K.copy()
+    if ops.inertial and ops.damped:
+        M[:, pivot], C[:, pivot], K[:, pivot] = 0.0, ops.M @ x0, ops.C @ x0
+        removed, power = 1, 1
+    elif ops.inertial:
+        M[:, pivot], K[:, pivot] = 0.0, ops.M @ x0
+        removed, power = 2, 2
+    else:
+        C[:, pivot], K[:, pivot] = 0.0, ops.C @ x0
+        removed, power = 1, 1
+    out = Operators(M=M, C=C, K=K, N=ops.N, inertial=ops.inertial, damped=ops.damped)
+    return out, Deflation(x0=x0, pivot=pivot, removed=removed, power=power)
+
+
+# -- spectra ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class OutOfPlaneSpectrum:
+    """Out-of-plane eigenvalues of a base state at N, checked against N2, the neutral removed.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray, shape (k,), complex
+        Finite eigenvalues (1/s) other than the neutral ones, least stable first.
+    modes : ndarray, shape (4 (N+1), k), complex
+        Modes (u2/L, phi1, phi3, n2 L^2/EI2) on the N grid, unit 2-norm.
+    N, N2 : int
+    drift : ndarray, shape (k,)
+        Relative distance to the nearest eigenvalue at N2.
+    trusted : ndarray of bool, shape (k,)
+        drift < drift_tol.
+    neutral_eigenvalues : ndarray, shape (m,)
+        The symmetry's eigenvalues (m = 0 without a neutral mode, 1 damped or overdamped, 2
+        undamped): exactly 0, by construction; they are no loss of stability.
+    neutral_mode : ndarray, shape (4 (N+1),) or None
+    neutral_residual : float
+        |K x0| / |K| for the analytic neutral mode (nan without one): a check of the operator.
+    drift_tol, rate, runtime_s : float
+        Trust threshold, 1/T (1/s), wall time.
+    """
+
+    eigenvalues: np.ndarray
+    modes: np.ndarray
+    N: int
+    N2: int
+    drift: np.ndarray
+    trusted: np.ndarray
+    neutral_eigenvalues: np.ndarray
+    neutral_mode: np.ndarray | None
+    neutral_residual: float
+    drift_tol: float
+    rate: float
+    runtime_s: float
+
+    @property
+    def trusted_eigenvalues(self) -> np.ndarray:
+        return self.eigenvalues[self.trusted]
+
+    def least_stable(self) -> tuple[complex, int]:
+        """The trusted eigenvalue of largest real part and its index (ties: larger |Im|)."""
+        idx = np.flatnonzero(self.trusted)
+        if idx.size == 0:
+            raise ValueError("no trusted eigenvalue: raise N")
+        lam = self.eigenvalues[idx]
+        best = idx[np.lexsort((-np.abs(lam.imag), -np.round(lam.real / self.rate, 10)))[0]]
+        return complex(self.eigenvalues[best]), int(best)
+
+
+def _pencil(scene: Scene, base: BaseState, pivot: int | None = None):
+    """(deflated or plain operators, Deflation or None, plain operators, pivot)."""
+    ops = operators(scene, base)
+    x0 = neutral_mode(scene, base)
+    if x0 is None:
+        return ops, None, ops, None
+    if pivot is None:
+        # the u2 column at the largest chord distance: replacing a displacement column keeps
+        # the light rotation (torsion) rows untouched, whose fast modes lose their real parts
+        # to rounding otherwise
+        pivot = int(np.argmax(np.abs(x0[:base.N + 1])))
+    dops, defl = deflate(ops, x0, pivot)
+    return dops, defl, ops, pivot
+
+
+def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = None,
+             N2: int | None = None, drift_tol: float = 1e-6) -> OutOfPlaneSpectrum:
+    """Out-of-plane spectrum about ``base`` (default: the scene's planar equilibrium).
+
+    Parameters
+    ----------
+    scene : Scene
+    base : BaseState, optional
+        Planar equilibrium at resolution N (re-solved at N2 for the drift test).
+    N, N2 : int, optional
+        Defaults ``scene.numerics.chebyshev_points`` (or base.N) and 1.5 N.
+    drift_tol : float
+        Largest relative drift of a trusted eigenvalue.
+
+    Returns
+    -------
+    OutOfPlaneSpectrum
+    """
+    t0 = time.perf_counter()
+    if base is None:
+        base = equilibrium(scene, N=N)
+    N2 = default_refinement(base.N) if N2 is None else N2
+    base2 = solve_at(scene, {}, base, N=N2)
+    rate = 1.0 / time_scale(scene)
+    dops, defl, ops, _ = _pencil(scene, base)
+    lam, V = eigenvalues(dops)
+    lam2, _ = eigenvalues(_pencil(scene, base2)[0], vectors=False)
+    d = drift(lam, lam2, rate)
+    res, x0, zeros = np.nan, None, np.zeros(0)
+    if defl is not None:
+        x0 = defl.x0
+        res = float(np.linalg.norm(ops.K @ x0) / np.linalg.norm(ops.K))
+        zeros = np.zeros(defl.removed, complex)
+        safe = np.where(np.abs(lam) > 0, lam, 1.0)
+        V = np.stack([defl.expand(V[:, j], safe[j]) for j in range(lam.size)], axis=1) \
+            if lam.size else V
+        V = V / np.linalg.norm(V, axis=0)
+    return OutOfPlaneSpectrum(eigenvalues=lam, modes=V, N=base.N, N2=N2, drift=d,
+                              trusted=d < drift_tol, neutral_eigenvalues=zeros,
+                              neutral_mode=x0, neutral_residual=res, drift_tol=drift_tol,
+                              rate=rate, runtime_s=time.perf_counter() - t0)
+
+
+# -- critical points ----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CriticalPoint3D:
+    """The first loss of stability over the in-plane and out-of-plane families.
+
+    Attributes
+    ----------
+    param, value, units, kind, frequency, error_estimate, runtime_s, N, N_coarse, value_coarse,
+    dimensionless, newton_iterations, residual
+        As in `rodstab.stability.CriticalPoint`; ``kind`` may also be ``drift`` (a real
+        eigenvalue through zero by way of the symmetry's neutral mode: onset of steady rotation
+        about the chord).
+    family : str
+        ``in-plane`` or ``out-of-plane``: the family that loses stability first.
+    mode : ndarray
+        Critical mode at N_coarse (in-plane: 5 blocks; out-of-plane: 4 blocks u2, phi1, phi3,
+        n2; for ``drift`` the generalized vector y of K y = -C x0, the shape change that comes
+        with the rotation).
+    other : Mapping
+        The other family's first loss (``value``, ``kind``, ``frequency``), or
+        ``{"value": None, "reason": ...}`` when it has none before the first one (e.g. the
+        planar branch ends at the in-plane fold first).
+    """
+
+    param: str
+    value: float
+    units: str
+    kind: str
+    family: str
+    frequency: float
+    error_estimate: float
+    runtime_s: float
+    N: int
+    N_coarse: int
+    value_coarse: float
+    dimensionless: float
+    newton_iterations: int
+    residual: float
+    mode: np.ndarray = field(repr=False)
+    other: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.kind not in KINDS_3D:
+            raise ValueError(f"kind must be one of {KINDS_3D}, got {self.kind!r}")
+        if self.family not in FAMILIES:
+            raise ValueError(f"family must be one of {FAMILIES}, got {self.family!r}")
+
+    def to_json(self) -> dict:
+        """The `rodstab critical` JSON keys, with ``family`` and the other family's result."""
+        return {"param": self.param, "value": self.value, "units": self.units, "kind": self.kind,
+                "family": self.family, "frequency": self.frequency,
+                "error_estimate": self.error_estimate, "runtime_s": self.runtime_s,
+                "N": self.N, "other_family": dict(self.other)}
+
+
+class _OutBranch:
+    """Planar base states along one load (dimensionless p) and their deflated out-of-plane
+    operators.
+
+    Duck-types the branch of `rodstab.stability.bifurcation` (``ops``, ``dops``) so that its
+    Hopf and flutter defining systems are reused unchanged.
+    """
+
+    def __init__(self, scene: Scene, param: str, N: int, start: BaseState | None = None):
+        self.scene, self.param, self.N = scene, param, N
+        self.scale = load_scale(scene, param)
+        first = start if start is not None else equilibrium(scene, N=N)
+        if first.N != N:
+            first = solve_at(scene, {}, first, N=N)
+        self.cache: dict[float, BaseState] = {first.params[param] / self.scale: first}
+        self.pivot = _pencil(scene, first)[3]
+
+    def state(self, p: float) -> BaseState:
+        if p in self.cache:
+            return self.cache[p]
+        near = min(self.cache, key=lambda k: abs(k - p))
+        # natural-parameter Newton: a failure means the planar branch ended at a fold
+        st = solve_at(self.scene, {self.param: p * self.scale}, self.cache[near], N=self.N)
+        if np.max(np.abs(st.theta - self.cache[near].theta)) > 0.3:
+            # Newton past the fold can land on a far-away branch (another mode): not ours
+            raise ConvergenceError("planar branch jumped (past a fold)", time=None,
+                                   iteration=st.newton_iterations, residual=st.residual)
+        if len(self.cache) > 64:
+            self.cache.pop(next(iter(self.cache)))
+        self.cache[p] = st
+        return st
+
+    def pencil(self, p: float):
+        return _pencil(self.scene, self.state(p), self.pivot)
+
+    def ops(self, p: float) -> Operators:
+        return self.pencil(p)[0]
+
+    def dops(self, p: float):
+        h = 1e-6 * max(1.0, abs(p))
+        a, b = self.ops(p + h), self.ops(p - h)
+        return (a.K - b.K) / (2 * h), (a.C - b.C) / (2 * h)
+
+
+class _OutTracker:
+    """Trusted out-of-plane spectra (neutral mode removed) along a load, at N and N2."""
+
+    def __init__(self, scene, param, N, N2, drift_tol, start=None):
+        self.lo = _OutBranch(scene, param, N, start)
+        self.hi = _OutBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
+        self.rate = 1.0 / time_scale(scene)
+        self.drift_tol = drift_tol
+        self.scene = scene
+
+    def spectrum(self, p, with_fine: bool = False):
+        lam, V = eigenvalues(self.lo.ops(p))
+        lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
+        ok = drift(lam, lam2, self.rate) < self.drift_tol
+        if not with_fine:
+            return lam[ok], V[:, ok]
+        near = lam2[np.argmin(np.abs(lam[ok][:, None] - lam2[None, :]), axis=1)] \
+            if lam2.size else lam[ok]
+        return lam[ok], V[:, ok], near
+
+    def growth(self, p):
+        """(growth, eigenvalue, deflated mode): the largest Re(lambda) T both resolutions show.
+
+        The relative drift test trusts a weakly damped torsion mode (~1e3 rad/s) whose real
+        part, ~1e-8 of its modulus, is not resolved at N = 32; an instability is only taken
+        where the nearest eigenvalue at N2 shows it too (and above ~1e-9 |lambda| of rounding).
+        """
+        lam, V, near = self.spectrum(p, with_fine=True)
+        if lam.size == 0:
+            raise ConvergenceError("no trusted out-of-plane eigenvalue; raise N", time=None,
+                                   iteration=0, residual=np.inf)
+        g = (np.minimum(lam.real, near.real) - 1e-9 * np.abs(lam)) / self.rate
+        k = int(np.argmax(g))
+        return g[k], lam[k], V[:, k]
+
+
+def _unstable(g: float) -> bool:
+    return g > 1e-7
+
+
+def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
+    """Real crossing of the deflated pencil: K~ xi = 0, c . xi = 1 (unknowns xi, p).
+
+    With a neutral mode K~ xi = 0 reads K z = -a B x0 (a = xi[pivot], z = xi with that entry
+    zeroed): for a != 0 this is the drift condition (K y = -B x0 solvable, y = z / a: a Jordan
+    chain on the neutral mode), for a = 0 a second null vector of K (divergence).  Without a
+    neutral mode it is K x = 0.
+    """
+    n = x_guess.size
+    c = x_guess / (x_guess @ x_guess)
+
+    def fun(z):
+        x, p = z[:n], z[n]
+        o = branch.ops(p)
+        dK, _ = branch.dops(p)
+        F = np.concatenate([o.K @ x, [c @ x - 1.0]])
+        J = np.zeros((n + 1, n + 1))
+        J[:n, :n] = o.K
+        J[:n, n] = dK @ x
+        J[n, :n] = c
+        return F, J
+
+    z, its, res = bifurcation._newton(fun, np.concatenate([x_guess, [p0]]))
+    xi, p = z[:n], z[n]
+    defl = branch.pencil(p)[1]
+    if defl is not None and abs(xi[defl.pivot]) > 1e-6 * np.linalg.norm(xi):
+        mode, kind = defl.chain(xi), "drift"
+    else:
+        mode, kind = xi, "divergence"
+    return {"p": p, "frequency": 0.0, "mode": mode, "xi": xi, "iterations": its,
+            "residual": res, "kind": kind}
+
+
+def _real_vector(v: np.ndarray) -> np.ndarray:
+    k = int(np.argmax(np.abs(v)))
+    r = (v * np.exp(-1j * np.angle(v[k]))).real
+    return r / np.linalg.norm(r)
+
+
+def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 6):
+    """Narrow [p_a stable, p_b unstable], classify and solve the defining system."""
+    for _ in range(bisections):
+        mid = 0.5 * (p_a + p_b)
+        if _unstable(tracker.growth(mid)[0]):
+            p_b = mid
+        else:
+            p_a = mid
+    g_a, lam_a, _ = tracker.growth(p_a)
+    g_b, lam_b, x_b = tracker.growth(p_b)
+    p0 = p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300)
+    branch = tracker.lo
+    o = branch.ops(p_b)
+    if abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate):
+        return _real_system(branch, _real_vector(x_b), p0)
+    if o.damped or not o.inertial:
+        out = bifurcation._hopf(branch, x_b, abs(lam_b.imag), p0)
+        out["kind"] = "hopf"
+        return out
+    # undamped: the two real mu = w^2 that merge (as in bifurcation._locate)
+    mu_b = -(lam_b ** 2)
+    lam, V = tracker.spectrum(p_a)
+    mu = -(lam ** 2)
+    pos = np.flatnonzero(lam.imag > 0)
+    pair = pos[np.argsort(np.abs(mu[pos] - mu_b.real))[:2]]
+    m1, m2 = mu[pair].real
+    gA, gB = (m1 - m2) ** 2, -4.0 * mu_b.imag ** 2
+    p0 = p_a + (p_b - p_a) * gA / (gA - gB)
+    mu0 = 0.5 * (m1 + m2)
+    x0 = _real_vector(V[:, pair[0]])
+    ob = branch.ops(p0)
+    A = ob.K - mu0 * ob.M
+    c = x0 / (x0 @ x0)
+    y0 = np.linalg.lstsq(np.vstack([A, c]), np.concatenate([ob.M @ x0, [0.0]]), rcond=None)[0]
+    out = bifurcation._flutter(branch, x0, y0, mu0, p0)
+    out["kind"] = "flutter"
+    return out
+
+
+def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: float):
+    """Step the load from p until an out-of-plane eigenvalue is unstable at both resolutions.
+
+    Returns (p_stable, p_unstable) or (p_last, None) with a reason when the planar branch ends
+    (fold) or load_max is passed first.
+    """
+    g, _, _ = tracker.growth(p)
+    if _unstable(g):
+        return None, p, "unstable out of plane at the start of the sweep"
+    while True:
+        p_new = p + h
+        if p_new > load_max:
+            return p, None, f"stable out of plane up to {load_max * tracker.lo.scale:.6g}"
+        try:
+            g_new, _, _ = tracker.growth(p_new)
+        except ConvergenceError:
+            if h > 1e-3 * max(1.0, p):
+                h *= 0.25
+                continue
+            return p, None, (f"the planar branch ends (fold) near {p * tracker.lo.scale:.6g} "
+                             f"before any out-of-plane loss")
+        if _unstable(g_new):
+            return p, p_new, ""
+        p, h = p_new, min(1.25 * h, max_step)
+
+
+def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int | None = None,
+                               N_refine: int | None = None, step: float = 1.0,
+                               max_step: float = 8.0, load_max: float = 2000.0,
+                               drift_tol: float = 1e-6) -> CriticalPoint3D:
+    """First out-of-plane loss of stability of the planar branch as a follower load grows.
+
+    The sweep follows the least stable trusted out-of-plane eigenvalue (neutral mode deflated)
+    from zero load; the crossing is classified (``hopf``, ``flutter``, ``divergence``,
+    ``drift``) and located by Newton on its defining system, then again at ``N_refine``.
+    Parameters are those of `rodstab.stability.critical_load`.
+
+    Raises
+    ------
+    ConvergenceError
+        When the planar branch ends at a fold, or ``load_max`` is reached, before any
+        out-of-plane eigenvalue crosses, or when the state is already unstable at zero load.
+    """
+    t0 = time.perf_counter()
+    param = bifurcation.default_param(scene) if param is None else param
+    if param not in bifurcation.UNITS:
+        raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
+    N = scene.numerics.chebyshev_points if N is None else N
+    N_refine = N + 16 if N_refine is None else N_refine
+    scene0 = scene.with_values(**{f"loads.{param}": 0.0})
+    tracker = _OutTracker(scene0, param, N, default_refinement(N), drift_tol)
+    p_a, p_b, reason = _sweep(tracker, 0.0, step, max_step, load_max)
+    if p_b is None or p_a is None:
+        raise ConvergenceError(reason, time=None, iteration=0, residual=0.0)
+    found = _locate_out(tracker, p_a, p_b)
+    scale = tracker.lo.scale
+    # refinement: the same search in a narrow bracket at N_refine
+    fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine), drift_tol,
+                          start=tracker.lo.state(p_a))
+    width = max(abs(p_b - p_a), 1e-3 * max(1.0, found["p"]))
+    lo, hi = found["p"] - width, found["p"] + width
+    for _ in range(8):
+        if not _unstable(fine_tr.growth(lo)[0]) and _unstable(fine_tr.growth(hi)[0]):
+            break
+        width *= 2.0
+        lo, hi = max(p_a - width, 0.0), found["p"] + width
+    fine = _locate_out(fine_tr, lo, hi)
+    if fine["kind"] != found["kind"]:
+        raise ConvergenceError(f"{found['kind']} at N = {N} but {fine['kind']} at "
+                               f"N = {N_refine}", time=None, iteration=0, residual=0.0)
+    return CriticalPoint3D(param=param, value=float(fine["p"] * scale),
+                           units=bifurcation.UNITS[param], kind=found["kind"],
+                           family="out-of-plane", frequency=float(fine["frequency"]),
+                           error_estimate=float(abs(fine["p"] - found["p"]) * scale),
+                           runtime_s=time.perf_counter() - t0, N=N_refine, N_coarse=N,
+                           value_coarse=float(found["p"] * scale),
+                           dimensionless=float(fine["p"]),
+                           newton_iterations=int(found["iterations"]),
+                           residual=float(found["residual"]), mode=found["mode"])
+
+
+def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = None,
+                     N_refine: int | None = None, **kwargs) -> CriticalPoint3D:
+    """First loss of stability over both families (in-plane and out-of-plane).
+
+    The in-plane family is `rodstab.stability.critical_load`; the out-of-plane family is
+    searched along the same planar branch up to that load (`critical_load_out_of_plane`).
+
+    Parameters
+    ----------
+    scene : Scene
+    param : str, optional
+        ``follower_density`` or ``tip_follower`` (default as `critical_load`).
+    N, N_refine : int, optional
+        Chebyshev degrees of the search and the refinement (default N + 16).
+    **kwargs
+        ``step``, ``max_step``, ``load_max``, ``drift_tol`` as in `critical_load`.
+
+    Returns
+    -------
+    CriticalPoint3D
+        ``family`` is the family that goes first; ``other`` the other family's result.
+    """
+    t0 = time.perf_counter()
+    param = bifurcation.default_param(scene) if param is None else param
+    N = scene.numerics.chebyshev_points if N is None else N
+    ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine, **kwargs)
+    load_max = kwargs.get("load_max", 2000.0)
+    rest = {k: v for k, v in kwargs.items() if k != "load_max"}
+    try:
+        oop = critical_load_out_of_plane(scene, param, N=N, N_refine=N_refine,
+                                         load_max=min(load_max, 1.001 * ip.dimensionless),
+                                         **rest)
+        reason = ""
+    except ConvergenceError as exc:
+        oop, reason = None, str(exc)
+    ip_json = {"family": "in-plane", "value": ip.value, "kind": ip.kind,
+               "frequency": ip.frequency}
+    if oop is not None and oop.value < ip.value:
+        fields_ = dict(oop.__dict__)
+        fields_.update(other=ip_json, runtime_s=time.perf_counter() - t0)
+        return CriticalPoint3D(**fields_)
+    other = ({"family": "out-of-plane", "value": oop.value, "kind": oop.kind,
+              "frequency": oop.frequency} if oop is not None
+             else {"family": "out-of-plane", "value": None, "reason": reason})
+    return CriticalPoint3D(param=ip.param, value=ip.value, units=ip.units, kind=ip.kind,
+                           family="in-plane", frequency=ip.frequency,
+                           error_estimate=ip.error_estimate, runtime_s=time.perf_counter() - t0,
+                           N=ip.N, N_coarse=ip.N_coarse, value_coarse=ip.value_coarse,
+                           dimensionless=ip.dimensionless, newton_iterations=ip.newton_iterations,
+                           residual=ip.residual, mode=ip.mode, other=other)
+
+
+# -- the load-free question ---------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class LoadFreeStability:
+    """Where the load-free planar buckled state is stable in 3D, for several GJ/EI.
+
+    Attributes
+    ----------
+    ratios : ndarray, shape (k,)
+        GJ / EI values.
+    end_to_end_critical : ndarray, shape (k,)
+        L_ee/L below which the planar state is unstable out of plane (nan: stable over the whole
+        scanned range).  The planar state is stable in 3D for end_to_end in (critical, 1).
+    error_estimate : ndarray, shape (k,)
+        |critical(N) - critical(N + 16)|.
+    kind : ndarray of str, shape (k,)
+        ``divergence`` (a second null vector of K besides the neutral rotation: the onset of a
+        non-planar static state) for each crossing found.
+    scanned : tuple of float
+        (lowest, highest) end_to_end scanned.
+    N : int
+    runtime_s : float
+    """
+
+    ratios: np.ndarray
+    end_to_end_critical: np.ndarray
+    error_estimate: np.ndarray
+    kind: np.ndarray
+    scanned: tuple
+    N: int
+    runtime_s: float
+
+    def to_json(self) -> dict:
+        return {"ratios": self.ratios.tolist(),
+                "end_to_end_critical": [None if np.isnan(v) else float(v)
+                                        for v in self.end_to_end_critical],
+                "error_estimate": self.error_estimate.tolist(), "kind": self.kind.tolist(),
+                "scanned": list(self.scanned), "N": self.N, "runtime_s": self.runtime_s}
+
+
+def _static_scene(scene: Scene, ratio: float) -> Scene:
+    """The scene with no load, no drag and GJ = ratio EI2: the conservative static question.
+
+    Inertia only sets the time scale of K v = mu M v, not the sign of mu; a massless scene
+    gets a unit mass for that reason.
+    """
+    rod = scene.rod
+    mass = rod.mass_per_length if rod.mass_per_length > 0 else 1.0
+    d = scene.to_dict()
+    d["rod"].update(torsional_stiffness=float(ratio * rod.EI2), mass_per_length=mass)
+    d["loads"].update(follower_density=0.0, tip_follower=0.0)
+    d["drag"]["law"] = "none"
+    from ..scene import scene_from_dict
+    return scene_from_dict(d)
+
+
+def _min_mu(scene: Scene, base: BaseState) -> float:
+    """Smallest mu = -lambda^2 (neutral removed) of the conservative problem, in units 1/T^2."""
+    dops = _pencil(scene, base)[0]
+    lam, _ = eigenvalues(dops, vectors=False)
+    T = time_scale(scene)
+    mu = -(lam ** 2) * T * T
+    return float(np.min(mu.real))
+
+
+def _critical_e(scene: Scene, N: int, e_grid: np.ndarray, xtol: float):
+    from scipy.optimize import brentq
+    states: dict[float, BaseState] = {}
+    first = equilibrium(scene.with_values(**{"prestress.end_to_end": float(e_grid[0])}), N=N)
+    states[float(e_grid[0])] = first
+
+    def base_at(e):
+        near = min(states, key=lambda k: abs(k - e))
+        if e == near:
+            return states[near]
+        from .base_state import continuation
+        st = continuation(scene.with_values(**{"prestress.end_to_end": e}), "end_to_end", e,
+                          states[near])
+        states[e] = st
+        return st
+
+    def f(e):
+        e = float(e)
+        return _min_mu(scene.with_values(**{"prestress.end_to_end": e}), base_at(e))
+
+    prev_e, prev_f = float(e_grid[0]), f(e_grid[0])
+    if prev_f < 0:
+        return float(e_grid[0])  # unstable already at the top of the scan
+    for e in e_grid[1:]:
+        fe = f(e)
+        if fe < 0:
+            return brentq(f, float(e), prev_e, xtol=xtol, rtol=1e-13)
+        prev_e, prev_f = float(e), fe
+    return np.nan
+
+
+def load_free_stability(scene: Scene, ratios: Sequence[float] = (0.2, 0.5, 0.8, 1.0, 2.0), *,
+                        N: int = 40, N_refine: int | None = None, e_min: float = 0.05,
+                        e_max: float = 0.98, e_step: float = 0.04,
+                        xtol: float = 1e-10) -> LoadFreeStability:
+    """Over which pre-stress range is the load-free planar buckled rod stable in 3D?
+
+    For each GJ/EI ratio the planar equilibrium (first symmetric mode, no load) is followed in
+    end_to_end from ``e_max`` down to ``e_min`` and the smallest out-of-plane mu = w^2 of the
+    conservative problem (neutral rotation removed) is watched; its first zero, located by
+    Brent's method on mu(e), is where the planar state loses stability out of plane.
+
+    Parameters
+    ----------
+    scene : Scene
+        Rod (EI1 = EI2 isotropic or not) and ends (clamped or pinned at both ends).
+    ratios : sequence of float
+        GJ / EI2 values.
+    N, N_refine : int
+        Chebyshev degrees; the critical value is taken at N_refine (default N + 16) and the
+        difference to N is the error estimate.
+    e_min, e_max, e_step : float
+        The scan in end_to_end.
+
+    Returns
+    -------
+    LoadFreeStability
+    """
+    t0 = time.perf_counter()
+    if any(k not in ("clamped", "pinned") for k in (scene.ends.left, scene.ends.right)):
+        raise SceneError("ends", "the load-free pre-stress question needs both ends clamped or "
+                                 f"pinned, got {scene.ends.left}-{scene.ends.right}")
+    N_refine = N + 16 if N_refine is None else N_refine
+    grid = np.arange(e_max, e_min - 1e-12, -abs(e_step))
+    crit, err, kinds = [], [], []
+    for r in ratios:
+        sc = _static_scene(scene, float(r))
+        c1 = _critical_e(sc, N, grid, xtol)
+        if np.isnan(c1):
+            crit.append(np.nan), err.append(np.nan), kinds.append("none")
+            continue
+        # the fine location starts its scan just above the coarse one
+        fine_grid = np.array([min(e_max, c1 + 2 * abs(e_step)), c1 + 1e-3 * abs(e_step) - 0.0])
+        fine_grid = np.concatenate([[e_max], fine_grid[fine_grid < e_max],
+                                    [max(e_min, c1 - 2 * abs(e_step))]])
+        c2 = _critical_e(sc, N_refine, fine_grid, xtol)
+        crit.append(c2), err.append(abs(c2 - c1)), kinds.append("divergence")
+    return LoadFreeStability(ratios=np.asarray(ratios, float), end_to_end_critical=np.array(crit),
+                             error_estimate=np.array(err), kind=np.array(kinds),
+                             scanned=(float(grid[-1]), float(grid[0])), N=N_refine,
+                             runtime_s=time.perf_counter() - t0)

@@ -1,0 +1,246 @@
+"""Study: which 3D motion the prestressed clamped-clamped rod settles into (issue 6).
+
+Physics: the Table 1 rod, clamped at both ends on the e3 axis, pre-buckled to L_ee/L in the
+(e1, e3) plane, under a compressive follower density F with Stokes drag, started from its planar
+static state (or, past the in-plane fold, from the unloaded pre-stressed state with F applied at
+t = 0) plus a small 3D disturbance (``perturbation.plane = "both"``: an in-plane shape change and
+an out-of-plane velocity field).  All 12 unknowns per node are solved.  Over the second half of
+each run the mid-span point's position in the cross-plane (R1, R2) decides the regime:
+
+* ``planar static``: no motion left, out-of-plane excursion below 1e-3 L;
+* ``planar beating``: in-plane oscillation, out-of-plane excursion below 1e-3 L;
+* ``swirling``: the mid-span angle about the chord turns by more than pi at a roughly constant
+  distance (a rigid-like rotation about the chord: the drift of `rodstab.stability.outofplane`);
+* ``flipping``: R1 changes sign with the rod dwelling near the two mirror buckled states;
+* ``non-planar steady`` / ``non-planar oscillation``: out of the plane, still or moving.
+
+The spectral out-of-plane thresholds (`critical_load_3d`) are computed at each L_ee/L of the map
+and compared with the simulated regimes.  Frequencies: the dominant frequency of R1(L/2) (Hz)
+for beating, the rotation rate Omega / 2 pi (Hz) for swirling.  Run time: quick (32 nodes,
+dt = 0.01 s, 20 s, 3 x 3 map) ~2.5 min; full (48 nodes, dt = 0.01 s, 40 s, 5 x 5 map) ~25 min.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import dominant_frequency
+from ..errors import ConvergenceError
+from ..sim import RecordSpec, simulate
+from .common import Claim, paper_scene, write_csv
+
+NAME = "regimes3d"
+REGIMES = ("planar static", "planar beating", "swirling", "flipping", "non-planar steady",
+           "non-planar oscillation", "failed")
+
+
+def numerics(quick: bool) -> dict:
+    if quick:
+        return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
+                "F": (6.0, 9.0, 13.0), "chebyshev": 40}
+    return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
+            "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40}
+
+
+def non_planarity(shapes: np.ndarray) -> float:
+    """Largest distance (m) of the centrelines (n, N + 1, 3) from the plane through the chord
+    (e3) and each shape's mid-span point: zero for a planar shape turned about the chord (the
+    neutral rotation leaves the rod planar, in a turned plane)."""
+    if shapes.size == 0:
+        return float("nan")
+    mid = shapes[:, shapes.shape[1] // 2, :]
+    a = np.arctan2(mid[:, 1], mid[:, 0])
+    normal = np.stack([-np.sin(a), np.cos(a)], axis=1)
+    return float(np.max(np.abs(np.einsum("tnk,tk->tn", shapes[:, :, :2], normal))))
+
+
+def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float) -> dict:
+    """Regime of one run from the mid-span track over the second half.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+    mid : ndarray, shape (n, 3)
+        Mid-span position (m).
+    out_of_plane : ndarray, shape (n,)
+        Non-planarity (m) at the same times, or a larger bound (e.g. the largest |R2|).
+
+    Returns
+    -------
+    dict
+        ``regime``, ``frequency_hz`` (beating / flipping: dominant frequency of R1; swirling:
+        rotation rate; None when still), ``rotation_turns`` (mid-span turns about the chord over
+        the window), ``out_of_plane_max`` (m), ``inplane_amplitude`` (m).
+    """
+    w = t >= 0.5 * t[-1]
+    tw = t[w]
+    # coordinates in the plane turned to the mean mid-span direction (the neutral rotation
+    # leaves a planar state in a turned plane)
+    a0 = np.arctan2(np.mean(mid[w, 1]), np.mean(mid[w, 0]))
+    x = np.cos(a0) * mid[w, 0] + np.sin(a0) * mid[w, 1]
+    y = -np.sin(a0) * mid[w, 0] + np.cos(a0) * mid[w, 1]
+    r = np.hypot(x, y)
+    ang = np.unwrap(np.arctan2(y, x))
+    turns = (ang[-1] - ang[0]) / (2 * np.pi)
+    oop = float(np.max(out_of_plane[w]))  # non-planarity over the window
+    amp = float(0.5 * (x.max() - x.min()))
+    moving = float(np.max(np.abs(np.diff(mid[w], axis=0)))) / max(np.diff(tw).min(), 1e-12)
+    still = moving < 1e-4 * L
+    res = {"rotation_turns": float(turns), "out_of_plane_max": oop, "inplane_amplitude": amp,
+           "frequency_hz": None}
+    if abs(turns) > 0.5 and np.std(r) < 0.2 * np.mean(r):
+        res.update(regime="swirling", frequency_hz=float(abs(turns) / (tw[-1] - tw[0])))
+        return res
+    if oop < 1e-3 * L:
+        if still or amp < 1e-4 * L:
+            res["regime"] = "planar static"
+        else:
+            res.update(regime="planar beating", frequency_hz=dominant_frequency(tw, x))
+        return res
+    crossings = np.count_nonzero(np.diff(np.sign(x)) != 0)
+    dwell = np.mean(np.abs(x) > 0.7 * np.max(np.abs(x)))
+    if crossings >= 2 and dwell > 0.5:
+        res.update(regime="flipping", frequency_hz=dominant_frequency(tw, x))
+    elif still:
+        res["regime"] = "non-planar steady"
+    else:
+        res.update(regime="non-planar oscillation", frequency_hz=dominant_frequency(tw, x))
+    return res
+
+
+def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
+    """One 3D run of the map and its classification (numbers only)."""
+    sc = paper_scene(e, F).with_values(**{"perturbation.plane": "both",
+                                          "perturbation.amplitude": amplitude})
+    L = sc.rod.length
+    te = num["t_end"]
+    shapes_at = tuple(te - k * 0.5 for k in range(8, -1, -1))
+    rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L,), shapes_at=shapes_at,
+                     out_of_plane=True, closure=True)
+    t0 = time.perf_counter()
+    try:
+        tr = simulate(sc, t_end=te, dt=num["dt"], nodes=num["nodes"], planar=False, record=rec)
+        failure = None
+    except ConvergenceError as exc:
+        tr, failure = exc.partial, str(exc)
+    out = {"end_to_end": e, "F": F, "runtime_s": time.perf_counter() - t0, "failure": failure,
+           "initial_state": tr.settings.get("initial_state", "")}
+    if failure is not None and (tr is None or tr.t.size < 10):
+        out.update(regime="failed", frequency_hz=None, rotation_turns=0.0,
+                   out_of_plane_max=float("nan"), inplane_amplitude=float("nan"))
+        return out
+    mid = tr.records["positions"][:, 0, :]
+    shapes = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
+    # planarity from the late shapes, about their own plane through the chord
+    npl = non_planarity(shapes)
+    bound = np.where(tr.t >= 0.5 * tr.t[-1], npl, np.inf) if np.isfinite(npl) else \
+        tr.records["out_of_plane"]
+    out.update(classify(tr.t, mid, bound, L))
+    if failure is not None:
+        out["regime"] = "failed"
+    out["closure_max"] = float(np.max(tr.records["closure"]))
+    out["_shapes"] = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
+    out["_track"] = (tr.t, mid)
+    return out
+
+
+def thresholds(end_to_end, N: int) -> list[dict]:
+    """Spectral first loss of stability over both families at each L_ee/L (Stokes)."""
+    from ..stability.outofplane import critical_load_3d
+    rows = []
+    for e in end_to_end:
+        try:
+            cp = critical_load_3d(paper_scene(e, 0.0), N=N)
+            rows.append({"end_to_end": e, "value": cp.value, "family": cp.family,
+                         "kind": cp.kind, "other": dict(cp.other)})
+        except ConvergenceError as exc:
+            rows.append({"end_to_end": e, "value": None, "family": None, "kind": None,
+                         "other": {"error": str(exc)}})
+    return rows
+
+
+def run(quick: bool, out: Path) -> dict:
+    """Regime map, thresholds, representative 3D shapes; returns numbers and claims."""
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    num = numerics(quick)
+    crit = thresholds(num["end_to_end"], num["chebyshev"])
+    cases = [run_case(e, F, num) for e in num["end_to_end"] for F in num["F"]]
+    write_csv(out / "regimes3d.csv",
+              ["L_ee_over_L", "F_N_per_m", "regime", "frequency_hz", "rotation_turns",
+               "out_of_plane_max_m", "inplane_amplitude_m", "closure_max", "runtime_s",
+               "failure"],
+              [(c["end_to_end"], c["F"], c["regime"], c["frequency_hz"] or 0.0,
+                c["rotation_turns"], c["out_of_plane_max"], c["inplane_amplitude"],
+                c.get("closure_max", float("nan")), c["runtime_s"], c["failure"] or "")
+               for c in cases])
+    outputs = [str(out / "regimes3d.csv")]
+    notes = []
+    try:
+        from ..plots.threed import plot_regime_map, plot_shapes_3d
+        outputs.append(str(plot_regime_map(cases, crit, out / "regimes3d_map.png")))
+        reps = {}
+        for c in cases:
+            reps.setdefault(c["regime"], c)
+        for regime, c in reps.items():
+            if c.get("_shapes") is not None and len(c["_shapes"]):
+                name = regime.replace(" ", "_")
+                outputs.append(str(plot_shapes_3d(
+                    c["_shapes"], out / f"regimes3d_{name}.png",
+                    f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
+    except ImportError as exc:  # matplotlib missing: numbers only
+        notes.append(f"plots skipped: {exc}")
+    claims = _claims(cases, crit)
+    numbers = {"map": [{k: v for k, v in c.items() if not k.startswith("_")} for c in cases],
+               "thresholds": crit, "numerics": num}
+    return {"name": NAME, "claims": claims, "numbers": numbers, "outputs": outputs,
+            "notes": notes, "runtime_s": time.perf_counter() - t_all}
+
+
+def _claims(cases, crit) -> list:
+    by_e = {}
+    for c in cases:
+        by_e.setdefault(c["end_to_end"], []).append(c)
+    agree, total, text = 0, 0, []
+    for row in crit:
+        e, v = row["end_to_end"], row["value"]
+        if v is None:
+            continue
+        for c in by_e.get(e, []):
+            if c["regime"] == "failed":
+                continue
+            total += 1
+            # below the first loss (either family) the planar state is expected to survive
+            expected_still = c["F"] < v
+            still = c["regime"] == "planar static"
+            swirl_expected = row["family"] == "out-of-plane" and row["kind"] == "drift" \
+                and c["F"] > v and c["F"] < (row["other"].get("value") or np.inf)
+            ok = (still == expected_still) and (not swirl_expected or c["regime"] == "swirling")
+            agree += ok
+        text.append(f"{e}: first loss {row['family']} {row['kind']} at {v:.4f} N/m")
+    swirls = [f"({c['end_to_end']}, {c['F']}): {c['frequency_hz']:.3f} Hz" for c in cases
+              if c["regime"] == "swirling"]
+    return [
+        Claim("The planar buckled state first loses stability out of its plane at large slack "
+              "(a drift: steady rotation about the chord), in its plane (fold) at small slack",
+              "not in the paper (planar perturbations only); PRE 2021 reports swirling",
+              "; ".join(swirls) or "no swirling run", "; ".join(text),
+              "confirmed" if total and agree == total else "partly",
+              f"{agree}/{total} runs match the spectral prediction (static below the first "
+              f"loss, swirling between an out-of-plane drift and the in-plane fold)"),
+    ]
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import argparse
+    import json
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default="out/regimes3d")
+    a = ap.parse_args()
+    res = run(a.quick, Path(a.out))
+    print(json.dumps({k: v for k, v in res.items() if k != "claims"}, indent=1, default=str))
+    print(json.dumps(res["claims"], indent=1, default=str))
