@@ -4,7 +4,7 @@ The semi-discrete box scheme is M ydot + G(y) = 0 with M = dR/dydot, constant, a
 derivative J = dR/dy from `RodOperator.jacobians`.  About a rest state y* the perturbations obey
 M dy' + J dy = 0, so the discrete spectrum is the finite part of the pencil (-J, M): the
 eigenvalues the time integrator would reproduce as dt -> 0.  Boundary rows hold their
-components at zero (velocity conditions).
+components at zero; a held right end is held by position, as in the integrator.
 
 The spectral module's eigenvalues are checked against these (same scene, same base state): they
 must agree to the simulator's O(h^2) discretisation error.
@@ -17,7 +17,10 @@ import scipy.linalg
 from ..scene import Scene
 from .banded import BandedSystem
 from .discrete import boundary_components
+from .closure import SpatialClamp
 from .integrator import operator_for
+
+HELD = ("clamped", "pinned")
 
 # Transverse in-plane subset (v1, w2, f1, k2): about a straight rod with no axial force it
 # decouples from the axial unknowns, whose inextensible tension is otherwise undetermined.
@@ -25,7 +28,7 @@ TRANSVERSE_IN_PLANE = np.array([0, 4, 6, 10])
 
 
 def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
-                      space_weight: float = 0.5) -> np.ndarray:
+                      space_weight: float = 0.5, held: str = "position") -> np.ndarray:
     """Finite eigenvalues lambda (1/s) of the linearised discrete rod, sorted by imaginary part.
 
     Parameters
@@ -37,6 +40,9 @@ def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
     comps : ndarray of int
         Unknowns kept (e.g. `rodstab.sim.discrete.PLANAR` or `TRANSVERSE_IN_PLANE`); the
         equations kept are the same indices, and each end holds the kept components of its kind.
+    held : {"position", "velocity"}
+        How a clamped or pinned right end (with a held left end) is held: by the reconstructed
+        end position and angle, as the time integrator does (default), or by its velocities.
     """
     nodes = y_rest.shape[0]
     op = operator_for(scene, nodes, space_weight)
@@ -56,6 +62,23 @@ def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
     nb = nc // 2
     M[:nb] = 0.0
     M[-nb:] = 0.0
+    if held == "position" and scene.ends.left in HELD and scene.ends.right in HELD:
+        # as in the time integrator: the right end's velocity rows become the linearised
+        # condition that the reconstructed end stays on the clamp (rodstab.sim.closure)
+        clamp = SpatialClamp(op.h, space_weight, scene.ends.right == "clamped")
+        G = clamp.jacobian(y_rest[:, 9:12], np.eye(3), np.zeros(3))   # rows R1 R2 R3 (e1 e2 e3)
+        rcols3 = [c for c in boundary_components(scene.ends.right, planar=False) if c in pos]
+        n = system.n
+        for j, c in enumerate(rcols3):
+            if c >= 6:
+                continue
+            row = n - nb + j
+            J[row] = 0.0
+            for k in range(3):       # curvature components kept in the subset
+                if 9 + k in pos:
+                    J[row, pos[9 + k]::nc] = G[c, k::3]
+    elif held not in ("position", "velocity"):
+        raise ValueError(f"held must be 'position' or 'velocity', got {held!r}")
     lam = scipy.linalg.eigvals(-J, M)
     lam = lam[np.isfinite(lam)]
     return lam[np.argsort(lam.imag)]
