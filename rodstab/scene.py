@@ -29,12 +29,22 @@ END_KINDS = ("clamped", "pinned", "free")
 DRAG_LAWS = ("none", "stokes", "morrison")
 PLANES = ("in", "out", "both")
 
+# Upper bounds of the grid sizes and of a time run's length: far beyond any useful value, low
+# enough that a typo (nodes = 64000000) fails at once instead of exhausting memory or time.
+MAX_NODES = 100_000
+MAX_CHEBYSHEV = 4096
+MAX_NEWTON_ITER = 10_000
+MAX_STEPS = 1e8
+
 
 def _number(key: str, value: Any, *, low: float | None = None, high: float | None = None,
             low_open: bool = False, high_open: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SceneError(key, f"must be a number, got {value!r}")
-    value = float(value)
+        raise SceneError(key, f"must be a number, got {_short(value)}")
+    try:
+        value = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise SceneError(key, "must be finite, got an integer beyond the float range") from None
     if not math.isfinite(value):
         raise SceneError(key, f"must be finite, got {value!r}")
     if low is not None and (value < low or (low_open and value == low)):
@@ -46,17 +56,26 @@ def _number(key: str, value: Any, *, low: float | None = None, high: float | Non
     return value
 
 
+def _short(value: Any, limit: int = 60) -> str:
+    """repr of a bad value, on one line and cut to ``limit`` characters (messages stay one line)."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def _choice(key: str, value: Any, allowed: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in allowed:
-        raise SceneError(key, f"must be one of {' | '.join(allowed)}, got {value!r}")
+        raise SceneError(key, f"must be one of {' | '.join(allowed)}, got {_short(value)}")
     return value
 
 
-def _integer(key: str, value: Any, low: int) -> int:
+def _integer(key: str, value: Any, low: int, high: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise SceneError(key, f"must be an integer, got {value!r}")
+        raise SceneError(key, f"must be an integer, got {_short(value)}")
     if value < low:
         raise SceneError(key, f"must be >= {low}, got {value}")
+    if high is not None and value > high:
+        # a bound on the grid sizes keeps a typo from exhausting memory instead of failing
+        raise SceneError(key, f"must be <= {high}, got {_short(value)}")
     return value
 
 
@@ -232,13 +251,21 @@ class Numerics:
     newton_max_iter: int = 25
 
     def __post_init__(self):
-        _integer("numerics.nodes", self.nodes, 4)
+        _integer("numerics.nodes", self.nodes, 4, MAX_NODES)
         _number("numerics.dt", self.dt, low=0.0, low_open=True)
         _number("numerics.rho_inf", self.rho_inf, low=0.0, high=1.0)
         _number("numerics.t_end", self.t_end, low=0.0)
-        _integer("numerics.chebyshev_points", self.chebyshev_points, 8)
+        _integer("numerics.chebyshev_points", self.chebyshev_points, 8, MAX_CHEBYSHEV)
         _number("numerics.newton_tol", self.newton_tol, low=0.0, low_open=True)
-        _integer("numerics.newton_max_iter", self.newton_max_iter, 1)
+        _integer("numerics.newton_max_iter", self.newton_max_iter, 1, MAX_NEWTON_ITER)
+        # impossible combinations: a run that could never end, or one with no step at all
+        if self.t_end / self.dt > MAX_STEPS:
+            raise SceneError("numerics.dt", f"gives t_end / dt = {self.t_end / self.dt:.3g} steps; "
+                                            f"allowed at most {MAX_STEPS:.0e} (raise dt or lower "
+                                            f"numerics.t_end)")
+        if 0.0 < self.t_end < self.dt:
+            raise SceneError("numerics.dt", f"must be <= numerics.t_end = {self.t_end:g} (or set "
+                                            f"t_end = 0 for no time run), got {self.dt:g}")
 
 
 @dataclass(frozen=True)
@@ -262,6 +289,11 @@ class Scene:
         if self.loads.tip_follower != 0.0 and self.ends.right != "free":
             raise SceneError("loads.tip_follower",
                              f"acts at a free right end, but ends.right = {self.ends.right!r}")
+        if self.perturbation.amplitude >= self.rod.length:
+            # an inextensible rod cannot move a point further than its own length
+            raise SceneError("perturbation.amplitude",
+                             f"must be smaller than rod.length = {self.rod.length:g}, "
+                             f"got {self.perturbation.amplitude:g}")
 
     @property
     def is_planar(self) -> bool:
@@ -307,6 +339,8 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
         raise SceneError("scene", f"must be a table of sections, got {type(data).__name__}")
     parts: dict[str, Any] = {}
     for section, values in data.items():
+        if not isinstance(section, str):
+            raise SceneError("scene", f"section names must be strings, got {_short(section)}")
         if section not in SECTIONS:
             raise SceneError(section, f"unknown section{_close_matches(section, SECTIONS)}; "
                                       f"allowed: {', '.join(SECTIONS)}")
@@ -315,6 +349,8 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
         cls = SECTIONS[section]
         allowed = [f.name for f in fields(cls)]
         for key in values:
+            if not isinstance(key, str):
+                raise SceneError(section, f"key names must be strings, got {_short(key)}")
             if key not in allowed:
                 raise SceneError(f"{section}.{key}", f"unknown key{_close_matches(key, allowed)}; "
                                                      f"allowed: {', '.join(allowed)}")
@@ -341,10 +377,13 @@ def load_scene(path: str | Path) -> Scene:
         text = path.read_text()
     except OSError as exc:
         raise SceneError("scene", f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise SceneError("scene", f"{path} is not a text (UTF-8 TOML) file") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError("scene", f"{path} is not valid TOML: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else "decode error"
+        raise SceneError("scene", f"{path} is not valid TOML: {first}") from None
     return scene_from_dict(data)
 
 

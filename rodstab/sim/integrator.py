@@ -298,14 +298,18 @@ class _Stepper:
             return self._newton(y0, yd0, t0, tol, max_iter, ga or self.ga, dt or self.dt, False)
 
     def _newton(self, y0, yd0, t0, tol, max_iter, ga, dt, extrapolate):
+        """Simplified Newton: the factorisation is reused while the residual falls by
+        ``1 / REFACTOR_RATE`` per iteration, and rebuilt at the current iterate when it does not
+        (so a step far from the last factorisation becomes full Newton)."""
         y1 = y0 + dt * yd0 if extrapolate else y0.copy()
         res, yd1, yb = self.residual(y1, y0, yd0, t0, ga, dt)
         norm = np.max(np.abs(res))
-        fresh = False
+        fresh = False            # the factorisation is of the current iterate
         if self.factors is None or ga is not self.ga or dt != self.dt:
             self._refactor_or_fail(yb, y1, y0, ga, dt, t0, 0, norm)
             fresh = True
         it = 0
+        rises = 0
         while norm > tol:
             it += 1
             if it > max_iter:
@@ -319,18 +323,21 @@ class _Stepper:
             if not np.isfinite(new):
                 raise ConvergenceError("state became non-finite", time=t0 + dt,
                                        iteration=it, residual=float("inf"))
-            if new > REFACTOR_RATE * norm:
-                if fresh and new < ROUNDOFF_FLOOR * tol:
-                    # stagnation within a hundred tolerances is the rounding floor of the
-                    # scaled residual (differences of O(1) forces over h): accept
-                    norm = min(norm, new)
-                    break
-                if fresh and it >= 3 and new > norm:
+            slow = new > REFACTOR_RATE * norm
+            if slow and fresh and new < ROUNDOFF_FLOOR * tol:
+                # a full Newton step that stalls within a hundred tolerances has reached the
+                # rounding floor of the scaled residual (differences of O(1) forces over h)
+                norm = min(norm, new)
+                break
+            if slow and fresh and new > norm:
+                rises += 1
+                if rises >= 3:
                     raise ConvergenceError("Newton diverged", time=t0 + dt, iteration=it,
                                            residual=float(new))
-                if not fresh:
-                    self._refactor_or_fail(yb, y1, y0, ga, dt, t0, it, new)
-                    fresh = True
+            fresh = False
+            if slow:
+                self._refactor_or_fail(yb, y1, y0, ga, dt, t0, it, new)
+                fresh = True
             norm = new
         if ga is not self.ga or dt != self.dt:
             self.factors = None
@@ -378,6 +385,16 @@ class _Stepper:
         return y, yd0
 
 
+def _reference_speed(scene: Scene) -> float:
+    """Rate (1/s) that turns a disturbance amplitude into a velocity: the lowest clamped-clamped
+    bending frequency of the straight rod, or EI / (c_n L^4) without inertia."""
+    rod = scene.rod
+    L = rod.length
+    if rod.mass_per_length > 0:
+        return 4.730040745 ** 2 * np.sqrt(rod.EI2 / (rod.mass_per_length * L ** 4))
+    return rod.EI2 / (max(drag_prefactors(scene.drag, rod.diameter)[0], 1e-300) * L ** 4)
+
+
 def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar_only: bool):
     """Initial nodal state: the base state plus the scene's disturbance (see `Perturbation`)."""
     pert = scene.perturbation
@@ -385,7 +402,15 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
     L = scene.rod.length
     if pert.amplitude == 0.0:
         return y0
-    if pert.plane in ("in", "both"):
+    if pert.plane in ("in", "both") and scene.ends.left != "clamped":
+        # a pinned (or free) end turns freely under follower loads: no static shape holds the
+        # disturbance, so give it as a bending velocity field instead (see `Perturbation`)
+        s = base.s
+        w2 = _reference_speed(scene) * pert.amplitude * (np.pi / L) * np.cos(np.pi * s / L)
+        h = s[1] - s[0]
+        y0[:, 4] += w2
+        y0[:, 0] += np.concatenate([[0.0], h * np.cumsum(0.5 * (w2[:-1] + w2[1:]))])
+    elif pert.plane in ("in", "both"):
         shape = lambda s: np.sin(np.pi * s / L) + 0.5 * np.sin(2 * np.pi * s / L)
         p0 = 1e-3 * scene.rod.EI2 / L ** 3
         trial = static_state(scene, nodes, normal_load=lambda s: p0 * shape(s))
@@ -395,12 +420,7 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
         y0 = pert_state.state_vector()
     if pert.plane in ("out", "both"):
         s = base.s
-        rod = scene.rod
-        if rod.mass_per_length > 0:
-            omega_ref = 4.730040745 ** 2 * np.sqrt(rod.EI2 / (rod.mass_per_length * L ** 4))
-        else:
-            omega_ref = rod.EI2 / (max(drag_prefactors(scene.drag, rod.diameter)[0], 1e-300) * L ** 4)
-        speed = pert.amplitude * omega_ref
+        speed = pert.amplitude * _reference_speed(scene)
         if scene.ends.left == "pinned" and scene.ends.right == "pinned":
             w1 = -speed * (np.pi / L) * np.cos(np.pi * s / L)
         else:
@@ -419,7 +439,9 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
              tip_load: Callable[[float], float] | None = None,
              follower_load: Callable[[float], float] | None = None,
              end_speed: Callable[[float], float] | None = None,
-             space_weight: float = 0.5, progress: bool | Callable[[float], None] = False) -> Trajectory:
+             space_weight: float = 0.5, progress: bool | Callable[[float], None] = False,
+             checkpoint_every: float | None = None, checkpoint_path=None,
+             resume_from=None) -> Trajectory:
     """Integrate a scene in time.
 
     Parameters
@@ -446,6 +468,16 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         Interval weight a_s of the box scheme.
     progress : bool or callable
         True prints a progress line on stderr; a callable receives the fraction done.
+    checkpoint_every : float, optional
+        Write a checkpoint (`rodstab.sim.checkpoint`) to ``checkpoint_path`` every
+        ``checkpoint_every`` seconds of simulated time (rounded to whole steps); each one
+        replaces the previous, atomically.
+    checkpoint_path : str or Path, optional
+        Checkpoint file (NPZ); required with ``checkpoint_every``.
+    resume_from : str or Path, optional
+        Resume from this checkpoint instead of starting at t = 0.  The inputs must be those of
+        the run that wrote it (checked by fingerprint; ``t_end`` may grow); the result is then
+        bit for bit that of the uninterrupted run with the same ``checkpoint_every``.
 
     Returns
     -------
@@ -465,8 +497,25 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     t_wall = time.perf_counter()
     stepper = _Stepper(scene, nodes, dt, rho_inf, planar, space_weight, tip_load, follower_load,
                        end_speed)
+    # --- checkpoint / resume (rodstab.sim.checkpoint) ---------------------------------------
+    from . import checkpoint as _ck
+    ck_steps = fingerprint = resumed = None
+    if checkpoint_every is not None or resume_from is not None:
+        if checkpoint_every is not None:
+            ck_steps = _ck.interval_steps(checkpoint_every, dt)
+            if checkpoint_path is None:
+                raise SceneError("checkpoint_path", "is needed with checkpoint_every")
+        fingerprint = _ck.run_fingerprint(
+            scene, nodes=nodes, dt=dt, rho_inf=rho_inf, planar=planar, space_weight=space_weight,
+            record=record, initial=initial,
+            callables=dict(tip_load=tip_load, follower_load=follower_load, end_speed=end_speed))
+        if resume_from is not None:
+            resumed = _ck.load_checkpoint(resume_from)
+    # --- end checkpoint / resume -------------------------------------------------------------
     start = "given"
-    if initial is None:
+    if resumed is not None:
+        start = resumed.initial_state
+    elif initial is None:
         base_scene = scene
         if base is None:
             try:
@@ -480,14 +529,23 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
                 base = static_state(base_scene, nodes, space_weight=space_weight)
                 start = "unloaded static state (no rest state under the full load), loads from t = 0"
         initial = _perturbed_initial_state(base_scene, base, nodes, planar)
-    y, yd = stepper.start(np.asarray(initial, float), num.newton_tol, num.newton_max_iter)
     n_steps = int(round(t_end / dt))
     recorder = _Recorder(scene, stepper, record, n_steps, dt)
-    recorder.add(0, 0.0, y)
+    first = 0
+    if resumed is not None:
+        # --- resume (rodstab.sim.checkpoint) ---
+        if resumed.step > n_steps:
+            raise SceneError("t_end", f"= {t_end:g} s ends before the checkpoint at "
+                                      f"t = {resumed.t:g} s")
+        _ck.restore(resumed, stepper, recorder, fingerprint, resume_from)
+        y, yd, first = np.array(resumed.y), np.array(resumed.ydot), resumed.step
+    else:
+        y, yd = stepper.start(np.asarray(initial, float), num.newton_tol, num.newton_max_iter)
+        recorder.add(0, 0.0, y)
     tol, max_iter = num.newton_tol, num.newton_max_iter
     report = _progress_printer(progress)
     failure = None
-    for n in range(n_steps):
+    for n in range(first, n_steps):
         t0 = n * dt
         try:
             y_new, yd_new = stepper.step(y, yd, t0, tol, max_iter)
@@ -499,11 +557,23 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         stepper.accept(y, y_new, dt, (n + 1) * dt)
         y, yd = y_new, yd_new
         recorder.add(n + 1, (n + 1) * dt, y)
+        if ck_steps and (n + 1) % ck_steps == 0 and n + 1 < n_steps:
+            # --- checkpoint (rodstab.sim.checkpoint) ---
+            _ck.save_checkpoint(checkpoint_path, _ck.capture(stepper, recorder, n + 1,
+                                                             (n + 1) * dt, y, yd, start,
+                                                             fingerprint))
+            # no factorisation is saved: drop it here too, so that the next step is the same
+            # arithmetic whether this run goes on or a resumed one starts from the file
+            stepper.factors = None
         if report and (n + 1) % max(1, n_steps // 20) == 0:
             report((n + 1) / n_steps)
     settings = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=n_steps * dt,
                     space_weight=space_weight, planar=bool(planar),
                     newton_tol=tol, initial_state=start)
+    if ck_steps:  # (checkpoint)
+        settings["checkpoint_every_steps"] = ck_steps
+    if resumed is not None:  # (resume)
+        settings["resumed_from_step"] = resumed.step
     return recorder.result(y, stepper, time.perf_counter() - t_wall, settings)
 
 
