@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import RodstabError, SceneError
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 # -- canonical content hashing (shared with rodstab.sweep.store) ---------------------------------
@@ -114,6 +114,8 @@ class Checkpoint:
         In-plane angle of the left end (rad).
     frame0 : ndarray, shape (3, 3)
         Left-end body frame (columns a1, a2, a3 in the inertial basis).
+    left_rate : ndarray, shape (3,)
+        Generalized-alpha rate estimate of the left frame's rotation (body frame).
     r0 : ndarray, shape (3,)
         Left-end position (m).
     travel : float
@@ -138,6 +140,7 @@ class Checkpoint:
     theta0: float
     frame0: np.ndarray
     r0: np.ndarray
+    left_rate: np.ndarray
     travel: float
     stats: dict
     recorded_t: np.ndarray
@@ -190,6 +193,7 @@ def save_checkpoint(path: str | Path, ck: Checkpoint) -> Path:
             "travel": ck.travel, "stats": ck.stats, "initial_state": ck.initial_state,
             "fingerprint": ck.fingerprint, "records": sorted(ck.records)}
     arrays = {"y": ck.y, "ydot": ck.ydot, "frame0": ck.frame0, "r0": ck.r0,
+              "left_rate": ck.left_rate,
               "recorded_t": ck.recorded_t, "meta": np.array(json.dumps(meta))}
     arrays.update({f"rec_{k}": v for k, v in ck.records.items()})
     buf = io.BytesIO()
@@ -220,6 +224,7 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
                            f"reads version {CHECKPOINT_VERSION}")
     return Checkpoint(step=int(meta["step"]), t=float(meta["t"]), y=data["y"], ydot=data["ydot"],
                       theta0=float(meta["theta0"]), frame0=data["frame0"], r0=data["r0"],
+                      left_rate=data["left_rate"],
                       travel=float(meta["travel"]), stats=dict(meta["stats"]),
                       recorded_t=data["recorded_t"],
                       records={k: data[f"rec_{k}"] for k in meta["records"]},
@@ -233,6 +238,7 @@ def capture(stepper, recorder, step: int, t: float, y, yd, initial_state: str,
     records = {k: np.asarray(v) for k, v in recorder.data.items()}
     return Checkpoint(step=step, t=t, y=np.array(y), ydot=np.array(yd),
                       theta0=float(stepper.theta0), frame0=np.array(stepper.frame0),
+                      left_rate=np.array(stepper.left_rate),
                       r0=np.array(stepper.r0), travel=float(stepper.travel),
                       stats=dict(stepper.stats), recorded_t=np.asarray(recorder.t, float),
                       records=records, initial_state=initial_state, fingerprint=fingerprint)
@@ -246,6 +252,7 @@ def restore(ck: Checkpoint, stepper, recorder, fingerprint: str, path) -> None:
                            f"it cannot be resumed with these")
     stepper.theta0 = ck.theta0
     stepper.frame0 = np.array(ck.frame0)
+    stepper.left_rate = np.array(ck.left_rate)
     stepper.r0 = np.array(ck.r0)
     stepper.travel = ck.travel
     stepper.stats = {k: (float(v) if k == "max_residual" else int(v)) for k, v in ck.stats.items()}

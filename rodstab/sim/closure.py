@@ -106,8 +106,12 @@ class SpatialClamp:
             out.append(_rotation_log(frames[-1]))
         return np.concatenate(out)
 
-    def jacobian(self, kappa, frame0, r0):
-        """Derivatives with respect to the nodal curvature, shape (rows, 3 (N + 1))."""
+    def jacobian(self, kappa, frame0, r0, with_turn: bool = False):
+        """Derivatives with respect to the nodal curvature, shape (rows, 3 (N + 1)).
+
+        With ``with_turn`` also those with respect to a rotation d phi (inertial components)
+        of the whole rod about its left end, shape (rows, 3).
+        """
         h, a = self.h, self.a
         kb, frames, pos = self._shape(kappa, frame0, r0)
         turn = frames[1:] @ _right_jacobian(h * kb) * h                   # d phi / d k_bar_i
@@ -124,7 +128,13 @@ class SpatialClamp:
         nodes = np.zeros((kappa.shape[0], D.shape[1], 3))
         nodes[:-1] += (1 - a) * D
         nodes[1:] += a * D
-        return nodes.transpose(1, 0, 2).reshape(D.shape[1], -1)
+        dk = nodes.transpose(1, 0, 2).reshape(D.shape[1], -1)
+        if not with_turn:
+            return dk
+        turn_rows = [-_skew_batch((pos[-1] - pos[0])[None])[0]]
+        if self.clamped:
+            turn_rows.append(_left_jacobian_inverse(_rotation_log(frames[-1])))
+        return dk, np.concatenate(turn_rows, axis=0)
 
 
 def _right_jacobian(phi: np.ndarray) -> np.ndarray:

@@ -171,6 +171,7 @@ class _Stepper:
         self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0}
         # left-end frame and position, carried in time when the left end is not clamped
         self.theta0, self.frame0, self.r0 = 0.0, np.eye(3), np.zeros(3)
+        self.left_rate = np.zeros(3)
         self.travel = 0.0
         L = scene.rod.length
         self.z_clamp = scene.prestress.end_to_end * L
@@ -200,21 +201,43 @@ class _Stepper:
         return (values(self.scene.ends.left, self.lcols3, False),
                 values(self.scene.ends.right, self.rcols3, True))
 
-    def _left_theta(self, y0, y1, dt):
+    def set_left_angle(self, theta0: float):
+        """Start with the left frame turned by theta0 about e2 (a3 = (sin, 0, cos))."""
+        c, s = np.cos(theta0), np.sin(theta0)
+        self.theta0 = theta0
+        self.frame0 = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+    # The left end's frame turns at the rate w(0) (a pinned or free left end).  Its rotation is
+    # integrated by the same generalized-alpha rule as the other differential unknowns, with the
+    # rate estimate phi_dot carried like ydot:
+    #   phi_dot_{n+a_m} = w0_{n+a_f},  dphi = dt ((1 - gamma) phi_dot_n + gamma phi_dot_{n+1}),
+    # so that the shape reconstructed from it stays consistent with the curvature's evolution.
+    def _left_increment(self, y0, y1, ga, dt):
+        """Rotation vector dphi (body frame) of the left frame over the step, and phi_dot_{n+1}."""
+        w_f = y0[0, W] + ga.alpha_f * (y1[0, W] - y0[0, W])
+        rate1 = self.left_rate + (w_f - self.left_rate) / ga.alpha_m
+        return dt * ((1 - ga.gamma) * self.left_rate + ga.gamma * rate1), rate1
+
+    def _left_gain(self, ga, dt):
+        """d dphi / d w0_{n+1}."""
+        return dt * ga.gamma * ga.alpha_f / ga.alpha_m
+
+    def _left_theta(self, y0, y1, dt, ga=None):
         if self.scene.ends.left == "clamped":
             return self.theta0
-        return self.theta0 + 0.5 * dt * (y0[0, 4] + y1[0, 4])
+        return self.theta0 + self._left_increment(y0, y1, ga or self.ga, dt)[0][1]
 
-    def _left_frame(self, y0, y1, dt):
+    def _left_frame(self, y0, y1, dt, ga=None):
         if self.scene.ends.left == "clamped":
             return self.frame0
-        return self.frame0 @ rotation_exp((0.5 * dt * (y0[0, W] + y1[0, W]))[None])[0]
+        dphi = self._left_increment(y0, y1, ga or self.ga, dt)[0]
+        return self.frame0 @ rotation_exp(dphi[None])[0]
 
-    def _geo_residual(self, y0, y1, dt, t1):
+    def _geo_residual(self, y0, y1, dt, t1, ga):
         target = self.z_clamp - self._travel_at(t1, dt)
         if self.planar:
-            return self.clamp.residual(y1[:, 10], self._left_theta(y0, y1, dt), target)
-        return self.clamp.residual(y1[:, K], self._left_frame(y0, y1, dt), self.r0,
+            return self.clamp.residual(y1[:, 10], self._left_theta(y0, y1, dt, ga), target)
+        return self.clamp.residual(y1[:, K], self._left_frame(y0, y1, dt, ga), self.r0,
                                    np.array([0.0, 0.0, target]))
 
     def _travel_at(self, t1, dt):
@@ -239,7 +262,7 @@ class _Stepper:
         bl = y1[0, self.lcols3] - left
         br = y1[-1, self.rcols3] - right
         if self.clamp is not None:
-            br[self.geo_local] = self._geo_residual(y0, y1, dt, t0 + dt)
+            br[self.geo_local] = self._geo_residual(y0, y1, dt, t0 + dt, ga)
         res = np.concatenate([bl, r.ravel(), br]) * self.row_scale
         if self.clamp is not None:
             res[self.geo_rows] = br[self.geo_local] * self.geo_scale
@@ -252,7 +275,7 @@ class _Stepper:
         self.stats["factorizations"] += 1
         wood = None
         if self.clamp is not None:
-            D = self._geo_jacobian(y0, y1, dt)
+            D = self._geo_jacobian(y0, y1, dt, ga)
             D[np.arange(D.shape[0]), self.geo_cols] -= 1.0     # remove A's unit rows
             P = np.zeros((self.system.n, D.shape[0]))
             P[self.geo_rows, np.arange(D.shape[0])] = 1.0
@@ -261,19 +284,25 @@ class _Stepper:
             wood = (D, Z, np.linalg.inv(S))
         self.factors = (lu, wood)
 
-    def _geo_jacobian(self, y0, y1, dt):
+    def _geo_jacobian(self, y0, y1, dt, ga):
         """Scaled dense rows of the geometric conditions, shape (rows, n)."""
         n = self.system.n
         D = np.zeros((self.clamp.rows, n))
+        turning = self.scene.ends.left != "clamped"
         if self.planar:
-            dk, d0 = self.clamp.jacobian(y1[:, 10], self._left_theta(y0, y1, dt))
+            dk, d0 = self.clamp.jacobian(y1[:, 10], self._left_theta(y0, y1, dt, ga))
             D[:, self.pos[10]::self.nc] = dk
-            if self.scene.ends.left == "pinned":
-                D[:, self.pos[4]] = 0.5 * dt * d0
+            if turning:
+                D[:, self.pos[4]] = self._left_gain(ga, dt) * d0
         else:
-            dk = self.clamp.jacobian(y1[:, K], self._left_frame(y0, y1, dt), self.r0)
+            frame0 = self._left_frame(y0, y1, dt, ga)
+            dk, d_turn = self.clamp.jacobian(y1[:, K], frame0, self.r0, with_turn=True)
             for j in range(3):  # the three curvature components
                 D[:, self.pos[9 + j]::self.nc] = dk[:, j::3]
+            if turning:
+                # a change of w0 turns the whole rod about its left end by frame0 (gain dw0)
+                D[:, [self.pos[3], self.pos[4], self.pos[5]]] = (self._left_gain(ga, dt)
+                                                                 * d_turn @ frame0)
         return self.geo_scale[:, None] * D * self.col_scale[None, :]
 
     def solve(self, rhs):
@@ -360,8 +389,10 @@ class _Stepper:
             half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
             if self.scene.ends.left == "free":
                 self.r0 = self.r0 + dt * half @ (0.5 * (y0[0, V] + y1[0, V]))
-            self.theta0 = self._left_theta(y0, y1, dt)
-            self.frame0 = self._left_frame(y0, y1, dt)
+            dphi, rate1 = self._left_increment(y0, y1, self.ga, dt)
+            self.theta0 = self.theta0 + dphi[1]
+            self.frame0 = self.frame0 @ rotation_exp(dphi[None])[0]
+            self.left_rate = rate1
         self.travel = self._travel_at(t1, dt)
 
     def start(self, y0, tol, max_iter, substep: float = 1e-2):
@@ -378,6 +409,7 @@ class _Stepper:
         y1, _ = self.step(y0, np.zeros_like(y0), 0.0, tol, max_iter, ga=_BackwardEuler, dt=tau)
         self.stats["steps"] -= 1
         self.theta0, self.frame0, self.r0, self.travel = saved
+        self.left_rate = np.array(y0[0, W], float)      # phi_dot at t = 0 is w(0)
         yd0 = np.zeros_like(y0)
         yd0[:, DIFFERENTIAL] = (y1[:, DIFFERENTIAL] - y0[:, DIFFERENTIAL]) / tau
         y = y0.copy()
@@ -529,6 +561,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
                 base = static_state(base_scene, nodes, space_weight=space_weight)
                 start = "unloaded static state (no rest state under the full load), loads from t = 0"
         initial = _perturbed_initial_state(base_scene, base, nodes, planar)
+        # a pinned left end of a buckled rod is turned: the shape hangs from that angle
+        stepper.set_left_angle(float(base.theta[0]))
     n_steps = int(round(t_end / dt))
     recorder = _Recorder(scene, stepper, record, n_steps, dt)
     first = 0
