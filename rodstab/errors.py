@@ -53,3 +53,25 @@ class ConvergenceError(RodstabError, RuntimeError):
         self.partial = partial
         where = f"t = {time:.6g} s, " if time is not None else ""
         super().__init__(f"{message} ({where}Newton iteration {iteration}, residual {residual:.3e})")
+
+
+class SelfContactError(ConvergenceError):
+    """The rod reached itself (the model has no contact forces): the run stops there.
+
+    Attributes as `ConvergenceError`, plus ``distance`` (m, between the closest non-neighbouring
+    segments) and ``s_pair`` (their arc lengths, m).
+    """
+
+    def __init__(self, *, time: float | None, distance: float, s_pair: tuple[float, float],
+                 diameter: float, partial: Any = None):
+        self.distance = distance
+        self.s_pair = s_pair
+        when = f"at t = {time:.6g} s" if time is not None else "in its rest state"
+        RuntimeError.__init__(self, f"self-contact: the rod reaches itself {when} "
+                                    f"(s = {s_pair[0]:.4g} m and {s_pair[1]:.4g} m are "
+                                    f"{distance:.3g} m apart, diameter {diameter:.3g} m); "
+                                    f"the model has no contact forces, so the run stops")
+        self.time = time
+        self.iteration = 0
+        self.residual = float("nan")
+        self.partial = partial

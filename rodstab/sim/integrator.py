@@ -19,15 +19,17 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..drag import DRAG_LAWS, drag_prefactors
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..galpha import GeneralizedAlpha
 from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
 from .closure import PlanarClamp, SpatialClamp
+from .contact import closest_approach
 from .kinematics import reconstruct, reconstruct_planar, rotation_exp
 from .static import StaticState, static_state
 
+CONTACT_EVERY = 5          # steps between self-contact checks
 REFACTOR_RATE = 0.25
 ROUNDOFF_FLOOR = 100.0
 
@@ -473,7 +475,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
              end_speed: Callable[[float], float] | None = None,
              space_weight: float = 0.5, progress: bool | Callable[[float], None] = False,
              checkpoint_every: float | None = None, checkpoint_path=None,
-             resume_from=None) -> Trajectory:
+             resume_from=None, contact: str = "stop") -> Trajectory:
     """Integrate a scene in time.
 
     Parameters
@@ -506,6 +508,11 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         replaces the previous, atomically.
     checkpoint_path : str or Path, optional
         Checkpoint file (NPZ); required with ``checkpoint_every``.
+    contact : {"stop", "ignore"}
+        Every ``CONTACT_EVERY`` steps the centreline is checked for self-contact (two
+        non-neighbouring segments closer than the diameter); "stop" raises `SelfContactError`
+        (a `ConvergenceError`, with the trajectory so far), "ignore" lets the rod pass through
+        itself as the contact-free model does.
     resume_from : str or Path, optional
         Resume from this checkpoint instead of starting at t = 0.  The inputs must be those of
         the run that wrote it (checked by fingerprint; ``t_end`` may grow); the result is then
@@ -524,6 +531,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     rho_inf = num.rho_inf if rho_inf is None else rho_inf
     if planar is None:
         planar = scene.is_planar
+    if contact not in ("stop", "ignore"):
+        raise SceneError("contact", f"must be stop or ignore, got {contact!r}")
     if scene.rod.mass_per_length == 0 and scene.drag.law == "none":
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
     t_wall = time.perf_counter()
@@ -590,6 +599,17 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
             raise
         stepper.accept(y, y_new, dt, (n + 1) * dt)
         y, yd = y_new, yd_new
+        if contact == "stop" and (n + 1) % CONTACT_EVERY == 0:
+            dist, i, j = closest_approach(recorder._positions(y), scene.rod.diameter, stepper.op.h)
+            if dist < scene.rod.diameter:
+                recorder.add(n + 1, (n + 1) * dt, y, force=True)
+                h = stepper.op.h
+                raise SelfContactError(
+                    time=(n + 1) * dt, distance=dist, s_pair=((i + 0.5) * h, (j + 0.5) * h),
+                    diameter=scene.rod.diameter,
+                    partial=recorder.result(y, stepper, time.perf_counter() - t_wall,
+                                            dict(nodes=nodes, dt=dt, rho_inf=rho_inf,
+                                                 t_end=(n + 1) * dt)))
         recorder.add(n + 1, (n + 1) * dt, y)
         if ck_steps and (n + 1) % ck_steps == 0 and n + 1 < n_steps:
             # --- checkpoint (rodstab.sim.checkpoint) ---
@@ -646,9 +666,11 @@ class _Recorder:
             return reconstruct_planar(kb[:, 1], self.h, st.theta0, st.r0, st.op.space_weight)[1]
         return reconstruct(kb, self.h, st.frame0, st.r0)[1]
 
-    def add(self, n, t, y):
+    def add(self, n, t, y, force=False):
+        """Record step n at time t (``force``: record it whatever ``every`` says, with its
+        shape: the last state before a stop)."""
         spec = self.spec
-        keep_shape = n in self.shape_steps
+        keep_shape = force or n in self.shape_steps
         if n % spec.every and not keep_shape:
             return
         need_pos = spec.closure or spec.positions_at or keep_shape or spec.out_of_plane
@@ -656,7 +678,7 @@ class _Recorder:
         if keep_shape:
             self.data.setdefault("shapes", []).append(pos)
             self.data.setdefault("shape_times", []).append(t)
-        if n % spec.every:
+        if n % spec.every and not force:
             return
         self.t.append(t)
         d = self.data

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
+from .contact import closest_approach
 
 F1, F3, K2, TH, X, Z = range(6)
 
@@ -291,6 +292,11 @@ def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
         raise ConvergenceError("no rest state: the loads have a net moment about the pin "
                                f"(bending moment {solver.EI * u[0, K2]:.3e} N m at s = 0)",
                                time=None, iteration=total, residual=float(res))
+    positions = np.stack([u[:, X], np.zeros(nodes), u[:, Z]], axis=1)
+    dist, i, j = closest_approach(positions, scene.rod.diameter, solver.h)
+    if dist < scene.rod.diameter:
+        raise SelfContactError(time=None, distance=dist, diameter=scene.rod.diameter,
+                               s_pair=((i + 0.5) * solver.h, (j + 0.5) * solver.h))
     f = np.zeros((nodes, 3))
     kappa = np.zeros((nodes, 3))
     f[:, 0], f[:, 2], kappa[:, 1] = u[:, F1], u[:, F3], u[:, K2]
