@@ -50,8 +50,13 @@ def cmd_simulate(args) -> dict:
     every = max(1, int(round(0.02 / num.dt))) if num.dt < 0.02 else 1
     spec = RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,), shapes_at=shapes)
     name = Path(args.scene).stem
+    checkpoint = None
+    if args.checkpoint_every is not None:
+        checkpoint = Path(args.out or ".") / f"{name}.checkpoint.npz"
     try:
-        traj = simulate(scene, record=spec, progress=not args.json and sys.stderr.isatty())
+        traj = simulate(scene, record=spec, progress=not args.json and sys.stderr.isatty(),
+                        contact=args.contact, checkpoint_every=args.checkpoint_every,
+                        checkpoint_path=checkpoint, resume_from=args.resume)
     except ConvergenceError as exc:
         if args.out and exc.partial is not None:
             _write_outputs(Path(args.out), name + "_partial", exc.partial, summary(exc.partial), scene)
@@ -126,6 +131,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--dt", type=float)
     s.add_argument("--nodes", type=int)
     s.add_argument("--out", help="folder for NPZ, JSON and PNG outputs")
+    s.add_argument("--contact", choices=["stop", "ignore"], default="stop",
+                   help="stop when the rod reaches itself (default), or let it pass through")
+    s.add_argument("--checkpoint-every", type=float, dest="checkpoint_every",
+                   help="write OUT/<scene>.checkpoint.npz every this many simulated seconds")
+    s.add_argument("--resume", help="continue an interrupted run (same scene and options) "
+                                    "from its checkpoint file")
     s.set_defaults(func=cmd_simulate)
 
     s = common(sub.add_parser("static", help="planar rest state of a scene"))
