@@ -24,6 +24,7 @@ the same rows, so the stiffness operator of the stability problem is minus this 
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -52,6 +53,26 @@ def load_scale(scene: Scene, param: str) -> float:
     return scene.rod.EI2 / scene.rod.length ** k
 
 
+@functools.lru_cache(maxsize=32)
+def _grid(N: int):
+    """Points, D, D^2 and Clenshaw-Curtis weights on [0, 1] (cached, read-only: a load sweep
+    builds thousands of discretisations of a handful of degrees)."""
+    s = cheb.points(N, 1.0)
+    D = cheb.diff_matrix(N, 1.0)
+    out = (s, D, D @ D, cheb.clenshaw_curtis_weights(N, 1.0))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _dense(N: int):
+    """Interpolation from the N grid to 8 N + 1 equispaced points of [0, 1] (cached)."""
+    P = cheb.interp_matrix(N, 1.0, np.linspace(0.0, 1.0, 8 * N + 1))
+    P.setflags(write=False)
+    return P
+
+
 class Discretization:
     """Collocation operators and row layout for one scene's ends at N Chebyshev intervals.
 
@@ -67,10 +88,7 @@ class Discretization:
         self.N = N
         self.n1 = N + 1
         self.size = 5 * self.n1
-        self.s = cheb.points(N, 1.0)
-        self.D = cheb.diff_matrix(N, 1.0)
-        self.D2 = self.D @ self.D
-        self.w = cheb.clenshaw_curtis_weights(N, 1.0)
+        self.s, self.D, self.D2, self.w = _grid(N)
         n1 = self.n1
         self.sl = {b: slice(k * n1, (k + 1) * n1) for k, b in enumerate(self.BLOCKS)}
         # rows overwritten by end conditions (see module docstring)
@@ -145,15 +163,19 @@ class Discretization:
         """Jacobian dR/du, shape (size, size)."""
         th, x, z, nx, nz = self.split(u)
         c, s_ = np.cos(th), np.sin(th)
-        D, Z = self.D, np.zeros((self.n1, self.n1))
+        n1, D = self.n1, self.D
         f3 = nx * s_ + nz * c
-        J = np.block([
-            [self.D2 - np.diag(f3), Z, Z, np.diag(c), np.diag(-s_)],
-            [np.diag(-c), D, Z, Z, Z],
-            [np.diag(s_), Z, D, Z, Z],
-            [np.diag(-q * c), Z, Z, D, Z],
-            [np.diag(q * s_), Z, Z, Z, D],
-        ])
+        # assembled in place (np.block costs more than the arithmetic at these sizes)
+        J = np.zeros((self.size, self.size))
+        d = np.arange(n1)
+        T, X, Zc, NX, NZ = (k * n1 for k in range(5))
+        J[:n1, :n1] = self.D2
+        J[T + d, T + d] -= f3
+        J[T + d, NX + d] = c
+        J[T + d, NZ + d] = -s_
+        for row, coef in ((X, -c), (Zc, s_), (NX, -q * c), (NZ, q * s_)):
+            J[row + d, T + d] = coef
+            J[row:row + n1, row:row + n1] = D
         J[self.bc_rows] = self._bc(u, q, P, e)[1]
         return J
 
@@ -288,13 +310,39 @@ def _make_state(disc: Discretization, u: np.ndarray, params: Mapping[str, float]
     norm = np.hypot(*chord)
     chord = chord / norm if norm > 0 else np.array([0.0, 1.0])
     compression = abs(nx[0] * chord[0] + nz[0] * chord[1]) * Fs
-    # distance from the chord line through r(0)
-    dev = np.abs((x - x[0]) * chord[1] - (z - z[0]) * chord[0])
+    # distance from the chord line through r(0), maximised over the interpolant (not only the
+    # Chebyshev points: under a follower load the peak lies between them)
+    dev = _max_abs((x - x[0]) * chord[1] - (z - z[0]) * chord[0])
     return BaseState(s=disc.s * L, theta=th.copy(), x=x * L, z=z * L, f1=(nx * c - nz * s_) * Fs,
                      f3=(nx * s_ + nz * c) * Fs, kappa2=(disc.D @ th) / L, nx=nx * Fs, nz=nz * Fs,
-                     compression=float(compression), max_deflection=float(dev.max() * L),
+                     compression=float(compression), max_deflection=float(dev * L),
                      params=dict(params), N=disc.N, residual=float(residual),
                      newton_iterations=iterations, u=u.copy())
+
+
+def _max_abs(g: np.ndarray) -> float:
+    """Largest |p| over [0, 1] of the interpolant p of samples g on the Chebyshev points:
+    the best of 8 N + 1 equispaced values, polished by Newton on p' = 0 (p', p'' from the
+    Chebyshev coefficients)."""
+    N = g.size - 1
+    if not np.any(g):
+        return 0.0
+    vals = _dense(N) @ g
+    j = int(np.argmax(np.abs(vals)))
+    best = abs(vals[j])
+    if 0 < j < vals.size - 1:
+        C = np.polynomial.chebyshev
+        c = cheb.coefficients(g)
+        c1 = C.chebder(c)
+        c2 = C.chebder(c1)
+        x = 2.0 * j / (vals.size - 1) - 1.0
+        for _ in range(4):
+            d2 = C.chebval(x, c2)
+            if d2 == 0.0:
+                break
+            x = min(1.0, max(-1.0, x - C.chebval(x, c1) / d2))
+        best = max(best, abs(C.chebval(x, c)))
+    return float(best)
 
 
 def _newton(disc: Discretization, u: np.ndarray, q: float, P: float, e: float, tol: float,
@@ -360,6 +408,69 @@ def _antiderivative(disc: Discretization) -> np.ndarray:
     return np.linalg.solve(A, E)
 
 
+def _arclength(disc: Discretization, param: str, args, u: np.ndarray, p: float, h: float,
+               h_max: float, direction: float, tangent: np.ndarray | None = None):
+    """Pseudo-arclength steps along the static branch; yields (u, p, Newton iterations, dp/ds).
+
+    dp/ds is the parameter component of the unit tangent at the new point (oriented along the
+    direction of travel): its sign change marks a limit point (fold) between two points.
+
+    ``direction`` orients the first tangent by the sign of its parameter component (or, with
+    ``tangent`` given, that state-and-parameter tangent is used as the first one).  The metric is
+    |du|_rms^2 + dp^2 (dimensionless); steps grow by 1.5 after fast corrections, up to h_max,
+    and halve on a failed correction.
+    """
+    n = disc.size
+    wu = 1.0 / np.sqrt(n)  # rms weight of the state in the arclength metric
+    A = np.empty((n + 1, n + 1))
+    if tangent is None:
+        J = disc.jacobian(u, *args(p))
+        Rp = disc.param_derivative(u, param, *args(p))
+        t = np.concatenate([np.linalg.solve(J, -Rp), [1.0]])
+        if np.sign(t[-1]) != np.sign(direction):
+            t = -t
+    else:
+        t = tangent.copy()
+    t /= np.sqrt((wu * np.linalg.norm(t[:-1])) ** 2 + t[-1] ** 2)
+    while True:
+        for _attempt in range(12):
+            wp = np.concatenate([u, [p]]) + h * t
+            w = wp.copy()
+            ok = False
+            for it in range(12):
+                uu, pp = w[:-1], w[-1]
+                R = disc.residual(uu, *args(pp))
+                g = (wu ** 2) * t[:-1] @ (uu - wp[:-1]) + t[-1] * (pp - wp[-1])
+                A[:n, :n] = disc.jacobian(uu, *args(pp))
+                A[:n, n] = disc.param_derivative(uu, param, *args(pp))
+                A[n, :n] = (wu ** 2) * t[:-1]
+                A[n, n] = t[-1]
+                dw = np.linalg.solve(A, -np.concatenate([R, [g]]))
+                w = w + dw
+                if np.max(np.abs(dw)) < 1e-11 * max(1.0, np.max(np.abs(w))):
+                    ok = True
+                    break
+            if ok:
+                break
+            h *= 0.5
+        else:
+            raise ConvergenceError(f"continuation in {param} stalled", time=None, iteration=it,
+                                   residual=float(np.max(np.abs(R))))
+        u_new, p_new = w[:-1], w[-1]
+        # new tangent from the bordered system, keeping the orientation
+        A[n, :n] = (wu ** 2) * t[:-1]
+        A[n, n] = t[-1]
+        A[:n, :n] = disc.jacobian(u_new, *args(p_new))
+        A[:n, n] = disc.param_derivative(u_new, param, *args(p_new))
+        t_new = np.linalg.solve(A, np.concatenate([np.zeros(n), [1.0]]))
+        t_new /= np.sqrt((wu * np.linalg.norm(t_new[:-1])) ** 2 + t_new[-1] ** 2)
+        if t_new @ np.concatenate([(wu ** 2) * t[:-1], [t[-1]]]) < 0:
+            t_new = -t_new
+        yield u_new, p_new, it, float(t_new[-1])
+        u, p, t = u_new, p_new, t_new
+        h = min(h * (1.5 if it < 4 else 1.0), h_max)
+
+
 def continuation(scene: Scene, param: str, target: float, start: BaseState | None = None, *,
                  N: int | None = None, step: float | None = None, max_steps: int = 400,
                  tol: float = 1e-12, keep_path: bool = False):
@@ -414,54 +525,21 @@ def continuation(scene: Scene, param: str, target: float, start: BaseState | Non
         b[k] = pv
         return b
 
-    n = disc.size
-    wu = 1.0 / np.sqrt(n)  # rms weight of the state in the arclength metric
     h = step if step is not None else min(0.1 * abs(p_target - p), 0.05 + 0.02 * abs(p_target - p))
     h_max = max(4 * h, 0.25 * abs(p_target - p))
-    # initial tangent, oriented toward the target
-    J = disc.jacobian(u, *args(p))
-    Rp = disc.param_derivative(u, param, *args(p))
-    du = np.linalg.solve(J, -Rp)
-    t = np.concatenate([du, [1.0]])
-    t /= np.sqrt((wu * np.linalg.norm(t[:-1])) ** 2 + t[-1] ** 2)
-    if np.sign(t[-1]) != np.sign(p_target - p):
-        t = -t
-    for _ in range(max_steps):
-        for _attempt in range(12):
-            w0 = np.concatenate([u, [p]])
-            wp = w0 + h * t
-            w = wp.copy()
-            ok = False
-            for it in range(12):
-                uu, pp = w[:-1], w[-1]
-                R = disc.residual(uu, *args(pp))
-                g = (wu ** 2) * t[:-1] @ (uu - wp[:-1]) + t[-1] * (pp - wp[-1])
-                A = np.empty((n + 1, n + 1))
-                A[:n, :n] = disc.jacobian(uu, *args(pp))
-                A[:n, n] = disc.param_derivative(uu, param, *args(pp))
-                A[n, :n] = (wu ** 2) * t[:-1]
-                A[n, n] = t[-1]
-                dw = np.linalg.solve(A, -np.concatenate([R, [g]]))
-                w = w + dw
-                if np.max(np.abs(dw)) < 1e-11 * max(1.0, np.max(np.abs(w))):
-                    ok = True
-                    break
-            if ok:
-                break
-            h *= 0.5
-        else:
-            raise ConvergenceError(f"continuation in {param} stalled", time=None, iteration=it,
-                                   residual=float(np.max(np.abs(R))))
-        u_new, p_new = w[:-1], w[-1]
-        # new tangent from the bordered system, keeping the orientation
-        A[n, :n] = (wu ** 2) * t[:-1]
-        A[n, n] = t[-1]
-        A[:n, :n] = disc.jacobian(u_new, *args(p_new))
-        A[:n, n] = disc.param_derivative(u_new, param, *args(p_new))
-        t_new = np.linalg.solve(A, np.concatenate([np.zeros(n), [1.0]]))
-        t_new /= np.sqrt((wu * np.linalg.norm(t_new[:-1])) ** 2 + t_new[-1] ** 2)
-        if t_new @ np.concatenate([(wu ** 2) * t[:-1], [t[-1]]]) < 0:
-            t_new = -t_new
+    direction = np.sign(p_target - p)
+    p_start = p
+    p_turn = None
+    steps = _arclength(disc, param, args, u, p, h, h_max, direction)
+    for _, (u_new, p_new, it, _dp) in zip(range(max_steps), steps):
+        if p_turn is None and (p_new - p) * direction < 0:
+            p_turn = p  # a limit point: the branch turned away from the target
+        back = (p_new - p_start) * direction < 0.5 * (p_turn - p_start) * direction \
+            if p_turn is not None else False
+        if back:
+            raise ConvergenceError(f"the static branch turns at {param} = {p_turn * scale:.10g} "
+                                   f"(a fold) before reaching {target:g}", time=None,
+                                   iteration=0, residual=0.0)
         if keep_path:
             pars_k = dict(pars)
             pars_k[param] = p_new * scale
@@ -474,8 +552,7 @@ def continuation(scene: Scene, param: str, target: float, start: BaseState | Non
             pars[param] = target
             state = _make_state(disc, u_fin, pars, res, its)
             return (state, path + [state]) if keep_path else state
-        u, p, t = u_new, p_new, t_new
-        h = min(h * (1.5 if it < 4 else 1.0), h_max)
+        u, p = u_new, p_new
     raise ConvergenceError(f"continuation in {param} did not reach {target:g}", time=None,
                            iteration=max_steps, residual=0.0)
 
@@ -499,9 +576,12 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     """The planar static equilibrium of a scene (its loads and pre-stress).
 
     Straight when an end is free (the follower loads keep a straight rod straight) or when
-    end_to_end = 1 (then the axial reaction, indeterminate for an inextensible rod between two
-    supports, is fixed by nz(0) = 0: stress-free at s = 0); otherwise the first symmetric buckled state, reached from a nearly straight one by continuation in
-    end_to_end and then in follower_density.
+    end_to_end = 1 without load (then the axial force, indeterminate for an inextensible rod
+    between two supports - any uniform tension is an equilibrium - is taken as zero: the rod just
+    fits, stress-free; with a load that convention would decide the answer, so it is a
+    SceneError naming prestress.end_to_end); otherwise the first symmetric buckled state,
+    reached from a nearly straight one by continuation in end_to_end and then in
+    follower_density.
 
     Parameters
     ----------
@@ -519,6 +599,10 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     disc = Discretization(scene, N)
     pars = _params_of(scene)
     q, P, e = disc.dimensionless(pars)
+    if "free" not in (disc.left, disc.right) and e >= 1.0 and (q != 0.0 or P != 0.0):
+        raise SceneError("prestress.end_to_end",
+                         "= 1 with both ends held and a load: the axial force of the straight "
+                         "inextensible rod is indeterminate; use end_to_end < 1 or free one end")
     if "free" in (disc.left, disc.right) or e >= 1.0:
         u, res, its = _newton(disc, _straight_guess(disc, q, P, e), q, P, e, tol, 30)
         return _make_state(disc, u, pars, res, its)

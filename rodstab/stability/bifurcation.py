@@ -13,12 +13,27 @@ that kind of point by Newton's method (quadratic convergence; the bisection only
   when the static branch turns there (the load derivative of the static residual is not in the
   range of the Jacobian), a divergence otherwise.
 
+  When the natural-parameter branch cannot be followed further (Newton fails at ever smaller
+  load steps) the fold system R(u, p) = 0, J(u, p) x = 0, c.x = 1 (unknowns u, x, p) is solved
+  from the last equilibrium.
+
 The load derivatives of K and C (through the base state, which is re-solved by Newton at every
 iterate) are central differences; an approximate Jacobian slows Newton but leaves its root exact.
 The whole location is repeated at a finer resolution; the difference is the error estimate.
+
+Resolution.  Without an explicit N, `critical_load` picks the smallest degree of `AUTO_N`
+(from ``numerics.chebyshev_points`` up) whose base state has a Chebyshev tail below `TAIL_TOL`
+(`resolution`), and moves to the next degree when a search fails for lack of resolution (no
+trusted eigenvalue, a Newton failure) or its error estimate exceeds ``rtol`` times the value.
+
+Boundaries.  `boundary` continues the critical point in a second parameter (L_ee/L or the other
+load): Newton on the same defining system (fold, Hopf or flutter) from the previous solution,
+with a linear predictor from the last two, refinement at N + 16, and a check that every trusted
+eigenvalue is stable at 0.98 of the continued load; a full search where any of that fails.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Sequence
@@ -27,14 +42,21 @@ import numpy as np
 
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
+from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
 from .eigen import default_refinement, drift, eigenvalues
+from .eigen import mode as eigen_mode
 from .linear import Operators, operators, time_scale
 
-__all__ = ["CriticalPoint", "critical_load", "stability_boundary", "default_param"]
+__all__ = ["CriticalPoint", "critical_load", "stability_boundary", "default_param", "Boundary",
+           "boundary", "resolution", "coefficient_tail", "UnresolvedSpectrum", "NoInstability"]
 
 UNITS = {"tip_follower": "N", "follower_density": "N/m"}
-KINDS = ("hopf", "flutter", "fold", "divergence")
+
+
+class UnresolvedSpectrum(ConvergenceError):
+    """No eigenvalue of a spectrum passed the drift test: the resolution N is too low."""
+KINDS = ("hopf", "flutter", "fold", "divergence", "drift")
 
 
 def default_param(scene: Scene) -> str:
@@ -57,7 +79,9 @@ class CriticalPoint:
     units : str
         ``"N"`` or ``"N/m"``.
     kind : str
-        ``hopf``, ``flutter``, ``fold`` or ``divergence``.
+        ``hopf``, ``flutter``, ``fold``, ``divergence`` or ``drift`` (a real eigenvalue through
+        zero next to a symmetry's neutral mode, e.g. the rigid rotation of a pinned-free rod:
+        onset of steady motion along the symmetry).
     frequency : float
         Onset angular frequency (rad/s); 0 for a real crossing.
     error_estimate : float
@@ -117,8 +141,13 @@ class _Branch:
     def state(self, p: float) -> BaseState:
         if p in self.cache:
             return self.cache[p]
-        near = min(self.cache, key=lambda k: abs(k - p))
-        guess = self.cache[near]
+        near = sorted(self.cache, key=lambda k: abs(k - p))
+        guess = self.cache[near[0]]
+        if len(near) > 1 and abs(near[1] - near[0]) > 0:
+            # secant predictor from the two nearest states: fewer Newton iterations
+            a = (p - near[0]) / (near[0] - near[1])
+            u = guess.u + a * (guess.u - self.cache[near[1]].u)
+            guess = dataclasses.replace(guess, u=u)
         # natural-parameter Newton only: a failure means the branch ended at a fold, which the
         # caller locates (pseudo-arclength would silently move to another branch)
         st = solve_at(self.scene, {self.param: p * self.scale}, guess, N=self.N)
@@ -245,16 +274,20 @@ def _real(branch: _Branch, x0: np.ndarray, p0: float):
             "kind": "fold" if turning else "divergence"}
 
 
-def _fold(branch: _Branch, u0: np.ndarray, x0: np.ndarray, p0: float):
-    """Limit point of the static branch: R(u, p) = 0, J(u, p) x = 0, c.x = 1 (unknowns u, x, p)."""
-    disc = Discretization(branch.scene, branch.N)
+def _fold_system(scene: Scene, param: str, N: int, pars, u0: np.ndarray, x0: np.ndarray,
+                 p0: float):
+    """Limit point of the static branch: R(u, p) = 0, J(u, p) x = 0, c.x = 1 (unknowns u, x, p).
+
+    ``pars`` are the dimensional values of the other parameters (``param`` is the unknown).
+    """
+    disc = Discretization(scene, N)
     n = disc.size
     c = x0 / (x0 @ x0)
-    k = {"follower_density": 0, "tip_follower": 1}[branch.param]
-    pars = list(disc.dimensionless(branch.state(next(iter(branch.cache))).params))
+    k = {"follower_density": 0, "tip_follower": 1}[param]
+    base = list(disc.dimensionless(pars))
 
     def args(p):
-        a = list(pars)
+        a = list(base)
         a[k] = p
         return a
 
@@ -265,18 +298,25 @@ def _fold(branch: _Branch, u0: np.ndarray, x0: np.ndarray, p0: float):
         F = np.concatenate([disc.residual(u, *a), J @ x, [c @ x - 1.0]])
         G = np.zeros((2 * n + 1, 2 * n + 1))
         G[:n, :n] = J
-        G[:n, 2 * n] = disc.param_derivative(u, branch.param, *a)
+        G[:n, 2 * n] = disc.param_derivative(u, param, *a)
         G[n:2 * n, :n] = disc.jacobian_derivative(u, x, *a)
         G[n:2 * n, n:2 * n] = J
-        G[n:2 * n, 2 * n] = disc.jacobian_param_derivative(u, x, branch.param, *a)
+        G[n:2 * n, 2 * n] = disc.jacobian_param_derivative(u, x, param, *a)
         G[2 * n, n:2 * n] = c
         return F, G
 
     z, its, res = _newton(fun, np.concatenate([u0, x0, [p0]]))
-    p = z[2 * n]
-    branch.cache[p] = _state_from(disc, branch, z[:n], p)
-    return {"p": p, "frequency": 0.0, "mode": z[n:2 * n], "u": z[:n], "iterations": its,
+    return {"p": z[2 * n], "frequency": 0.0, "mode": z[n:2 * n], "u": z[:n], "iterations": its,
             "residual": res, "kind": "fold"}
+
+
+def _fold(branch: _Branch, u0: np.ndarray, x0: np.ndarray, p0: float):
+    """`_fold_system` on a branch's scene and parameters; caches the fold state on the branch."""
+    pars = branch.state(next(iter(branch.cache))).params
+    out = _fold_system(branch.scene, branch.param, branch.N, pars, u0, x0, p0)
+    disc = Discretization(branch.scene, branch.N)
+    branch.cache[out["p"]] = _state_from(disc, branch, out["u"], out["p"])
+    return out
 
 
 def _state_from(disc: Discretization, branch: _Branch, u: np.ndarray, p: float | None,
@@ -311,21 +351,96 @@ class _Tracker:
         self.hi = _Branch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
+        self._memo: dict[float, np.ndarray] = {}
+        # symmetry modes: eigenvalues exactly 0 at zero load (e.g. the rigid rotation about the
+        # pin of a pinned-free rod, neutral at every follower load) are left out of the growth
+        lam0, _ = self.spectrum(self.lo.state(next(iter(self.lo.cache))).params[param]
+                                / self.lo.scale, vectors=False)
+        self.neutral = int(np.sum(np.abs(lam0) < 1e-8 * self.rate))
 
-    def spectrum(self, p: float):
-        lam, V = eigenvalues(self.lo.ops(p))
+    def spectrum(self, p: float, vectors: bool = True):
+        if not vectors and p in self._memo:
+            return self._memo[p], None
+        lam, V = eigenvalues(self.lo.ops(p), vectors=vectors)
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
         ok = drift(lam, lam2, self.rate) < self.drift_tol
-        return lam[ok], V[:, ok]
+        self._memo[p] = lam[ok]
+        return lam[ok], (None if V is None else V[:, ok])
 
     def growth(self, p: float):
         """(max Re lambda T, eigenvalue, mode) of the least-stable trusted eigenvalue."""
-        lam, V = self.spectrum(p)
+        lam, _ = self.spectrum(p, vectors=False)
+        lam = _without_neutral(lam, self.neutral, self.rate)
         if lam.size == 0:
-            raise ConvergenceError("no trusted eigenvalue; raise numerics.chebyshev_points",
-                                   time=None, iteration=0, residual=np.inf)
+            raise UnresolvedSpectrum("no trusted eigenvalue; raise numerics.chebyshev_points",
+                                     time=None, iteration=0, residual=np.inf)
         k = int(np.argmax(lam.real + 1e-12 * np.abs(lam.imag) * self.rate))
-        return lam[k].real / self.rate, lam[k], V[:, k]
+        # the mode of that one eigenvalue only (all vectors cost as much as the spectrum)
+        return lam[k].real / self.rate, lam[k], _LazyMode(self.lo, p, lam[k])
+
+
+def _without_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:
+    """lam without the ``neutral`` eigenvalues nearest 0 (when they are below 1e-6 rate)."""
+    if neutral == 0 or lam.size == 0:
+        return lam
+    near = np.argsort(np.abs(lam))[:neutral]
+    near = near[np.abs(lam[near]) < 1e-6 * rate]
+    return np.delete(lam, near)
+
+
+def _drift(branch: "_Branch", neutral: int, rate: float, p_a: float, p_b: float,
+           tol: float = 1e-11, max_iter: int = 40):
+    """A real eigenvalue through zero next to a symmetry's neutral mode (kind ``drift``).
+
+    K(p) r = 0 for every load (the symmetry mode, e.g. the rigid rotation about a pin), so the
+    bordered system K x = 0, c.x = 1 is singular at every p.  Another eigenvalue reaches zero
+    where lambda = 0 becomes double: the Jordan chain K y = -C r (undamped: -M r) is solvable,
+    i.e. g(p) = l^T C r = 0 with l the left null vector.  g is smooth in p; its root is found
+    by the secant method (r, l from the SVD of K, signs kept continuous).
+    """
+    ref = {}
+
+    def g(p):
+        o = branch.ops(p)
+        U, _, Vh = np.linalg.svd(o.K)
+        r, l = Vh[-1], U[:, -1]
+        if not ref:
+            ref["r"], ref["l"] = r, l
+        r = r * np.sign(r @ ref["r"])
+        l = l * np.sign(l @ ref["l"])
+        B = o.C if o.damped else o.M
+        return float(l @ B @ r), r
+
+    fa, _ = g(p_a)
+    fb, r = g(p_b)
+    for it in range(1, max_iter + 1):
+        p_new = p_b - fb * (p_b - p_a) / (fb - fa)
+        p_a, fa, p_b = p_b, fb, p_new
+        fb, r = g(p_b)
+        if abs(p_b - p_a) < tol * max(1.0, abs(p_b)):
+            break
+    else:
+        raise ConvergenceError("drift secant did not converge", time=None, iteration=max_iter,
+                               residual=abs(fb))
+    # the crossing mode is the Jordan vector: K y = -C r (y orthogonal to r)
+    o = branch.ops(p_b)
+    B = o.C if o.damped else o.M
+    y = np.linalg.lstsq(o.K, -B @ r, rcond=None)[0]
+    y -= (y @ r) * r
+    return {"p": p_b, "frequency": 0.0, "mode": y / np.linalg.norm(y), "iterations": it,
+            "residual": abs(fb), "kind": "drift", "neutral": neutral}
+
+
+class _LazyMode:
+    """The mode of one eigenvalue, computed when first used as an array."""
+
+    def __init__(self, branch: _Branch, p: float, lam: complex):
+        self.branch, self.p, self.lam, self._v = branch, p, lam, None
+
+    def __array__(self, dtype=None, copy=None):
+        if self._v is None:
+            self._v = eigen_mode(self.branch.ops(self.p), self.lam)
+        return self._v if dtype is None else self._v.astype(dtype)
 
 
 def _unstable(g: float) -> bool:
@@ -333,7 +448,7 @@ def _unstable(g: float) -> bool:
     return g > 1e-7
 
 
-def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 6):
+def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
     """Narrow [p_a stable, p_b unstable], classify, and solve the defining system at N."""
     branch = tracker.lo
     for _ in range(bisections):
@@ -344,8 +459,11 @@ def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 6):
             p_a = mid
     g_a, lam_a, _ = tracker.growth(p_a)
     g_b, lam_b, x_b = tracker.growth(p_b)
+    x_b = np.asarray(x_b)
     o = branch.ops(p_b)
     real_crossing = abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate)
+    if real_crossing and tracker.neutral:
+        return _drift(branch, tracker.neutral, tracker.rate, p_a, p_b)
     if real_crossing:
         x0 = _real_vector(x_b)
         return _real(branch, x0, p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300))
@@ -389,7 +507,11 @@ def _refine(scene, param, N_fine, found, start: BaseState):
     N_from = (found["mode"].size // 5) - 1
     x0 = disc.resample(found["mode"], N_from)
     kind = found["kind"]
-    if kind == "fold" and "u" in found:
+    if kind == "drift":
+        p = found["p"]
+        out = _drift(branch, found["neutral"], 1.0 / time_scale(scene), p * (1 - 1e-4),
+                     p * (1 + 1e-4))
+    elif kind == "fold" and "u" in found:
         out = _fold(branch, disc.resample(found["u"], N_from), x0, found["p"])
     elif kind == "hopf":
         out = _hopf(branch, x0, found["w"], found["p"])
@@ -401,22 +523,76 @@ def _refine(scene, param, N_fine, found, start: BaseState):
     return out
 
 
+#: Chebyshev degrees tried, in order, when the resolution is chosen automatically
+AUTO_N = (24, 32, 40, 48, 56, 64, 80, 96)
+#: largest trailing Chebyshev coefficient (relative) of the base state's theta for a chosen N
+TAIL_TOL = 1e-9
+
+
+class NoInstability(ConvergenceError):
+    """Stable up to the largest load searched (no resolution change can alter that)."""
+
+
+def _check_determinate(scene: Scene) -> None:
+    both_held = scene.ends.left != "free" and scene.ends.right != "free"
+    if both_held and scene.prestress.end_to_end >= 1.0:
+        raise SceneError("prestress.end_to_end",
+                         "= 1 with both ends held: the axial force of the straight inextensible "
+                         "rod is indeterminate (any uniform tension is an equilibrium), so a critical "
+                         "follower load is not defined; use end_to_end < 1 (pre-buckled) or free "
+                         "one end")
+
+
+def coefficient_tail(state: BaseState, count: int = 4) -> float:
+    """max |c_k| of the last ``count`` Chebyshev coefficients of theta, relative to max |c_k|
+    (0 for a straight state): the resolution of a base state."""
+    c = np.abs(cheb.coefficients(state.theta))
+    top = c.max()
+    return float(c[-count:].max() / top) if top > 1e-14 else 0.0
+
+
+def resolution(scene: Scene, N0: int | None = None, tail_tol: float = TAIL_TOL) -> int:
+    """Smallest degree of `AUTO_N` that is >= N0 (default ``numerics.chebyshev_points``) at which
+    the scene's equilibrium has a `coefficient_tail` below ``tail_tol``."""
+    N0 = scene.numerics.chebyshev_points if N0 is None else N0
+    candidates = [n for n in AUTO_N if n >= N0] or [N0]
+    if candidates[0] != N0:
+        candidates.insert(0, N0)
+    for n in candidates:
+        if coefficient_tail(equilibrium(scene, N=n)) < tail_tol:
+            return n
+    return candidates[-1]
+
+
+def _next_N(N: int) -> int | None:
+    bigger = [n for n in AUTO_N if n > N]
+    return bigger[0] if bigger else None
+
+
 def critical_load(scene: Scene, param: str | None = None, *, N: int | None = None,
-                  N_refine: int | None = None, step: float = 1.0, max_step: float = 8.0,
-                  load_max: float = 2000.0, drift_tol: float = 1e-6) -> CriticalPoint:
+                  N_refine: int | None = None, rtol: float = 1e-8, step: float = 1.0,
+                  max_step: float = 8.0, load_max: float = 2000.0,
+                  drift_tol: float = 1e-6) -> CriticalPoint:
     """First loss of stability of the scene's planar equilibrium as a follower load grows from 0.
 
     Parameters
     ----------
     scene : Scene
         The other load and the pre-stress are kept at the scene's values; ``param`` starts at 0.
+        A rod held at both ends must be pre-buckled (``prestress.end_to_end < 1``): straight
+        between two supports its axial force is indeterminate (SceneError).
     param : {"tip_follower", "follower_density"}, optional
         Default `default_param` (scene).
     N : int, optional
-        Chebyshev degree of the search (default ``scene.numerics.chebyshev_points``).
+        Chebyshev degree of the search.  Default: chosen automatically - the smallest degree of
+        `AUTO_N` from ``scene.numerics.chebyshev_points`` up whose base state is resolved
+        (`resolution`), raised further while the search fails (no trusted eigenvalue, a Newton
+        failure) or the error estimate exceeds ``rtol`` times the value.
     N_refine : int, optional
         Degree of the refinement that gives ``value`` and ``error_estimate`` (default
         ``N + 16``).
+    rtol : float
+        Relative accuracy the automatic resolution aims at.
     step, max_step : float
         Initial and largest sweep steps in dimensionless load (L^3/EI or L^2/EI units); the
         step grows by 1.25 while stable.  An instability window narrower than the step can be
@@ -432,29 +608,65 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
 
     Raises
     ------
+    SceneError
+        Both ends held at end_to_end = 1, or a bad ``param``.
     ConvergenceError
-        No loss of stability up to ``load_max``, or a Newton failure.
+        No loss of stability up to ``load_max`` (`NoInstability`), or a failure at every
+        resolution tried.
     """
     t0 = time.perf_counter()
     param = default_param(scene) if param is None else param
     if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
-    N = scene.numerics.chebyshev_points if N is None else N
-    N_refine = N + 16 if N_refine is None else N_refine
+    _check_determinate(scene)
+    opts = dict(step=step, max_step=max_step, load_max=load_max, drift_tol=drift_tol)
+    return _critical_auto(scene, param, N, N_refine, rtol, t0, opts)[0]
+
+
+def _critical_auto(scene: Scene, param: str, N: int | None, N_refine: int | None, rtol: float,
+                   t0: float, opts: dict):
+    """(CriticalPoint, coarse solution) with the automatic choice of N when N is None."""
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
+    if N is not None:
+        return _critical(scene0, param, N, N_refine, t0, **opts)
+    N = resolution(scene0)
+    last_error: Exception | None = None
+    best = None
+    while N is not None:
+        try:
+            best = _critical(scene0, param, N, N_refine, t0, **opts)
+        except (NoInstability, SceneError):
+            raise
+        except (ConvergenceError, np.linalg.LinAlgError) as exc:
+            last_error = exc
+        else:
+            if best[0].error_estimate <= rtol * abs(best[0].value):
+                return best
+        N = _next_N(N)
+    if best is not None:
+        return best  # the finest attempt; its error_estimate says how far it is from rtol
+    raise last_error
+
+
+def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float, *, step: float,
+              max_step: float, load_max: float, drift_tol: float):
+    """`critical_load` at a fixed resolution; also returns the coarse defining-system solution."""
+    N_refine = N + 16 if N_refine is None else N_refine
     tracker = _Tracker(scene0, param, N, default_refinement(N), drift_tol)
     p, h = 0.0, step
     g, _, _ = tracker.growth(p)
     if _unstable(g):
-        raise ConvergenceError(f"the equilibrium is already unstable at {param} = 0", time=None,
-                               iteration=0, residual=g)
+        raise NoInstability(f"the equilibrium is already unstable at {param} = 0", time=None,
+                            iteration=0, residual=g)
     while True:
         p_new = p + h
         if p_new > load_max:
-            raise ConvergenceError(f"stable up to {param} = {load_max * tracker.lo.scale:g} "
-                                   f"{UNITS[param]}", time=None, iteration=0, residual=0.0)
+            raise NoInstability(f"stable up to {param} = {load_max * tracker.lo.scale:g} "
+                                f"{UNITS[param]}", time=None, iteration=0, residual=0.0)
         try:
             g_new, _, _ = tracker.growth(p_new)
+        except UnresolvedSpectrum:
+            raise
         except ConvergenceError:
             # the static branch cannot be followed this far: shorten, and below a small step
             # take it as a limit point and solve the fold system from the last equilibrium
@@ -469,7 +681,11 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
         p, h = p_new, min(1.25 * h, max_step)
     start = tracker.lo.state(found["p"])
     fine = _refine(scene0, param, N_refine, found, start)
-    scale = tracker.lo.scale
+    cp = _point(param, tracker.lo.scale, found, fine, N, N_refine, t0)
+    return cp, found
+
+
+def _point(param, scale, found, fine, N, N_refine, t0) -> CriticalPoint:
     return CriticalPoint(param=param, value=float(fine["p"] * scale), units=UNITS[param],
                          kind=fine["kind"], frequency=float(fine["frequency"]),
                          error_estimate=float(abs(fine["p"] - found["p"]) * scale),
@@ -479,15 +695,70 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
                          residual=float(found["residual"]), mode=found["mode"])
 
 
-def stability_boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
-                       values: Sequence[float] = (), *, N: int | None = None,
-                       check: bool = True, **kwargs):
+_SEARCH = dict(step=1.0, max_step=8.0, load_max=2000.0)
+
+SECOND_KEYS = {"end_to_end": "prestress.end_to_end", "follower_density": "loads.follower_density",
+               "tip_follower": "loads.tip_follower"}
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """A critical load along a second parameter (`boundary`).
+
+    Attributes
+    ----------
+    param, second : str
+        The load and the second parameter.
+    values : ndarray, shape (k,)
+        Second-parameter values.
+    points : tuple of CriticalPoint, length k
+    method : tuple of str
+        ``search`` (a full `critical_load`) or ``continued`` (Newton on the defining system from
+        the previous point) for each point.
+    checked_growth : ndarray, shape (k,)
+        Largest trusted growth rate (1/s) at 0.98 of each continued critical load (NaN where not
+        checked): negative means stable just below, as a first loss of stability requires.
+    runtime_s : float
+    """
+
+    param: str
+    second: str
+    values: np.ndarray
+    points: tuple
+    method: tuple
+    checked_growth: np.ndarray
+    runtime_s: float
+
+    @property
+    def value(self) -> np.ndarray:
+        return np.array([cp.value for cp in self.points])
+
+    @property
+    def kind(self) -> np.ndarray:
+        return np.array([cp.kind for cp in self.points])
+
+    @property
+    def frequency(self) -> np.ndarray:
+        return np.array([cp.frequency for cp in self.points])
+
+    @property
+    def error_estimate(self) -> np.ndarray:
+        return np.array([cp.error_estimate for cp in self.points])
+
+
+def boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
+             values: Sequence[float] = (), *, N: int | None = None,
+             N_refine: int | None = None, check: bool = True, rtol: float = 1e-8,
+             drift_tol: float = 1e-6, **kwargs) -> Boundary:
     """Critical load along a second parameter, by continuation of the critical point.
 
-    The first value is found by `critical_load`; each next one by Newton on the same defining
-    system from the previous solution, with the base state carried over by continuation in the
-    second parameter.  When that fails, the kind changes, or (``check``) an eigenvalue is already
-    unstable at 0.98 of the continued load, a full `critical_load` search is made instead.
+    The first value is found by `critical_load`.  Each next one is found by Newton on the same
+    defining system (fold: static equations, null vector and load; Hopf: complex mode, frequency
+    and load) from the previous solution, extrapolated linearly from the last two; it is refined
+    at N + 16 for the error estimate, and N is raised (see `AUTO_N`) while that estimate exceeds
+    ``rtol`` (only when N is not given).  When the continuation fails, or (``check``) a trusted
+    eigenvalue is already unstable at 0.98 of the continued load (another instability came
+    first), a full `critical_load` search is made instead.
 
     Parameters
     ----------
@@ -498,68 +769,121 @@ def stability_boundary(scene: Scene, param: str | None = None, second: str = "en
         ``end_to_end`` (prestress) or the other load.
     values : sequence of float
         Values of the second parameter, in order (continuation follows this order).
+    N : int, optional
+        Fixed Chebyshev degree; default automatic (as in `critical_load`).
+    N_refine : int, optional
+        Refinement degree of the full searches (continued points refine at N + 16).
+    **kwargs
+        ``step``, ``max_step``, ``load_max`` of the full searches (`critical_load`).
 
     Returns
     -------
-    value : ndarray, shape (k,)
-        Critical loads (units of ``param``).
-    kind : ndarray of str, shape (k,)
-    frequency : ndarray, shape (k,)
-        Onset angular frequencies (rad/s).
+    Boundary
     """
+    t0 = time.perf_counter()
     param = default_param(scene) if param is None else param
-    key = {"end_to_end": "prestress.end_to_end", "follower_density": "loads.follower_density",
-           "tip_follower": "loads.tip_follower"}[second]
-    N = scene.numerics.chebyshev_points if N is None else N
-    out_v, out_k, out_f = [], [], []
-    prev = None
+    if second not in SECOND_KEYS or second == param:
+        allowed = " | ".join(k for k in SECOND_KEYS if k != param)
+        raise SceneError("second", f"must be one of {allowed}, got {second!r}")
+    auto = N is None
+    points, methods, checked = [], [], []
+    prev = None     # (CriticalPoint, coarse solution dict, N) of the last point
+    history = []    # (value, coarse solution) at the current N, for the linear predictor
     for v in values:
-        sc = scene.with_values(**{key: float(v)})
-        cp = None
+        sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
+        _check_determinate(sc)
+        cp, found, g = None, None, np.nan
         if prev is not None:
             try:
-                cp = _continue_point(sc, param, second, v, prev, N, check, **kwargs)
+                cp, found, g = _continue(sc, param, second, float(v), prev, history, check,
+                                         rtol if auto else None, drift_tol)
             except (ConvergenceError, np.linalg.LinAlgError):
                 cp = None
         if cp is None:
-            cp = critical_load(sc, param, N=N, **kwargs)
-        prev = cp
-        out_v.append(cp.value)
-        out_k.append(cp.kind)
-        out_f.append(cp.frequency)
-    return np.array(out_v), np.array(out_k), np.array(out_f)
+            cp, found = _critical_auto(sc, param, N, N_refine, rtol, time.perf_counter(),
+                                       dict(drift_tol=drift_tol, **{**_SEARCH, **kwargs}))
+            methods.append("search")
+            history = []
+        else:
+            methods.append("continued")
+        if prev is not None and prev[2] != cp.N_coarse:
+            history = []
+        history.append((float(v), found))
+        history = history[-2:]
+        prev = (cp, found, cp.N_coarse)
+        points.append(cp)
+        checked.append(g)
+    return Boundary(param=param, second=second, values=np.asarray(values, float),
+                    points=tuple(points), method=tuple(methods), checked_growth=np.array(checked),
+                    runtime_s=time.perf_counter() - t0)
 
 
-def _continue_point(sc: Scene, param: str, second: str, v: float, prev: CriticalPoint, N: int,
-                    check: bool, N_refine: int | None = None, drift_tol: float = 1e-6, **_):
-    if prev.kind not in ("hopf", "flutter", "divergence"):
-        return None
+def stability_boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
+                       values: Sequence[float] = (), *, N: int | None = None,
+                       check: bool = True, **kwargs):
+    """`boundary` as three arrays: (value (units of param), kind, frequency (rad/s))."""
+    b = boundary(scene, param, second, values, N=N, check=check, **kwargs)
+    return b.value, b.kind, b.frequency
+
+
+def _continue(sc: Scene, param: str, second: str, v: float, prev, history, check: bool,
+              rtol: float | None, drift_tol: float):
+    """Continue the previous critical point to the second-parameter value v; (cp, found, g)."""
     t0 = time.perf_counter()
+    cp_prev, found_prev, N = prev
     scene0 = sc.with_values(**{f"loads.{param}": 0.0})
-    N_refine = N + 16 if N_refine is None else N_refine
-    # base state at the new second-parameter value and the previous critical load
-    start = equilibrium(scene0.with_values(**{f"loads.{param}": prev.value}), N=N)
-    branch = _Branch(scene0, param, N, start)
-    p_prev = prev.dimensionless
-    x0 = Discretization(sc, N).resample(prev.mode, (prev.mode.size // 5) - 1)
-    if prev.kind == "hopf":
-        found = _hopf(branch, x0, prev.frequency, p_prev)
-        found["kind"] = "hopf"
-        if found["frequency"] < 1e-6 * prev.frequency:
-            return None
-    else:
-        return None  # flutter/divergence continuation: fall back to the full search
+    scale = load_scale(sc, param)
+    kind = cp_prev.kind
+    if kind not in ("fold", "hopf", "flutter"):
+        return None, None, np.nan
+
+    def predict(key):
+        if len(history) == 2 and key in history[0][1] and history[0][1][key] is not None:
+            (v0, f0), (v1, f1) = history
+            a = (v - v1) / (v1 - v0)
+            return f1[key] + a * (f1[key] - f0[key])
+        return found_prev[key]
+
+    def solve_at_N(N_, guess):
+        disc = Discretization(sc, N_)
+        N_from = guess["mode"].size // 5 - 1
+        x0 = disc.resample(guess["mode"], N_from) if N_from != N_ else guess["mode"]
+        if kind == "fold":
+            u0 = disc.resample(guess["u"], N_from) if N_from != N_ else guess["u"]
+            pars = {"follower_density": sc.loads.follower_density,
+                    "tip_follower": sc.loads.tip_follower, "end_to_end": sc.prestress.end_to_end}
+            return _fold_system(scene0, param, N_, pars, u0, np.real(x0), guess["p"])
+        start = equilibrium(sc.with_values(**{f"loads.{param}": guess["p"] * scale}), N=N_)
+        branch = _Branch(scene0, param, N_, start)
+        if kind == "flutter":
+            y0 = disc.resample(guess["y"], N_from) if N_from != N_ else guess["y"]
+            out = _flutter(branch, x0, y0, guess["mu"], guess["p"])
+        else:
+            out = _hopf(branch, x0, guess["w"], guess["p"])
+        out["kind"] = kind
+        return out
+
+    guess = {key: predict(key) for key in ("p", "mode", "u", "w", "y", "mu") if key in found_prev}
+    found = solve_at_N(N, guess)
+    if kind in ("hopf", "flutter") and found["frequency"] < 1e-6 * cp_prev.frequency:
+        return None, None, np.nan  # the pair reached zero frequency: another kind of point
+    while True:
+        fine = solve_at_N(N + 16, found)
+        fine["kind"] = found["kind"]
+        err = abs(fine["p"] - found["p"])
+        if rtol is None or err <= rtol * abs(fine["p"]) or _next_N(N) is None:
+            break
+        N = _next_N(N)
+        found = solve_at_N(N, found)
+    g = np.nan
     if check:
-        tracker = _Tracker(scene0, param, N, default_refinement(N), drift_tol,
-                           start=branch.state(found["p"]))
-        if _unstable(tracker.growth(0.98 * found["p"])[0]):
-            return None
-    fine = _refine(scene0, param, N_refine, found, branch.state(found["p"]))
-    scale = branch.scale
-    return CriticalPoint(param=param, value=float(fine["p"] * scale), units=UNITS[param],
-                         kind="hopf", frequency=float(fine["frequency"]),
-                         error_estimate=float(abs(fine["p"] - found["p"]) * scale),
-                         runtime_s=time.perf_counter() - t0, N=N_refine, N_coarse=N,
-                         value_coarse=float(found["p"] * scale), dimensionless=float(fine["p"]),
-                         newton_iterations=int(found["iterations"]),
-                         residual=float(found["residual"]), mode=found["mode"])
+        below = equilibrium(sc.with_values(**{f"loads.{param}": 0.98 * found["p"] * scale}), N=N)
+        from .eigen import spectrum
+        sp = spectrum(sc, below, drift_tol=drift_tol)
+        lam = sp.trusted_eigenvalues
+        if lam.size == 0:
+            return None, None, np.nan
+        g = float(lam.real.max())
+        if _unstable(g / sp.rate):
+            return None, None, g
+    return _point(param, scale, found, fine, N, N + 16, t0), found, g

@@ -16,7 +16,7 @@ max(|lambda|, 1/T) with T the scene's natural time scale.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
@@ -26,7 +26,7 @@ from ..scene import Scene
 from .base_state import BaseState, equilibrium, solve_at
 from .linear import Operators, operators, time_scale
 
-__all__ = ["Spectrum", "eigenvalues", "spectrum", "default_refinement"]
+__all__ = ["Spectrum", "Reduced", "reduce", "eigenvalues", "mode", "spectrum", "default_refinement"]
 
 
 def default_refinement(N: int) -> int:
@@ -38,8 +38,131 @@ def _finite(alpha: np.ndarray, beta: np.ndarray, tol: float = 1e-11) -> np.ndarr
     return np.abs(beta) > tol * np.abs(alpha)
 
 
-def eigenvalues(ops: Operators, vectors: bool = True):
+@dataclass(frozen=True)
+class Reduced:
+    """The pencil restricted to the dynamic unknowns: (lambda^2 M + lambda C + K) a = 0.
+
+    Constraint rows (no inertia, no damping: kinematics, end conditions) are solved exactly by
+    u = Z y.  The directions of y that carry neither mass nor damping (the internal force: the
+    Lagrange multiplier of inextensibility), y = P a + Q b, are removed by projecting the rows
+    onto the left null space W of K1 Q, where the multipliers do not appear; they are recovered
+    mode by mode from the other rows.  What is left has the finite eigenvalues of the full pencil
+    and none of its infinite ones, at about N - 3 unknowns instead of 5 (N + 1).
+
+    Attributes
+    ----------
+    M, C, K : ndarray, shape (r, r)
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    _parts: tuple = field(repr=False)
+
+    def modes(self, lam: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Full state vectors, shape (size, k), of reduced modes a (r, k) at eigenvalues lam."""
+        Z, P, Q, M1, C1, K1, KQ = self._parts
+        y = P @ a
+        if Q.shape[1]:
+            # the multipliers b from the remaining rows: KQ b = -(lam^2 M1 + lam C1 + K1) P a
+            r = M1 @ y * lam ** 2 + C1 @ y * lam + K1 @ y
+            y = y - Q @ np.linalg.lstsq(KQ, r, rcond=None)[0]
+        return Z @ y
+
+
+def _null_basis(A: np.ndarray, rtol: float, rank: int | None = None):
+    """A (not orthonormal) basis of the null space of A, and the pivot columns it leaves.
+
+    Column-pivoted QR, A Pi = Q R without forming Q: with R11 the leading rank x rank block,
+    the null space is Pi [-R11^{-1} R12; I].  Rank: |R_ii| > rtol |R_00| unless given.  Any basis
+    serves the reduction (eigenvalues do not depend on it); pivoting keeps it well conditioned.
+
+    Returns
+    -------
+    Z : ndarray, shape (n, n - rank)
+    piv : ndarray of int, shape (rank,)
+        Columns of the pivot block; identity columns on them complement Z.
+    """
+    m, n = A.shape
+    if m == 0:
+        return np.eye(n), np.zeros(0, int)
+    R, piv = sla.qr(A, mode="r", pivoting=True)
+    d = np.abs(np.diag(R))
+    if rank is None:
+        rank = int(np.sum(d > rtol * d[0])) if d.size and d[0] > 0 else 0
+    Z = np.zeros((n, n - rank))
+    Z[piv[:rank]] = -sla.solve_triangular(R[:rank, :rank], R[:rank, rank:])
+    Z[piv[rank:]] = np.eye(n - rank)
+    return Z, piv[:rank]
+
+
+def reduce(ops: Operators, rtol: float = 1e-10) -> Reduced | None:
+    """`Reduced` pencil of ``ops``, or None when its structure does not allow it.
+
+    Constraint rows are those where M and C vanish identically (by construction, not by a
+    threshold); the massless directions are those where the pivoted QR of [M1; C1] has |R_ii|
+    below ``rtol`` times the largest.
+    """
+    M, C, K = ops.M, ops.C, ops.K
+    dyn = np.any(M != 0, axis=1) | np.any(C != 0, axis=1)
+    n_dyn = int(np.count_nonzero(dyn))
+    Kc = K[~dyn]
+    Z, _ = _null_basis(Kc, 1e-13, rank=Kc.shape[0])   # constraints: full row rank
+    if Z.shape[1] != n_dyn:
+        return None
+    M1, C1, K1 = M[dyn] @ Z, C[dyn] @ Z, K[dyn] @ Z
+    Q, piv = _null_basis(np.vstack([M1, C1]), rtol)   # y-directions without mass or damping
+    if piv.size == 0:
+        return None
+    P = np.zeros((n_dyn, piv.size))
+    P[piv, np.arange(piv.size)] = 1.0
+    KQ = K1 @ Q
+    W, _ = _null_basis(KQ.T, 1e-12, rank=KQ.shape[1])  # rows free of the multipliers
+    if W.shape[1] != piv.size:
+        return None
+    return Reduced(M=W.T @ M1 @ P, C=W.T @ C1 @ P, K=W.T @ K1 @ P,
+                   _parts=(Z, P, Q, M1, C1, K1, KQ))
+
+
+def _finite_pairs(A, B, vectors):
+    out = sla.eig(A, B, right=vectors, homogeneous_eigvals=True)
+    w, vr = (out[0], out[1]) if vectors else (out, None)
+    keep = _finite(w[0], w[1])
+    return w[0][keep] / w[1][keep], (None if vr is None else vr[:, keep])
+
+
+def _solve(M, C, K, inertial, damped, vectors):
+    """Finite eigenvalues and (top-block) modes of (lambda^2 M + lambda C + K) v = 0."""
+    n = K.shape[0]
+    if inertial and not damped:
+        mu, vr = _finite_pairs(K, M, vectors)
+        root = np.sqrt(-mu.astype(complex))
+        lam = np.concatenate([root, -root])
+        V = None if vr is None else np.hstack([vr, vr])
+    elif inertial:
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+        B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+        lam, vr = _finite_pairs(A, B, vectors)
+        V = None if vr is None else vr[:n]
+    elif damped:
+        lam, V = _finite_pairs(-K, C, vectors)
+    else:
+        raise SceneError("rod.mass_per_length", "= 0 needs drag.law = 'stokes' for a spectrum "
+                                                "(no inertia and no damping leaves no dynamics)")
+    return lam, V
+
+
+def eigenvalues(ops: Operators, vectors: bool = True, *, reduced: bool = True):
     """All finite eigenvalues lambda (1/s) and modes v of one set of operators.
+
+    Parameters
+    ----------
+    ops : Operators
+    vectors : bool
+        Also return the modes.
+    reduced : bool
+        Solve the `reduce`d pencil (default; ~100 times cheaper, the same finite eigenvalues);
+        False solves the full pencil by QZ and drops its infinite eigenvalues.
 
     Returns
     -------
@@ -48,39 +171,35 @@ def eigenvalues(ops: Operators, vectors: bool = True):
     V : ndarray, shape (size, k), complex
         Modes, unit 2-norm (None when ``vectors`` is False).
     """
-    M, C, K = ops.M, ops.C, ops.K
-    n = K.shape[0]
-    if ops.inertial and not ops.damped:
-        out = sla.eig(K, M, right=vectors, homogeneous_eigvals=True)
-        w, vr = (out[0], out[1]) if vectors else (out, None)
-        keep = _finite(w[0], w[1])
-        mu = w[0][keep] / w[1][keep]
-        root = np.sqrt(-mu.astype(complex))
-        lam = np.concatenate([root, -root])
-        V = None if vr is None else np.hstack([vr[:, keep], vr[:, keep]])
-    elif ops.inertial:
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
-        B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-        out = sla.eig(A, B, right=vectors, homogeneous_eigvals=True)
-        w, vr = (out[0], out[1]) if vectors else (out, None)
-        keep = _finite(w[0], w[1])
-        lam = w[0][keep] / w[1][keep]
-        V = None if vr is None else vr[:n, keep]
-    elif ops.damped:
-        out = sla.eig(-K, C, right=vectors, homogeneous_eigvals=True)
-        w, vr = (out[0], out[1]) if vectors else (out, None)
-        keep = _finite(w[0], w[1])
-        lam = w[0][keep] / w[1][keep]
-        V = None if vr is None else vr[:, keep]
+    red = reduce(ops) if reduced else None
+    if red is not None:
+        lam, V = _solve(red.M, red.C, red.K, ops.inertial, ops.damped, vectors)
+        if V is not None:
+            V = red.modes(lam, V)
     else:
-        raise SceneError("rod.mass_per_length", "= 0 needs drag.law = 'stokes' for a spectrum "
-                                                "(no inertia and no damping leaves no dynamics)")
+        lam, V = _solve(ops.M, ops.C, ops.K, ops.inertial, ops.damped, vectors)
     order = np.argsort(-lam.real, kind="stable")
     lam = lam[order]
     if V is not None:
         V = V[:, order]
         V = V / np.linalg.norm(V, axis=0)
     return lam, V
+
+
+def mode(ops: Operators, lam: complex) -> np.ndarray:
+    """The mode of one (finite) eigenvalue lam, shape (size,), unit 2-norm.
+
+    The null vector of the reduced (lam^2 M + lam C + K) from its SVD, mapped back to the full
+    unknowns; much cheaper than all the vectors of a spectrum when one is needed.
+    """
+    red = reduce(ops)
+    if red is None:
+        lam_all, V = eigenvalues(ops, reduced=False)
+        return V[:, int(np.argmin(np.abs(lam_all - lam)))]
+    A = lam ** 2 * red.M + lam * red.C + red.K
+    a = np.linalg.svd(A)[2][-1].conj()
+    v = red.modes(np.array([lam]), a[:, None])[:, 0]
+    return v / np.linalg.norm(v)
 
 
 def drift(lam: np.ndarray, lam_fine: np.ndarray, rate: float) -> np.ndarray:
@@ -128,12 +247,14 @@ class Spectrum:
         return self.eigenvalues[self.trusted]
 
     def least_stable(self) -> tuple[complex, int]:
-        """The trusted eigenvalue of largest real part and its index (ties: larger |Im|)."""
+        """The trusted eigenvalue of largest real part and its index (ties: larger |Im|, Im > 0)."""
         idx = np.flatnonzero(self.trusted)
         if idx.size == 0:
             raise ValueError("no trusted eigenvalue: raise N")
         lam = self.eigenvalues[idx]
-        best = idx[np.lexsort((-np.abs(lam.imag), -np.round(lam.real / self.rate, 10)))[0]]
+        # ties: larger |Im|, then the member of a conjugate pair with Im > 0
+        keys = (-lam.imag, -np.abs(lam.imag), -np.round(lam.real / self.rate, 10))
+        best = idx[np.lexsort(keys)[0]]
         return complex(self.eigenvalues[best]), int(best)
 
 

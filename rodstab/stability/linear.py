@@ -17,7 +17,14 @@ negative Jacobian of the static collocation residual.  The follower load's rotat
 tangent, the tip follower condition and the pre-stress all enter through that Jacobian.  The
 linearised Stokes drag about a state at rest is D_drag = zeta_n (I - t t^T) + zeta_t t t^T with
 t = a3 of the base state, zeta_n = rho_f d Cn / 2 and zeta_t = pi rho_f d Ct / 2 (paper Eq. 7).
-Morrison drag (Eq. 8) is quadratic in the velocity and linearises to zero about rest.
+Morrison drag (Eq. 8) is quadratic in the velocity and linearises to zero about rest.  What that
+implies: a Morrison scene has C = 0, the undamped spectrum of the same rod, so (i) a fold (a real
+eigenvalue through zero: a static event) is exactly where it is with Stokes drag or none; (ii)
+below any instability the eigenvalues lie on the imaginary axis - linear theory is marginal, and
+the decay of small motions (amplitude-dependent, |v| v) is a nonlinear effect it cannot see;
+(iii) an oscillatory loss of stability shows as flutter (two frequencies merging), not as a Hopf
+point, and its load is the undamped one, not the Stokes one (damping can move it a finite amount:
+the destabilising effect of small damping on follower-load systems).
 End-condition rows carry no inertia or damping.
 """
 from __future__ import annotations

@@ -1,0 +1,233 @@
+"""Command-line face of the spectral module: ``spectrum``, ``modes``, ``paths``, ``boundary``.
+
+Each command returns one JSON-ready dict (with ``runtime_s`` and the ``outputs`` written under
+``--out``); `rodstab.cli` prints it.  Numerics: ``--chebyshev-points`` fixes N, otherwise N is
+chosen by `rodstab.stability.bifurcation.resolution` (the base state's Chebyshev tail).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..scene import Scene, load_scene
+from .base_state import equilibrium
+from .bifurcation import SECOND_KEYS, UNITS, boundary, default_param, resolution
+from .eigen import spectrum
+from .paths import eigen_paths
+
+LOADS = ("follower_density", "tip_follower")
+
+
+def _pair(z: complex) -> list[float]:
+    return [float(np.real(z)), float(np.imag(z))]
+
+
+def _scene(args) -> Scene:
+    scene = load_scene(args.scene)
+    param = getattr(args, "param", None)
+    value = getattr(args, "value", None)
+    if value is not None:
+        scene = scene.with_values(**{f"loads.{param or default_param(scene)}": float(value)})
+    return scene
+
+
+def _out(args) -> Path | None:
+    if not getattr(args, "out", None):
+        return None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _base(scene: Scene, N: int | None):
+    try:
+        return equilibrium(scene, N=resolution(scene) if N is None else N)
+    except ConvergenceError as exc:
+        param = default_param(scene)
+        raise ConvergenceError(f"no planar static state of this scene at {param} = "
+                               f"{getattr(scene.loads, param):g} {UNITS[param]} (past a fold? "
+                               f"see `rodstab critical`): {str(exc).rsplit(' (', 1)[0]}", time=None,
+                               iteration=exc.iteration, residual=exc.residual) from None
+
+
+def cmd_spectrum(args) -> dict:
+    t0 = time.perf_counter()
+    scene = _scene(args)
+    sp = spectrum(scene, _base(scene, args.chebyshev_points))
+    lam = sp.trusted_eigenvalues
+    least, _ = sp.least_stable()
+    outputs = []
+    out = _out(args)
+    if out is not None:
+        from ..plots.stability import plot_spectrum
+        data = {"N": sp.N, "N2": sp.N2, "drift_tol": sp.drift_tol, "rate": sp.rate,
+                "trusted": [_pair(z) for z in lam],
+                "drift": [float(d) for d in sp.drift[sp.trusted]]}
+        (out / "spectrum.json").write_text(json.dumps(data, indent=1))
+        outputs += [str(out / "spectrum.json"),
+                    str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
+    return {"N": sp.N, "N2": sp.N2, "count": int(lam.size), "trusted": [_pair(z) for z in lam],
+            "least_stable": _pair(least), "stable": bool(least.real <= 1e-7 * sp.rate),
+            "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def cmd_modes(args) -> dict:
+    t0 = time.perf_counter()
+    scene = _scene(args)
+    base = _base(scene, args.chebyshev_points)
+    sp = spectrum(scene, base)
+    idx = np.flatnonzero(sp.trusted)
+    # one member of each conjugate pair (Im >= 0); least stable first, and among equally stable
+    # ones (an undamped spectrum is all neutral) the lowest frequency first
+    lam_t = sp.eigenvalues[idx]
+    idx = idx[lam_t.imag >= -1e-12 * np.abs(lam_t)]
+    lam_t = sp.eigenvalues[idx]
+    idx = idx[np.lexsort((np.abs(lam_t.imag), -np.round(lam_t.real / sp.rate, 6)))][:args.count]
+    lam = sp.eigenvalues[idx]
+    outputs = []
+    out = _out(args)
+    if out is not None:
+        from ..plots.stability import plot_modes
+        outputs.append(str(plot_modes(base, lam, sp.modes[:, idx], out / "modes.png",
+                                      title=Path(args.scene).stem)))
+    return {"N": sp.N, "eigenvalues": [_pair(z) for z in lam],
+            "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def cmd_paths(args) -> dict:
+    t0 = time.perf_counter()
+    scene = load_scene(args.scene)
+    ep = eigen_paths(scene, args.param, args.to, N=args.chebyshev_points, points=args.points,
+                     count=args.count)
+    outputs = []
+    out = _out(args)
+    if out is not None:
+        from ..plots.stability import plot_paths
+        path = out / "paths.csv"
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow([f"{ep.param}_{ep.units.replace('/', '_per_')}", "branch", "max_growth"]
+                       + [f"{part}{j + 1}" for j in range(ep.eigenvalues.shape[1])
+                          for part in ("re", "im")])
+            for L, b, g, lam in zip(ep.load, ep.branch, ep.max_growth, ep.eigenvalues):
+                w.writerow([repr(float(L)), int(b), repr(float(g))]
+                           + [repr(float(x)) for z in lam for x in (z.real, z.imag)])
+        outputs += [str(path), str(plot_paths(ep, out / "paths.png", title=Path(args.scene).stem))]
+    unstable = ep.load[ep.max_growth > 1e-9]
+    lower = ep.branch == 0
+    return {"param": ep.param, "units": ep.units, "points": int(ep.load.size), "N": ep.N,
+            "folds": [float(f) for f in ep.folds],
+            "max_growth_before_first_fold": float(np.nanmax(ep.max_growth[lower])),
+            "first_unstable_load": float(unstable[0]) if unstable.size else None,
+            "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def _values(text: str) -> np.ndarray:
+    """``a:b:n`` (n values from a to b) or a comma-separated list."""
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            return np.linspace(float(a), float(b), int(n))
+        return np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise SceneError("values",
+                         f"must be a:b:n or a comma-separated list, got {text!r}") from None
+
+
+def _boundary_of(path: str, param: str | None, second: str, values: np.ndarray, N):
+    scene = load_scene(path)
+    param = param or default_param(scene)
+    # continue from the least deformed end (cheapest first search), report in the given order
+    order = np.argsort(-values) if second == "end_to_end" else np.arange(values.size)
+    b = boundary(scene, param, second, values[order], N=N)
+    back = np.argsort(order)
+    return {"scene": path, "drag": scene.drag.law, "param": param,
+            "points": [b.points[i] for i in back], "method": [b.method[i] for i in back],
+            "growth": b.checked_growth[back]}
+
+
+def cmd_boundary(args) -> dict:
+    t0 = time.perf_counter()
+    values = _values(args.values)
+    curves = [_boundary_of(path, args.param, args.second, values, args.chebyshev_points)
+              for path in [args.scene] + list(args.also or [])]
+    main, param = curves[0], curves[0]["param"]
+    outputs = []
+    out = _out(args)
+    if out is not None:
+        from ..plots.stability import plot_boundary
+        path = out / "boundary.csv"
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["scene", "drag", args.second, f"{param}_cr", "units", "kind",
+                        "frequency_rad_s", "error_estimate", "N", "method",
+                        "max_growth_at_0.98_per_s"])
+            for c in curves:
+                for v, cp, m, g in zip(values, c["points"], c["method"], c["growth"]):
+                    w.writerow([Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
+                                cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
+                                cp.N, m, repr(float(g))])
+        plot = plot_boundary(
+            {f"{Path(c['scene']).stem} ({c['drag']})":
+             (values, [cp.value for cp in c["points"]], [cp.kind for cp in c["points"]])
+             for c in curves},
+            out / "boundary.png", xlabel=args.second, ylabel=f"{param} critical ({UNITS[param]})",
+            title="critical load (first loss of stability of the planar equilibrium)")
+        outputs += [str(path), str(plot)]
+
+    def keys(c):
+        pts = c["points"]
+        return {"critical": [cp.value for cp in pts], "kind": [cp.kind for cp in pts],
+                "frequency": [cp.frequency for cp in pts],
+                "error_estimate": [cp.error_estimate for cp in pts], "N": [cp.N for cp in pts],
+                "method": c["method"]}
+
+    result = {"param": param, "units": UNITS[param], "second": args.second,
+              "values": [float(v) for v in values], **keys(main)}
+    if len(curves) > 1:
+        result["also"] = [{"scene": c["scene"], "drag": c["drag"], **keys(c)} for c in curves[1:]]
+    result.update(runtime_s=time.perf_counter() - t0, outputs=outputs)
+    return result
+
+
+def register(subparsers, common) -> None:
+    """Add the spectral commands to the rodstab CLI."""
+    def numerics(s):
+        s.add_argument("--chebyshev-points", type=int, dest="chebyshev_points",
+                       help="Chebyshev degree N (default: chosen from the base state)")
+        s.add_argument("--out", help="folder for the PNG/CSV/JSON outputs")
+        return s
+
+    s = numerics(common(subparsers.add_parser(
+        "spectrum", help="trusted eigenvalues of the planar equilibrium (plot + JSON)")))
+    s.add_argument("--param", choices=LOADS)
+    s.add_argument("--value", type=float, help="load value replacing the scene's (units of param)")
+    s.set_defaults(func=cmd_spectrum)
+
+    s = numerics(common(subparsers.add_parser("modes", help="eigenmode shapes (plot)")))
+    s.add_argument("--count", type=int, default=4)
+    s.add_argument("--param", choices=LOADS)
+    s.add_argument("--value", type=float)
+    s.set_defaults(func=cmd_modes)
+
+    s = numerics(common(subparsers.add_parser(
+        "paths", help="eigenvalue paths as a load grows from 0, through folds (plot + CSV)")))
+    s.add_argument("--param", choices=LOADS)
+    s.add_argument("--to", type=float, help="final load (default: the scene's, else 100 EI/L^3)")
+    s.add_argument("--points", type=int, default=40)
+    s.add_argument("--count", type=int, default=8)
+    s.set_defaults(func=cmd_paths)
+
+    s = numerics(common(subparsers.add_parser(
+        "boundary", help="critical load against a second parameter (CSV + plot)")))
+    s.add_argument("--param", choices=LOADS)
+    s.add_argument("--second", default="end_to_end", choices=list(SECOND_KEYS))
+    s.add_argument("--values", default="0.5:0.98:20", help="a:b:n or a comma-separated list")
+    s.add_argument("--also", action="append", metavar="SCENE",
+                   help="another scene on the same CSV and plot (repeatable)")
+    s.set_defaults(func=cmd_boundary)
