@@ -7,9 +7,18 @@ Layers (each imports only from lower ones)::
 Front door: `load_scene` / `scene_from_dict` build a validated `Scene`; `simulate` integrates it
 in time; `static_state` gives its planar rest state.
 """
-from .errors import ConvergenceError, RodstabError, SceneError
-from .scene import Scene, load_scene, scene_from_dict
-from .sim import RecordSpec, StaticState, Trajectory, simulate, static_state
+import os as _os
+import sys as _sys
+
+# rodstab's linear algebra is many small dense and banded solves, which multi-threaded BLAS makes
+# several times slower (Beck's P_cr: 1.5 s with OpenBLAS threads, 0.19 s without, on 2 cores).
+# One thread unless the user chose otherwise; this only takes effect before numpy is loaded.
+if "numpy" not in _sys.modules:
+    _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .errors import ConvergenceError, RodstabError, SceneError  # noqa: E402
+from .scene import Scene, load_scene, scene_from_dict  # noqa: E402
+from .sim import RecordSpec, StaticState, Trajectory, simulate, static_state  # noqa: E402
 
 __version__ = "0.1.0"
 

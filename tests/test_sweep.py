@@ -147,16 +147,15 @@ def test_duplicate_points_computed_once(tmp_path):
 def test_failed_point_is_kept_with_when_and_why(tmp_path):
     """A diverging time run is a finished point: its failure and partial summary are stored."""
     spec = {"quantity": "summary", "base": "prestressed_stokes",
-            "scene": {"numerics": {"nodes": 16, "t_end": 4.0, "dt": 0.05}},
-            "axes": {"loads.follower_density": [30.0]}}
+            "scene": {"numerics": {"nodes": 16, "t_end": 4.0, "dt": 0.05, "rho_inf": 1.0}},
+            "axes": {"loads.follower_density": [300.0]}}
     res = run_sweep(spec, tmp_path)
     (p,) = res.points
     assert p.status == "failed" and res.failed == 1
     assert "Newton" in p.result["failure"] and 0.0 < p.result["failure_time"] < 4.0
-    # the part computed before the failed step: every step up to the one that failed
-    failed_step = round(p.result["failure_time"] / 0.05)
-    assert p.result["steps"] == failed_step - 1
-    assert math.isclose(p.result["t_end"], p.result["failure_time"] - 0.05)
+    # the part computed before the failed step: every whole step before the one that failed
+    done = math.floor(p.result["failure_time"] / 0.05 + 1e-9)
+    assert done >= 2 and math.isclose(p.result["t_end"], 0.05 * done)
     again = run_sweep(spec, tmp_path)
     assert again.computed == 0 and again.points[0].result == p.result
 

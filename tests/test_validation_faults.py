@@ -11,18 +11,19 @@ from rodstab.analysis import summary
 from rodstab.scene import load_scene
 from rodstab.sim import RecordSpec, simulate
 
-# the paper's rod at twice the fold load with a coarse grid and a long step: Newton diverges at
-# t = 0.4 s (the eighth step), after seven good steps
+# the paper's rod at 27 times its fold load, on a coarse grid with long steps and no numerical
+# dissipation: Newton diverges within the first second, even on halved steps
 DIVERGING = """
 [prestress]
 end_to_end = 0.9
 [loads]
-follower_density = 30.0
+follower_density = 300.0
 [drag]
 law = "stokes"
 [numerics]
 nodes = 16
 dt = 0.05
+rho_inf = 1.0
 t_end = 4.0
 """
 
@@ -44,10 +45,11 @@ def test_diverging_run_writes_its_partial_result(tmp_path):
     meta = json.loads((out / "blowup_partial.json").read_text())
     assert (out / "blowup_partial.png").stat().st_size > 0
     t = saved["t"]
-    # t = 0, 0.05, ..., t_fail - 0.05: all it computed
-    assert t.size == round(t_fail / 0.05) and np.isclose(t[-1], t_fail - 0.05)
+    # t = 0, 0.05, ... up to the last whole step before the one that failed (its halves too)
+    done = int(np.floor(t_fail / 0.05 + 1e-9))
+    assert done >= 2 and t.size == done + 1 and np.isclose(t[-1], 0.05 * done)
     assert np.all(np.isfinite(saved["state"])) and np.all(np.isfinite(saved["shear_midspan"]))
-    assert meta["summary"]["steps"] == t.size - 1 and np.isclose(meta["summary"]["t_end"], t[-1])
+    assert np.isclose(meta["summary"]["t_end"], t[-1])
     # the independent reference: the same run stopped on purpose there gives these bits
     scene = load_scene(scene_path)
     ref = simulate(scene, t_end=float(t[-1]), record=RecordSpec(every=1, positions_at=(4.0,)))

@@ -170,7 +170,8 @@ class _Stepper:
         self.follower_load = follower_load or (lambda t: scene.loads.follower_density)
         self.end_speed = end_speed
         self.factors = None
-        self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0}
+        self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0,
+                      "halvings": 0}
         # left-end frame and position, carried in time when the left end is not clamped
         self.theta0, self.frame0, self.r0 = 0.0, np.eye(3), np.zeros(3)
         self.left_rate = np.zeros(3)
@@ -377,6 +378,24 @@ class _Stepper:
         self.stats["max_residual"] = max(self.stats["max_residual"], float(norm))
         return y1, yd1
 
+    def advance(self, y0, yd0, t0, dt, tol, max_iter, max_halvings):
+        """Advance by dt and accept; a step whose Newton solve fails is retried as two half
+        steps, down to dt / 2^max_halvings (the violent snap past a fold needs a few)."""
+        try:
+            y1, yd1 = self.step(y0, yd0, t0, tol, max_iter, dt=dt)
+        except ConvergenceError:
+            if max_halvings <= 0:
+                raise
+            self.factors = None
+            self.stats["halvings"] += 1
+            y_mid, yd_mid = self.advance(y0, yd0, t0, 0.5 * dt, tol, max_iter, max_halvings - 1)
+            y1, yd1 = self.advance(y_mid, yd_mid, t0 + 0.5 * dt, 0.5 * dt, tol, max_iter,
+                                   max_halvings - 1)
+            self.factors = None
+            return y1, yd1
+        self.accept(y0, y1, dt, t0 + dt)
+        return y1, yd1
+
     def _refactor_or_fail(self, yb, y1, y0, ga, dt, t0, it, norm):
         try:
             self.refactor(yb, y1, y0, ga, dt)
@@ -475,7 +494,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
              end_speed: Callable[[float], float] | None = None,
              space_weight: float = 0.5, progress: bool | Callable[[float], None] = False,
              checkpoint_every: float | None = None, checkpoint_path=None,
-             resume_from=None, contact: str = "stop") -> Trajectory:
+             resume_from=None, contact: str = "stop", max_halvings: int = 4) -> Trajectory:
     """Integrate a scene in time.
 
     Parameters
@@ -508,6 +527,10 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         replaces the previous, atomically.
     checkpoint_path : str or Path, optional
         Checkpoint file (NPZ); required with ``checkpoint_every``.
+    max_halvings : int
+        A step whose Newton solve fails is retried as two half steps, at most this many times
+        in a row (so down to dt / 2^max_halvings); records stay on the dt grid.  The count is in
+        ``stats["halvings"]``; 0 turns this off.
     contact : {"stop", "ignore"}
         Every ``CONTACT_EVERY`` steps the centreline is checked for self-contact (two
         non-neighbouring segments closer than the diameter); "stop" raises `SelfContactError`
@@ -591,14 +614,12 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     for n in range(first, n_steps):
         t0 = n * dt
         try:
-            y_new, yd_new = stepper.step(y, yd, t0, tol, max_iter)
+            y, yd = stepper.advance(y, yd, t0, dt, tol, max_iter, max_halvings)
         except ConvergenceError as exc:
             exc.partial = recorder.result(y, stepper, time.perf_counter() - t_wall,
                                           dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t0),
                                           failure=str(exc))
             raise
-        stepper.accept(y, y_new, dt, (n + 1) * dt)
-        y, yd = y_new, yd_new
         if contact == "stop" and (n + 1) % CONTACT_EVERY == 0:
             dist, i, j = closest_approach(recorder._positions(y), scene.rod.diameter, stepper.op.h)
             if dist < scene.rod.diameter:

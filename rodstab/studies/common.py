@@ -1,0 +1,189 @@
+"""Helpers shared by the studies: claims, CSV tables, cached beating runs, steady-state windows."""
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import dominant_frequency
+from ..errors import ConvergenceError
+from ..scene import Scene, load_scene
+from ..sim import RecordSpec, simulate
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and how rodstab's numbers bear on it.
+
+    ``paper`` is the number (or statement) the paper gives, ``time_domain`` and ``spectral`` are
+    rodstab's numbers from each solver (as text with units; "-" where a solver does not apply),
+    ``verdict`` one of ``confirmed``, ``refuted``, ``partly``, ``not checked``.
+    """
+
+    claim: str
+    paper: str
+    time_domain: str
+    spectral: str
+    verdict: str
+    note: str = ""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def write_csv(path: Path, header: list[str], rows: list) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in r])
+    return path
+
+
+def paper_scene(end_to_end: float = 0.9, F: float = 15.0, drag: str = "stokes") -> Scene:
+    """The paper's rod (Table 1), clamped-clamped, at a slack, load and drag law."""
+    return load_scene(SCENES / "prestressed_stokes.toml").with_values(
+        **{"prestress.end_to_end": float(end_to_end), "loads.follower_density": float(F),
+           "drag.law": drag})
+
+
+@dataclass(frozen=True)
+class BeatingRun:
+    """A long run of the paper's rod at one load, slack and drag, and its steady part.
+
+    ``t, shear`` mid-span shear force f1(L/2) (N) every ``record_dt``; ``x`` positions of
+    ``n_s`` points along s (n_t, n_s, 3); ``shapes`` the centreline every 0.02 s over the last
+    ``shape_span`` s; ``steady_from`` the time after which the run is steady (None: never);
+    ``frequency_hz`` the dominant frequency of the shear force over the steady part.
+    """
+
+    end_to_end: float
+    F: float
+    drag: str
+    nodes: int
+    dt: float
+    t_end: float
+    t: np.ndarray
+    shear: np.ndarray
+    s_points: np.ndarray
+    x: np.ndarray
+    shape_times: np.ndarray
+    shapes: np.ndarray
+    steady_from: float | None
+    frequency_hz: float | None
+    amplitude: float
+    runtime_s: float
+    newton_mean: float
+    failure: str | None
+
+
+def steady_window(t: np.ndarray, sig: np.ndarray, *, window: float = 8.0, ftol: float = 0.01,
+                  atol: float = 0.03):
+    """Start of the steady part of a signal, and its frequency (Hz).
+
+    Criterion: split the record into consecutive windows of ``window`` s; the run is steady from
+    the first window from which on every window's dominant frequency is within ``ftol``
+    (relative) of the last window's and its RMS within ``atol``.  Returns (t_start, f) or
+    (None, None) when the last two windows already disagree (still in transient, or not periodic).
+    """
+    dt = t[1] - t[0]
+    n = int(round(window / dt))
+    if n < 16 or t.size < 2 * n:
+        return None, None
+    starts = list(range(0, t.size - n + 1, n))
+    fs, rms = [], []
+    for i in starts:
+        seg = sig[i:i + n]
+        fs.append(dominant_frequency(t[i:i + n], seg))
+        rms.append(np.std(seg))
+    f_last, r_last = fs[-1], rms[-1]
+    if f_last is None or r_last <= 0:
+        return None, None
+    ok = [f is not None and abs(f - f_last) <= ftol * f_last and abs(r - r_last) <= atol * r_last
+          for f, r in zip(fs, rms)]
+    if not ok[-2]:
+        return None, None
+    k = len(ok) - 1
+    while k > 0 and ok[k - 1]:
+        k -= 1
+    t0 = t[starts[k]]
+    i0 = starts[k]
+    return float(t0), dominant_frequency(t[i0:], sig[i0:])
+
+
+def _beating_run(end_to_end: float, F: float, drag: str, nodes: int, dt: float, t_end: float,
+                shape_span: float = 3.0, n_s: int = 33) -> BeatingRun:
+    """Run (once per process; cached) the paper's rod from its unloaded pre-stressed state with
+    the load applied at t = 0, as the paper does."""
+    sc = paper_scene(end_to_end, F, drag)
+    L = sc.rod.length
+    s_points = np.linspace(0.0, L, n_s)
+    shape_times = tuple(np.round(np.arange(t_end - shape_span, t_end + 1e-9, 0.02), 10))
+    every = max(1, int(round(0.02 / dt)))
+    spec = RecordSpec(every=every, positions_at=tuple(s_points), shapes_at=shape_times,
+                      closure=False)
+    t0 = time.perf_counter()
+    failure = None
+    # a large load applied at t = 0 can need a finer step for the first violent transient:
+    # on a Newton failure the run is repeated at dt/2, then dt/4 (the step used is recorded)
+    for attempt in range(3):
+        try:
+            traj = simulate(sc, t_end=t_end, dt=dt, nodes=nodes,
+                            record=replace(spec, every=max(1, int(round(0.02 / dt)))))
+            failure = None
+            break
+        except ConvergenceError as exc:
+            if exc.partial is None:
+                raise
+            traj, failure = exc.partial, f"dt = {dt:g}: {exc}"
+            dt = 0.5 * dt
+    t, shear = traj.t, traj.records["shear_midspan"]
+    t_s, f = steady_window(t, shear) if failure is None else (None, None)
+    xs = traj.records["positions"]
+    amp = 0.0
+    if t_s is not None:
+        i0 = int(np.searchsorted(t, t_s))
+        amp = 0.5 * float(np.ptp(xs[i0:, n_s // 2, 0]))
+    rec = traj.records
+    return BeatingRun(end_to_end=end_to_end, F=F, drag=drag, nodes=nodes, dt=traj.settings['dt'], t_end=t_end,
+                      t=t, shear=shear, s_points=s_points, x=xs,
+                      shape_times=np.asarray(rec.get("shape_times", [])),
+                      shapes=np.asarray(rec.get("shapes", np.zeros((0, nodes, 3)))),
+                      steady_from=t_s, frequency_hz=f, amplitude=amp,
+                      runtime_s=time.perf_counter() - t0,
+                      newton_mean=traj.newton_iterations_mean, failure=failure)
+
+
+_RUNS: dict = {}
+
+
+def beating_runs(cases, workers: int = 2) -> list[BeatingRun]:
+    """`BeatingRun` for each (end_to_end, F, drag, nodes, dt, t_end) case, computed once per
+    process (shared by the shapes, harmonics and frequency studies), ``workers`` at a time."""
+    cases = [tuple(c) for c in cases]
+    todo = [c for c in dict.fromkeys(cases) if c not in _RUNS]
+    for c, r in zip(todo, run_many(_beating_run, todo, workers)):
+        _RUNS[c] = r
+    return [_RUNS[c] for c in cases]
+
+
+def run_many(fn, args_list, workers: int = 2):
+    """Map ``fn`` over argument tuples with up to ``workers`` processes (order kept)."""
+    if workers <= 1 or len(args_list) <= 1:
+        return [fn(*a) for a in args_list]
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(min(workers, len(args_list))) as pool:
+        return list(pool.map(fn, *zip(*args_list)))
+
+
+def fmt(x, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "-"
+    return f"{x:.{digits}g}"

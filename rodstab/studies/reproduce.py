@@ -1,0 +1,93 @@
+"""Run every registered study and write ``results.md``: each claim of the paper, the number it
+gives, rodstab's number from each solver, and the verdict."""
+from __future__ import annotations
+
+import json
+import time
+import traceback
+from pathlib import Path
+
+from . import available
+
+
+def reproduce(out: Path, quick: bool = False, only: list[str] | None = None) -> dict:
+    """Run the studies (all, or ``only``) under ``out``; returns the `rodstab reproduce` JSON."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    mods = available()
+    if only:
+        from ..errors import SceneError
+        bad = [n for n in only if n not in mods]
+        if bad:
+            raise SceneError("--only", f"unknown study {bad[0]!r}; available: {', '.join(mods)}")
+        mods = {n: m for n, m in mods.items() if n in only}
+    results, outputs = {}, []
+    for name, mod in mods.items():
+        t = time.perf_counter()
+        try:
+            r = mod.run(quick, out)
+        except Exception as exc:  # a failed study is reported, the others still run
+            r = {"name": name, "claims": [], "numbers": {}, "outputs": [],
+                 "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}
+        r.setdefault("runtime_s", time.perf_counter() - t)
+        r["claims"] = [_claim_dict(c) for c in r.get("claims", [])]
+        results[name] = r
+        outputs += r.get("outputs", [])
+    md = write_results_md(out / "results.md", results, quick, time.perf_counter() - t0)
+    (out / "results.json").write_text(json.dumps(results, indent=1, default=_jsonable))
+    outputs += [str(md), str(out / "results.json")]
+    return {"studies": {n: {"runtime_s": r["runtime_s"], "claims": len(r["claims"]),
+                            "error": r.get("error")} for n, r in results.items()},
+            "runtime_s": time.perf_counter() - t0, "outputs": outputs, "quick": quick}
+
+
+def _claim_dict(c) -> dict:
+    """A claim as a dict whether a study returned a dict, a `Claim` or another dataclass."""
+    if isinstance(c, dict):
+        return c
+    if hasattr(c, "as_dict"):
+        return c.as_dict()
+    import dataclasses
+    if dataclasses.is_dataclass(c):
+        return dataclasses.asdict(c)
+    return {"claim": str(c), "paper": "", "time_domain": "", "spectral": "", "verdict": ""}
+
+
+def _jsonable(x):
+    try:
+        import numpy as np
+        if isinstance(x, np.ndarray):
+            return x.tolist()
+        if isinstance(x, np.generic):
+            return x.item()
+    except ImportError:  # pragma: no cover
+        pass
+    return str(x)
+
+
+def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> Path:
+    lines = [f"# rodstab reproduction of Fatehiboroujeni, Gopinath & Goyal (IDETC 2018)", "",
+             f"Mode: {'quick (reduced resolution)' if quick else 'full'}; total run time "
+             f"{runtime:.0f} s.", "",
+             "| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
+             "|---|---|---|---|---|---|---|"]
+    esc = lambda s: str(s).replace("|", "/").replace("\n", " ")
+    for name, r in results.items():
+        for c in r["claims"]:
+            cells = [name] + [c.get(k, "") for k in ("claim", "paper", "time_domain",
+                                                      "spectral", "verdict", "note")]
+            lines.append("| " + " | ".join(esc(v) for v in cells) + " |")
+    lines += ["", "## Run times and outputs", ""]
+    for name, r in results.items():
+        lines.append(f"* **{name}** ({r['runtime_s']:.0f} s): "
+                     + (f"FAILED: {r['error']}" if r.get("error") else
+                        ", ".join(Path(o).name for o in r.get("outputs", []))))
+        for note in r.get("notes", []):
+            lines.append(f"  * note: {note}")
+    limits = [l for r in results.values() for l in r.get("limits", [])]
+    if limits:
+        lines += ["", "## Limits found (cases that stop with a message)", ""]
+        lines += [f"* {l}" for l in limits]
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,92 @@
+"""Error against run time: what each solver's resolution buys.
+
+* Spectral N: the fold F_cr at L_ee/L = 0.9 (`critical_load`) for N = 16..48 against N = 64.
+* Simulator grid: the end of the simulator's own static branch (the fold its time runs see; the
+  onset detector agrees with it to its bracket) for 16..128 nodes against the Chebyshev value.
+* Simulator grid and time step: the beating frequency at |F| = 15 N/m, L_ee/L = 0.9, Stokes,
+  against the finest run (nodes 64 and dt = 0.0025 for the grid sweep at dt 0.0025 ... the
+  reference is the finest of each sweep).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import dominant_frequency
+from ..errors import ConvergenceError
+from ..sim import RecordSpec, simulate, static_state
+from .common import Claim, paper_scene, run_many, write_csv
+
+NAME = "workprecision"
+
+
+def static_fold(nodes: int, lo: float = 10.0, hi: float = 14.0, bisections: int = 18):
+    """End of the simulator's static branch in F (N/m) at L_ee/L = 0.9, and the time it took."""
+    t0 = time.perf_counter()
+    sc = paper_scene(0.9, 0.0, "stokes")
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        try:
+            static_state(sc.with_values(**{"loads.follower_density": mid}), nodes)
+            lo = mid
+        except ConvergenceError:
+            hi = mid
+    return 0.5 * (lo + hi), time.perf_counter() - t0
+
+
+def _beat(nodes, dt, t_end):
+    sc = paper_scene(0.9, 15.0, "stokes")
+    spec = RecordSpec(every=max(1, int(round(0.01 / dt))), closure=False)
+    tr = simulate(sc, t_end=t_end, dt=dt, nodes=nodes, record=spec)
+    h = tr.t.size // 2
+    return dominant_frequency(tr.t[h:], tr.records["shear_midspan"][h:]), tr.runtime_s
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    from ..stability import critical_load
+    rows = []
+    sc = paper_scene(0.9, 0.0, "stokes")
+    ref = critical_load(sc, "follower_density", N=48, N_refine=64).value
+    # N = 16 leaves no trusted eigenvalue for this rod (UnresolvedSpectrum): start at 24
+    for N in ((24, 32) if quick else (24, 32, 40, 48)):
+        t0 = time.perf_counter()
+        cp = critical_load(sc, "follower_density", N=N, N_refine=N)
+        rows.append({"quantity": "F_cr fold", "knob": "Chebyshev N", "setting": N,
+                     "value": cp.value, "error": abs(cp.value / ref - 1),
+                     "runtime_s": time.perf_counter() - t0})
+    for n in ((16, 32, 64) if quick else (16, 32, 64, 128, 256)):
+        v, rt = static_fold(n)
+        rows.append({"quantity": "F_cr fold", "knob": "simulator nodes", "setting": n,
+                     "value": v, "error": abs(v / ref - 1), "runtime_s": rt})
+    t_end = 30.0 if quick else 60.0
+    grid = [(n, 0.005, t_end) for n in ((16, 32, 64) if quick else (16, 32, 64, 128))]
+    steps = [(32, dt, t_end) for dt in ((0.04, 0.02, 0.01, 0.005) if quick else
+                                       (0.04, 0.02, 0.01, 0.005, 0.0025))]
+    res = run_many(_beat, grid + steps, workers)
+    rg, rs = res[:len(grid)], res[len(grid):]
+    for (n, dt, _), (f, rt) in zip(grid, rg):
+        rows.append({"quantity": "beating frequency", "knob": "simulator nodes", "setting": n,
+                     "value": f, "error": abs(f / rg[-1][0] - 1) if f and rg[-1][0] else None,
+                     "runtime_s": rt})
+    for (n, dt, _), (f, rt) in zip(steps, rs):
+        rows.append({"quantity": "beating frequency", "knob": "dt", "setting": dt, "value": f,
+                     "error": abs(f / rs[-1][0] - 1) if f and rs[-1][0] else None,
+                     "runtime_s": rt})
+    keys = ["quantity", "knob", "setting", "value", "error", "runtime_s"]
+    write_csv(out / "work_precision.csv", keys, [[r[k] for k in keys] for r in rows])
+    from ..plots.studies import plot_work_precision
+    png = plot_work_precision(rows, out / "work_precision.png")
+    fold_rows = [r for r in rows if r["knob"] == "simulator nodes" and r["quantity"] == "F_cr fold"]
+    order = np.polyfit(np.log([r["setting"] for r in fold_rows]),
+                       np.log([r["error"] for r in fold_rows]), 1)[0]
+    claims = [Claim("Box scheme second order in space (fold location)", "second order",
+                    f"observed order {-order:.2f}", f"reference N=64: {ref:.6f} N/m",
+                    "confirmed" if abs(-order - 2) < 0.3 else "partly").as_dict()]
+    return {"name": NAME, "claims": claims, "numbers": {"rows": rows, "spectral_ref": ref},
+            "outputs": [str(out / "work_precision.csv"), str(png)],
+            "runtime_s": time.perf_counter() - t_all}

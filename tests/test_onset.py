@@ -1,0 +1,100 @@
+"""Time-domain onset detection against closed forms, mpmath references and the spectral module."""
+import numpy as np
+import pytest
+
+from rodstab import reference
+from rodstab.errors import ConvergenceError, SceneError
+from rodstab.onset import find_onset, matrix_pencil, leading
+from rodstab.onset.detect import load_scale
+from rodstab.scene import load_scene
+from rodstab.sim import static_state
+from rodstab.cli import DEFAULT_SCENE
+from pathlib import Path
+
+SCENES = Path(DEFAULT_SCENE).parent
+BECK, BECK_OMEGA = (float(v) for v in reference.beck_critical_load())   # 20.0509536, 11.0
+
+
+def test_pencil_recovers_exponents():
+    t = np.linspace(0.0, 30.0, 3001)
+    x = (np.exp(-0.05 * t) * np.cos(2.1 * t) + 0.3 * np.exp(-0.4 * t) * np.cos(5.0 * t + 1.0)
+         + 0.2 * np.exp(0.02 * t))
+    e = matrix_pencil(t, x)
+    lam = np.sort_complex(e.lam[e.lam.imag >= 0])
+    want = np.sort_complex(np.array([-0.05 + 2.1j, -0.4 + 5.0j, 0.02 + 0j]))
+    assert np.allclose(lam, want, atol=1e-8)
+    assert leading(e) == pytest.approx(0.02, abs=1e-8)
+    # the constant part (a rest value) is skipped on request
+    e2 = matrix_pencil(t, 1.5 + np.exp(-0.3 * t) * np.cos(t))
+    assert leading(e2, constant_below=1e-3) == pytest.approx(-0.3 + 1j, abs=1e-8)
+
+
+def _beck(nodes, rel_tol=3e-3):
+    sc = load_scene(SCENES / "beck.toml")
+    k = load_scale(sc, "tip_follower")
+    o = find_onset(sc, "tip_follower", guess=20.05 * k, nodes=nodes, dt=0.01, rho_inf=1.0,
+                   rel_tol=rel_tol)
+    return o, o.value / k
+
+
+def test_beck_flutter_time_domain_richardson():
+    """Beck's column from time runs only: second-order in the grid, Richardson within 0.5 %."""
+    o16, p16 = _beck(16)
+    o32, p32 = _beck(32)
+    assert o16.kind == o32.kind == "flutter"
+    assert p16 > p32 > BECK                      # second-order convergence from above
+    rich = p32 + (p32 - p16) / 3.0
+    assert abs(rich - BECK) / BECK < 5e-3
+    # the onset frequency: Beck's merged frequency (mpmath), within 1 %
+    sc = load_scene(SCENES / "beck.toml")
+    T = np.sqrt(sc.rod.mass_per_length * sc.rod.length ** 4 / sc.rod.EI2)
+    assert o32.frequency * T == pytest.approx(BECK_OMEGA, rel=1e-2)
+
+
+@pytest.mark.slow
+def test_beck_flutter_time_domain_64_nodes():
+    """The simulator issue's check: Beck's P_cr from time runs within 0.5 % of 20.05."""
+    o, p = _beck(64, rel_tol=1e-3)
+    assert o.kind == "flutter"
+    assert abs(p - BECK) / BECK < 5e-3
+
+
+def _discrete_fold(scene, nodes, lo=10.0, hi=14.0, bisections=16):
+    """The simulator's own static branch ends (continuation fails) between lo and hi."""
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        try:
+            static_state(scene.with_values(**{"loads.follower_density": mid}), nodes)
+            lo = mid
+        except ConvergenceError:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def test_fold_onset_matches_static_branch_end():
+    """Paper rod, L_ee/L = 0.9: the time-domain onset is the fold of the same discrete equations."""
+    sc = load_scene(SCENES / "prestressed_stokes.toml")
+    fold = _discrete_fold(sc, 32)
+    o = find_onset(sc, "follower_density", guess=11.3, nodes=32, dt=0.01, rel_tol=2e-3)
+    assert o.kind == "fold"
+    assert o.bracket[0] <= fold * (1 + 1e-4) and fold <= o.bracket[1] * (1 + 1e-4)
+    assert abs(o.value - fold) / fold < 2e-3
+
+
+@pytest.mark.slow
+def test_fold_onset_matches_spectral_fold():
+    """Richardson of the 64- and 128-node onsets within 0.5 % of the Chebyshev fold (11.183)."""
+    from rodstab.stability import critical_load
+    sc = load_scene(SCENES / "prestressed_stokes.toml")
+    cp = critical_load(sc)
+    vals = [find_onset(sc, guess=cp.value * 1.003, nodes=n, dt=0.01, rel_tol=1e-3).value
+            for n in (64, 128)]
+    rich = vals[1] + (vals[1] - vals[0]) / 3.0
+    assert abs(vals[1] - cp.value) / cp.value < 5e-3
+    assert abs(rich - cp.value) / cp.value < 1e-3
+
+
+def test_onset_rejects_unknown_param():
+    sc = load_scene(SCENES / "beck.toml")
+    with pytest.raises(SceneError, match="param"):
+        find_onset(sc, "gravity")
