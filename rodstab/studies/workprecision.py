@@ -1,6 +1,6 @@
 """Error against run time: what each solver's resolution buys.
 
-* Spectral N: the fold F_cr at L_ee/L = 0.9 (`critical_load`) for N = 16..48 against N = 64.
+* Spectral N: the fold F_cr at L_ee/L = 0.9 (`critical_load`) for N = 32..56 against N = 64.
 * Simulator grid: the end of the simulator's own static branch (the fold its time runs see; the
   onset detector agrees with it to its bracket) for 16..128 nodes against the Chebyshev value.
 * Simulator grid and time step: the beating frequency at |F| = 15 N/m, L_ee/L = 0.9, Stokes,
@@ -52,8 +52,8 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     rows = []
     sc = paper_scene(0.9, 0.0, "stokes")
     ref = critical_load(sc, "follower_density", N=48, N_refine=64).value
-    # N = 16 leaves no trusted eigenvalue for this rod (UnresolvedSpectrum): start at 24
-    for N in ((24, 32) if quick else (24, 32, 40, 48)):
+    # below N = 32 no eigenvalue of this buckled rod is trusted (UnresolvedSpectrum)
+    for N in ((32, 40) if quick else (32, 40, 48, 56)):
         t0 = time.perf_counter()
         cp = critical_load(sc, "follower_density", N=N, N_refine=N)
         rows.append({"quantity": "F_cr fold", "knob": "Chebyshev N", "setting": N,
