@@ -160,3 +160,15 @@ def test_simulator_jacobian_converges_to_spectral_out_of_plane_eigenvalues():
     assert abs(lam_spec.imag) < 1e-9
     assert extrapolated == pytest.approx(lam_spec.real, rel=1e-3)
     assert abs(rates[1] - lam_spec.real) < abs(rates[0] - lam_spec.real) / 3.5
+
+
+def test_straight_isotropic_cantilever_loses_both_families_at_once():
+    """Beck's column of the Table 1 rod: out of the plane is the same flutter as in the plane."""
+    from rodstab.scene import scene_from_dict
+    from rodstab.stability.outofplane import critical_load_3d
+    scene = scene_from_dict({"ends": {"left": "clamped", "right": "free"},
+                             "loads": {"tip_follower": 1.0}})
+    cp = critical_load_3d(scene)
+    assert cp.kind == "flutter"
+    assert cp.other["value"] == pytest.approx(cp.value, rel=1e-9)
+    assert cp.other["frequency"] == pytest.approx(cp.frequency, rel=1e-9)

@@ -657,9 +657,10 @@ def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: 
     if _unstable(g):
         return None, p, "unstable out of plane at the start of the sweep"
     while True:
-        p_new = p + h
-        if p_new > load_max:
+        if p >= load_max:
             return p, None, f"stable out of plane up to {load_max * tracker.lo.scale:.6g}"
+        # the last step ends on load_max itself, so that the whole range is tested
+        p_new = min(p + h, load_max)
         try:
             g_new, _, _ = tracker.growth(p_new)
         except ConvergenceError:
