@@ -15,12 +15,14 @@ def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
     rec = traj.records
     if "shapes" in rec:
         shapes = rec["shapes"]
-        colors = plt.cm.viridis(np.linspace(0, 1, len(shapes)))
-        for shape, c, tt in zip(shapes, colors, rec["shape_times"]):
-            ax1.plot(shape[:, 2], shape[:, 0], color=c, lw=1.2, label=f"t = {tt:.2f} s")
+        times = np.asarray(rec["shape_times"])
+        norm = plt.Normalize(times.min(), max(times.max(), times.min() + 1e-12))
+        for shape, tt in zip(shapes, times):
+            ax1.plot(shape[:, 2], shape[:, 0], color=plt.cm.viridis(norm(tt)), lw=1.2)
         ax1.set_aspect("equal")
-        if len(shapes) <= 12:
-            ax1.legend(fontsize=6, loc="best")
+        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax1,
+                           shrink=0.7, pad=0.02)
+        bar.set_label("t (s)")
     ax1.set_xlabel("$R_3$ (m)")
     ax1.set_ylabel("$R_1$ (m)")
     ax1.set_title("centreline shapes")
