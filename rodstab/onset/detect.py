@@ -44,6 +44,8 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from ..sim import RecordSpec, simulate
+from ..stability.base_state import load_scale  # noqa: F401 (used by the studies too)
+from ..stability.bifurcation import default_param
 from .pencil import leading, matrix_pencil
 
 __all__ = ["Probe", "Onset", "Hysteresis", "probe", "find_onset", "sweep_down", "load_key",
@@ -58,18 +60,6 @@ def load_key(param: str) -> str:
     if param not in LOAD_KEYS:
         raise SceneError("param", f"must be one of {', '.join(LOAD_KEYS)}, got {param!r}")
     return LOAD_KEYS[param]
-
-
-def load_scale(scene: Scene, param: str) -> float:
-    """EI/L^3 (follower_density) or EI/L^2 (tip_follower): the load's natural unit."""
-    L, EI = scene.rod.length, scene.rod.EI2
-    return EI / L ** 3 if param == "follower_density" else EI / L ** 2
-
-
-def default_param(scene: Scene) -> str:
-    if scene.loads.tip_follower != 0.0 and scene.loads.follower_density == 0.0:
-        return "tip_follower"
-    return "follower_density"
 
 
 @dataclass(frozen=True)
