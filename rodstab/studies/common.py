@@ -187,3 +187,25 @@ def fmt(x, digits: int = 4) -> str:
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "-"
     return f"{x:.{digits}g}"
+
+
+def script_main(name: str, argv=None) -> dict:
+    """The ``__main__`` of a study script: ``python studies/<name>.py [--quick] [--out DIR]``.
+
+    Runs the registered study ``name`` (the same as ``rodstab reproduce --only name``, without
+    results.md) and prints its claims, outputs and run time as JSON.
+    """
+    import argparse
+    import importlib
+    import json
+
+    module = importlib.import_module(f"rodstab.studies.{name}")
+    doc = (module.__doc__ or name).strip().splitlines()[0]
+    p = argparse.ArgumentParser(prog=f"studies/{name}.py", description=doc)
+    p.add_argument("--quick", action="store_true", help="reduced resolution (as CI runs it)")
+    p.add_argument("--out", default=f"studies_out/{name}", help="output folder")
+    args = p.parse_args(argv)
+    result = module.run(args.quick, Path(args.out))
+    print(json.dumps({"claims": result["claims"], "outputs": result["outputs"],
+                      "runtime_s": result["runtime_s"]}, indent=1, default=str))
+    return result
