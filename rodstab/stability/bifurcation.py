@@ -247,7 +247,12 @@ def _flutter(branch: _Branch, x0: np.ndarray, y0: np.ndarray, mu0: float, p0: fl
             "mu": mu, "iterations": its, "residual": res}
 
 
-def _real(branch: _Branch, x0: np.ndarray, p0: float):
+def null_vector_system(branch, x0: np.ndarray, p0: float):
+    """Newton on K(p) x = 0, c . x = 1 (c = x0 / |x0|^2; unknowns x, p): a real eigenvalue at
+    zero.  ``branch`` gives ``ops(p).K`` and ``dops(p) = (dK/dp, dC/dp)``.
+
+    Returns (z = [x, p], iterations, residual).
+    """
     n = x0.size
     c = x0 / (x0 @ x0)
 
@@ -262,7 +267,12 @@ def _real(branch: _Branch, x0: np.ndarray, p0: float):
         J[n, :n] = c
         return F, J
 
-    z, its, res = _newton(fun, np.concatenate([x0, [p0]]))
+    return _newton(fun, np.concatenate([x0, [p0]]))
+
+
+def _real(branch: _Branch, x0: np.ndarray, p0: float):
+    n = x0.size
+    z, its, res = null_vector_system(branch, x0, p0)
     p = z[-1]
     # fold or divergence: is the load derivative of the static residual in the range of K?
     K = branch.ops(p).K

@@ -578,20 +578,7 @@ def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
     neutral mode it is K x = 0.
     """
     n = x_guess.size
-    c = x_guess / (x_guess @ x_guess)
-
-    def fun(z):
-        x, p = z[:n], z[n]
-        o = branch.ops(p)
-        dK, _ = branch.dops(p)
-        F = np.concatenate([o.K @ x, [c @ x - 1.0]])
-        J = np.zeros((n + 1, n + 1))
-        J[:n, :n] = o.K
-        J[:n, n] = dK @ x
-        J[n, :n] = c
-        return F, J
-
-    z, its, res = bifurcation._newton(fun, np.concatenate([x_guess, [p0]]))
+    z, its, res = bifurcation.null_vector_system(branch, x_guess, p0)
     xi, p = z[:n], z[n]
     defl = branch.pencil(p)[1]
     if defl is not None and abs(xi[defl.pivot]) > 1e-6 * np.linalg.norm(xi):
