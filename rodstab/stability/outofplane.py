@@ -58,7 +58,7 @@ from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from . import bifurcation, cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
-from .eigen import default_refinement, drift, eigenvalues
+from .eigen import Spectrum, default_refinement, drift, eigenvalues
 from .linear import Operators, drag_coefficients, time_scale
 
 __all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral_mode",
@@ -320,7 +320,7 @@ def deflate(ops: Operators, x0: np.ndarray, pivot: int | None = None):
 # -- spectra ------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class OutOfPlaneSpectrum:
+class OutOfPlaneSpectrum(Spectrum):
     """Out-of-plane eigenvalues of a base state at N, checked against N2, the neutral removed.
 
     Attributes
@@ -334,41 +334,19 @@ class OutOfPlaneSpectrum:
         Relative distance to the nearest eigenvalue at N2.
     trusted : ndarray of bool, shape (k,)
         drift < drift_tol.
+    drift_tol, rate, runtime_s : float
+        Trust threshold, 1/T (1/s), wall time.
     neutral_eigenvalues : ndarray, shape (m,)
         The symmetry's eigenvalues (m = 0 without a neutral mode, 1 damped or overdamped, 2
         undamped): exactly 0, by construction; they are no loss of stability.
     neutral_mode : ndarray, shape (4 (N+1),) or None
     neutral_residual : float
         |K x0| / |K| for the analytic neutral mode (nan without one): a check of the operator.
-    drift_tol, rate, runtime_s : float
-        Trust threshold, 1/T (1/s), wall time.
     """
 
-    eigenvalues: np.ndarray
-    modes: np.ndarray
-    N: int
-    N2: int
-    drift: np.ndarray
-    trusted: np.ndarray
     neutral_eigenvalues: np.ndarray
     neutral_mode: np.ndarray | None
     neutral_residual: float
-    drift_tol: float
-    rate: float
-    runtime_s: float
-
-    @property
-    def trusted_eigenvalues(self) -> np.ndarray:
-        return self.eigenvalues[self.trusted]
-
-    def least_stable(self) -> tuple[complex, int]:
-        """The trusted eigenvalue of largest real part and its index (ties: larger |Im|)."""
-        idx = np.flatnonzero(self.trusted)
-        if idx.size == 0:
-            raise ValueError("no trusted eigenvalue: raise N")
-        lam = self.eigenvalues[idx]
-        best = idx[np.lexsort((-np.abs(lam.imag), -np.round(lam.real / self.rate, 10)))[0]]
-        return complex(self.eigenvalues[best]), int(best)
 
 
 def _pencil(scene: Scene, base: BaseState, pivot: int | None = None):
