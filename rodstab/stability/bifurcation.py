@@ -270,6 +270,32 @@ def null_vector_system(branch, x0: np.ndarray, p0: float):
     return _newton(fun, np.concatenate([x0, [p0]]))
 
 
+def flutter_from_bracket(branch, tracker, p_a: float, p_b: float, lam_b: complex) -> dict:
+    """Flutter of an undamped system bracketed in [p_a stable, p_b unstable].
+
+    Seeds the Jordan-chain Newton (`_flutter`) from the two real mu = w^2 at p_a that merge:
+    the load where their gap (m1 - m2)^2, linear in p near the merger, meets the growth at p_b,
+    mu0 their mean, x0 the mode and y0 the least-squares generalized vector.
+    """
+    mu_b = -(lam_b ** 2)
+    lam, V = tracker.spectrum(p_a)
+    mu = -(lam ** 2)
+    pos = np.flatnonzero(lam.imag > 0)
+    pair = pos[np.argsort(np.abs(mu[pos] - mu_b.real))[:2]]
+    m1, m2 = mu[pair].real
+    gA, gB = (m1 - m2) ** 2, -4.0 * mu_b.imag ** 2
+    p0 = p_a + (p_b - p_a) * gA / (gA - gB)
+    mu0 = 0.5 * (m1 + m2)
+    x0 = _real_vector(V[:, pair[0]])
+    ops = branch.ops(p0)
+    A = ops.K - mu0 * ops.M
+    c = x0 / (x0 @ x0)
+    y0 = np.linalg.lstsq(np.vstack([A, c]), np.concatenate([ops.M @ x0, [0.0]]), rcond=None)[0]
+    out = _flutter(branch, x0, y0, mu0, p0)
+    out["kind"] = "flutter"
+    return out
+
+
 def _real(branch: _Branch, x0: np.ndarray, p0: float):
     n = x0.size
     z, its, res = null_vector_system(branch, x0, p0)
@@ -478,24 +504,7 @@ def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
         x0 = _real_vector(x_b)
         return _real(branch, x0, p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300))
     if not o.damped:
-        # undamped: the two real mu = w^2 that merge at the flutter point
-        mu_b = -(lam_b ** 2)
-        lam, V = tracker.spectrum(p_a)
-        mu = -(lam ** 2)
-        pos = np.flatnonzero(lam.imag > 0)
-        pair = pos[np.argsort(np.abs(mu[pos] - mu_b.real))[:2]]
-        m1, m2 = mu[pair].real
-        gA, gB = (m1 - m2) ** 2, -4.0 * mu_b.imag ** 2
-        p0 = p_a + (p_b - p_a) * gA / (gA - gB)
-        mu0 = 0.5 * (m1 + m2)
-        x0 = _real_vector(V[:, pair[0]])
-        A = branch.ops(p0).K - mu0 * branch.ops(p0).M
-        c = x0 / (x0 @ x0)
-        rhs = np.concatenate([o.M @ x0, [0.0]])
-        y0 = np.linalg.lstsq(np.vstack([A, c]), rhs, rcond=None)[0]
-        out = _flutter(branch, x0, y0, mu0, p0)
-        out["kind"] = "flutter"
-        return out
+        return flutter_from_bracket(branch, tracker, p_a, p_b, lam_b)
     # Hopf: interpolate the crossing of the real part between the bracket ends
     p0 = p_a + (p_b - p_a) * (-g_a) / (g_b - g_a)
     out = _hopf(branch, x_b, abs(lam_b.imag), p0)

@@ -592,24 +592,7 @@ def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 
         out = bifurcation._hopf(branch, x_b, abs(lam_b.imag), p0)
         out["kind"] = "hopf"
         return out
-    # undamped: the two real mu = w^2 that merge (as in bifurcation._locate)
-    mu_b = -(lam_b ** 2)
-    lam, V = tracker.spectrum(p_a)
-    mu = -(lam ** 2)
-    pos = np.flatnonzero(lam.imag > 0)
-    pair = pos[np.argsort(np.abs(mu[pos] - mu_b.real))[:2]]
-    m1, m2 = mu[pair].real
-    gA, gB = (m1 - m2) ** 2, -4.0 * mu_b.imag ** 2
-    p0 = p_a + (p_b - p_a) * gA / (gA - gB)
-    mu0 = 0.5 * (m1 + m2)
-    x0 = _real_vector(V[:, pair[0]])
-    ob = branch.ops(p0)
-    A = ob.K - mu0 * ob.M
-    c = x0 / (x0 @ x0)
-    y0 = np.linalg.lstsq(np.vstack([A, c]), np.concatenate([ob.M @ x0, [0.0]]), rcond=None)[0]
-    out = bifurcation._flutter(branch, x0, y0, mu0, p0)
-    out["kind"] = "flutter"
-    return out
+    return bifurcation.flutter_from_bracket(branch, tracker, p_a, p_b, lam_b)
 
 
 def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: float):
