@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .style import style as _plt
+from .style import save, style as _plt
 
 
 def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
@@ -32,11 +32,7 @@ def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
         ax2.set_ylabel("$f_1(L/2)$ (N)")
         ax2.set_title("mid-span shear force")
     fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_static(state, path: str | Path, title: str = "") -> Path:
@@ -51,7 +47,4 @@ def plot_static(state, path: str | Path, title: str = "") -> Path:
     ax2.set_xlabel("s (m)")
     ax2.set_ylabel("$f_3$ (N)")
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
+    return save(fig, path)

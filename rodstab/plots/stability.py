@@ -8,7 +8,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .style import style as _plt
+from .style import save, style as _plt
 
 KIND_MARKERS = {"fold": "o", "hopf": "s", "flutter": "^", "divergence": "v", "drift": "D"}
 
@@ -46,11 +46,7 @@ def plot_spectrum(sp, path: str | Path, title: str = "", zoom: float | None = No
     axes[1].set_title("near the imaginary axis")
     axes[0].legend(fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_modes(base, lam: Sequence[complex], modes: np.ndarray, path: str | Path,
@@ -99,11 +95,7 @@ def plot_modes(base, lam: Sequence[complex], modes: np.ndarray, path: str | Path
     axes[-1, 0].set_xlabel("$R_3$ (m)")
     axes[-1, 1].set_xlabel("s (m)")
     fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_paths(ep, path: str | Path, title: str = "") -> Path:
@@ -129,11 +121,7 @@ def plot_paths(ep, path: str | Path, title: str = "") -> Path:
     ax2.set_ylabel(r"|Im $\lambda$| (rad/s)")
     ax1.legend(fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_boundary(curves: Mapping[str, tuple], path: str | Path, xlabel: str, ylabel: str,
@@ -160,11 +148,7 @@ def plot_boundary(curves: Mapping[str, tuple], path: str | Path, xlabel: str, yl
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
     ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_convergence(series: Mapping[str, tuple], path: str | Path, title: str = "") -> Path:
@@ -184,8 +168,4 @@ def plot_convergence(series: Mapping[str, tuple], path: str | Path, title: str =
     ax.set_ylabel("relative error")
     ax.legend(fontsize=7)
     ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, path)

@@ -135,10 +135,31 @@ def plot_harmonics(cases: list, path) -> Path:
     return _save(fig, path)
 
 
-def plot_frequency(rows: list, fits: dict, path) -> Path:
-    """(a) beating frequency against F, both drags; (b) Morrison on log-log with the fitted law."""
+def plot_frequency(rows: list, fits: dict, path, scan: list | None = None,
+                   dense: list | None = None) -> Path:
+    """(a) beating frequency against F, both drags; (b) Morrison on log-log with the fitted law.
+
+    ``scan`` (Stokes second-limit scan, finer dt) is drawn with crosses in (a), labelled by the
+    dominant mode number when the rows carry ``mode``; ``dense`` (Morrison grid of the alpha
+    fit) with filled squares in (b)."""
     plt = _plt()
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for j, e in enumerate(sorted({r["end_to_end"] for r in scan or []})):
+        pts = sorted([(r["F"], r["frequency_hz"], r.get("mode")) for r in scan
+                      if r["end_to_end"] == e and r["frequency_hz"]])
+        if pts:
+            F, f = np.array([p[:2] for p in pts]).T
+            ax[0].plot(F, f, "x:", color=f"C{j + 4}", ms=5, label=f"[S] {e} scan")
+            for Fi, fi, m in pts:
+                if m is not None:
+                    ax[0].annotate(str(m), (Fi, fi), fontsize=6, xytext=(2, 2),
+                                   textcoords="offset points")
+    for j, e in enumerate(sorted({r["end_to_end"] for r in dense or []})):
+        pts = sorted([(r["F"], r["frequency_hz"]) for r in dense
+                      if r["end_to_end"] == e and r["frequency_hz"]])
+        if pts:
+            F, f = np.array(pts).T
+            ax[1].loglog(F, f, "s", color=f"C{j + 4}", ms=3, label=f"{e} (fit grid)")
     slacks = sorted({r["end_to_end"] for r in rows})
     for j, e in enumerate(slacks):
         for drag, st in (("stokes", "o-"), ("morrison", "s--")):

@@ -67,3 +67,96 @@ def plot_shapes_3d(shapes: np.ndarray, path: str | Path, title: str = "") -> Pat
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def plot_boundary_3d(rows, cross, path: str | Path) -> Path:
+    """Both first-loss curves over L_ee/L (in-plane fold, out-of-plane drift), which comes
+    first at each slack, and their crossover.
+
+    ``rows``: dicts with ``end_to_end``, ``inplane``, ``outplane`` (None: no out-of-plane loss
+    on the planar branch before the fold), their ``*_kind`` and ``first``; ``cross``: dict with
+    ``end_to_end``, ``F`` and ``half_width`` (or ``end_to_end`` None).
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    rows = sorted(rows, key=lambda r: r["end_to_end"])
+    e_in = [r["end_to_end"] for r in rows if r["inplane"] is not None]
+    F_in = [r["inplane"] for r in rows if r["inplane"] is not None]
+    kinds_in = sorted({r["inplane_kind"] for r in rows if r["inplane"] is not None})
+    e_out = [r["end_to_end"] for r in rows if r["outplane"] is not None]
+    F_out = [r["outplane"] for r in rows if r["outplane"] is not None]
+    kinds_out = sorted({r["outplane_kind"] for r in rows if r["outplane"] is not None})
+    have_cross = cross.get("end_to_end") is not None
+    if have_cross:
+        # the drift curve ends on the fold curve at the crossover
+        e_out, F_out = e_out + [cross["end_to_end"]], F_out + [cross["F"]]
+    ax.plot(e_in, F_in, "-o", color="tab:blue", ms=4,
+            label=f"in-plane ({', '.join(kinds_in)})")
+    if e_out:
+        ax.plot(e_out, F_out, "--s", color="tab:red", ms=4,
+                label=f"out-of-plane ({', '.join(kinds_out)})")
+    for r in rows:
+        ax.plot(r["end_to_end"], r["value"], "o", mfc="none", mec="k", ms=10)
+    ax.plot([], [], "o", mfc="none", mec="k", ms=10, label="first loss of stability")
+    if have_cross:
+        ax.axvline(cross["end_to_end"], color="0.6", lw=0.8)
+        ax.annotate(f"crossover $L_{{ee}}/L$ = {cross['end_to_end']:.4f}\n"
+                    f"F = {cross['F']:.3f} N/m", (cross["end_to_end"], cross["F"]),
+                    xytext=(10, -40), textcoords="offset points", fontsize=7,
+                    arrowprops={"arrowstyle": "->", "lw": 0.6})
+    ax.text(0.02, 0.97, "out of plane first", transform=ax.transAxes, va="top", fontsize=7)
+    ax.text(0.98, 0.97, "in plane first", transform=ax.transAxes, va="top", ha="right",
+            fontsize=7)
+    ax.set_xlabel("$L_{ee}/L$")
+    ax.set_ylabel("critical follower density $F$ (N/m)")
+    ax.set_title("First loss of stability of the planar buckled rod (Stokes)")
+    ax.legend(fontsize=7, loc="lower center")
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def animate_3d(shapes: np.ndarray, times: np.ndarray, path: str | Path, title: str = "",
+               fps: int = 10) -> Path:
+    """GIF of centrelines (n, N + 1, 3) at ``times`` (s): a 3D view and the view along the
+    chord (PillowWriter)."""
+    plt = _plt()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    fig = plt.figure(figsize=(8, 4))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    lim = float(np.max(np.abs(shapes[:, :, :2]))) * 1.05
+    zmax = float(np.max(shapes[:, :, 2]))
+    ax.set_xlim(0, zmax)
+    ax.set_ylim(-lim, lim)
+    ax.set_zlim(-lim, lim)
+    ax.set_xlabel("$R_3$ (m)")
+    ax.set_ylabel("$R_1$ (m)")
+    ax.set_zlabel("$R_2$ (m)")
+    ax2.set_xlim(-lim, lim)
+    ax2.set_ylim(-lim, lim)
+    ax2.set_aspect("equal")
+    ax2.set_xlabel("$R_1$ (m)")
+    ax2.set_ylabel("$R_2$ (m)")
+    ax2.set_title("view along the chord", fontsize=8)
+    line, = ax.plot([], [], [], color="tab:blue", lw=2)
+    end, = ax2.plot([], [], color="tab:blue", lw=1.5)
+    trail, = ax2.plot([], [], ".", color="tab:red", ms=2)
+    mid = shapes.shape[1] // 2
+    label = fig.suptitle(title)
+
+    def draw(k):
+        sh = shapes[k]
+        line.set_data(sh[:, 2], sh[:, 0])
+        line.set_3d_properties(sh[:, 1])
+        end.set_data(sh[:, 0], sh[:, 1])
+        trail.set_data(shapes[:k + 1, mid, 0], shapes[:k + 1, mid, 1])
+        label.set_text(f"{title}  t = {times[k]:.2f} s")
+        return line, end, trail
+
+    anim = FuncAnimation(fig, draw, frames=len(shapes), blit=False)
+    path = Path(path)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
@@ -610,7 +610,6 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         recorder.add(0, 0.0, y)
     tol, max_iter = num.newton_tol, num.newton_max_iter
     report = _progress_printer(progress)
-    failure = None
     for n in range(first, n_steps):
         t0 = n * dt
         try:

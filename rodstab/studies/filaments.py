@@ -6,9 +6,10 @@ velocity): time in zeta L^4/EI; the straight state loses stability by a Hopf bif
 beta_cr = 76.10 (mpmath, `rodstab.reference.overdamped_follower_filament`; the paper quotes 75.5
 from the literature), and far above it the frequency is quoted to grow as |F|^(4/3).  Here a unit
 rod (L = EI = 1, zeta = 1) is used.  Inertial: the Table 1 rod clamped-free with Stokes drag
-(scene ``cantilever_follower``), Hopf onset from both solvers.  Pinned-free (scene
-``pinned_free``): past onset the rod does not beat but rotates steadily about the pin; the mean
-rotation rate of the chord (pin to free end) and its steadiness are measured.
+(scene ``cantilever_follower``), Hopf onset from both solvers.  Pinned-free: the
+overdamped unit rod over beta and the Table 1 rod (scene ``pinned_free``); the chord from the pin
+to the free end is followed (`chord_rotation`): its unwrapped angle gives the mean rotation rate
+over the second half of the run and its steadiness, and the state (rotating, beating, static).
 """
 from __future__ import annotations
 
@@ -60,28 +61,101 @@ def _overdamped_frequency(beta, nodes, omega_cr, beta_cr, periods=40):
     return beta, (2 * np.pi * f if f and amp > 0.05 else None), tr.runtime_s, None
 
 
-def _pinned_free(quick):
+def chord_rotation(t: np.ndarray, pin: np.ndarray, tip: np.ndarray) -> dict:
+    """Rotation measure of a pinned-free rod from its chord (pin to free end).
+
+    The chord angle phi(t) = atan2(c1, c3) in the (e1, e3) plane is unwrapped; over the second
+    half of the record: ``rate`` is the mean angular velocity (slope of a least-squares line
+    phi = rate t + c, rad/s), ``rate_cv`` the standard deviation of dphi/dt over |rate|,
+    ``turns`` the turns made in the second half, ``swing`` the peak-to-peak of phi about the
+    line (rad), ``chord_variation`` the peak-to-peak of |chord| over its mean.  ``state`` is
+    ``"rotating"`` (>= 1 turn, rate_cv < 0.05 and chord_variation < 0.02: a rigid shape turning
+    steadily about the pin, the spiral), ``"static"`` (swing and rate below 1e-4),
+    ``"beating"`` (less than half a turn, swing > 1e-2) or ``"irregular"``.
+    """
+    c = np.asarray(tip) - np.asarray(pin)
+    phi = np.unwrap(np.arctan2(c[:, 0], c[:, 2]))
+    h = t.size // 2
+    tt, pp = t[h:], phi[h:]
+    if tt.size < 4:
+        return {"rate": None, "rate_cv": None, "turns": None, "swing": None,
+                "chord_variation": None, "state": "too short"}
+    A = np.stack([tt, np.ones_like(tt)], 1)
+    (rate, c0), *_ = np.linalg.lstsq(A, pp, rcond=None)
+    d = np.gradient(pp, tt)
+    swing = float(np.ptp(pp - A @ np.array([rate, c0])))
+    turns = float((pp[-1] - pp[0]) / (2 * np.pi))
+    ln = np.linalg.norm(c[h:], axis=1)
+    cv = float(np.std(d) / abs(rate)) if abs(rate) > 0 else float("inf")
+    chord_var = float(np.ptp(ln) / np.mean(ln))
+    if abs(turns) >= 1 and cv < 0.05 and chord_var < 0.02:
+        state = "rotating"
+    elif swing < 1e-4 and abs(rate) * (tt[-1] - tt[0]) < 1e-4:
+        state = "static"
+    elif abs(turns) < 0.5 and swing > 1e-2:
+        state = "beating"
+    else:
+        state = "irregular"
+    return {"rate": float(rate), "rate_cv": cv, "turns": turns, "swing": swing,
+            "chord_variation": chord_var, "state": state}
+
+
+def _pinned_overdamped(beta: float, nodes: int, periods: float = 40.0):
+    """Unit overdamped pinned-free rod at beta: chord rotation measure, run time."""
+    # rate guess from a 32-node run (rate ~ 61 (beta/100)^(4/3) EI/(zeta L^4)) sets the step
+    omega = 61.0 * (max(beta, 40.0) / 100.0) ** (4 / 3)
+    T = 2 * np.pi / omega
+    dt = T / 80
+    sc = overdamped_rod(beta, nodes).with_values(**{"ends.left": "pinned"})
+    spec = RecordSpec(every=1, shear_midspan=False, positions_at=(0.0, 1.0), closure=False)
+    t0 = time.perf_counter()
+    failure = None
+    try:
+        tr = simulate(sc, t_end=periods * T, dt=dt, nodes=nodes, record=spec, planar=True)
+    except ConvergenceError as exc:
+        tr, failure = exc.partial, str(exc)
+    pos = tr.records["positions"]
+    m = chord_rotation(tr.t, pos[:, 0], pos[:, 1])
+    return {"rod": "overdamped unit", "beta": beta, "F": beta, "nodes": nodes, "dt": dt,
+            "t_end": float(tr.t[-1]), **m, "runtime_s": time.perf_counter() - t0,
+            "failure": failure}
+
+
+def _pinned_inertial(beta: float, nodes: int, t_end: float, dt: float = 0.01):
+    """Table 1 rod pinned-free, Stokes drag, F = beta EI/L^3: chord rotation measure."""
     sc = load_scene(SCENES / "pinned_free.toml")
     L = sc.rod.length
-    F = 4.0 * 76.1 * sc.rod.EI2 / L ** 3      # well past onset
+    F = beta * sc.rod.EI2 / L ** 3
     sc = sc.with_values(**{"loads.follower_density": F})
     spec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.0, L), closure=False)
     t0 = time.perf_counter()
     failure = None
     try:
-        tr = simulate(sc, t_end=40.0 if quick else 120.0, dt=0.01, nodes=32 if quick else 64,
-                      record=spec, planar=True)
+        tr = simulate(sc, t_end=t_end, dt=dt, nodes=nodes, record=spec, planar=True)
     except ConvergenceError as exc:
         tr, failure = exc.partial, str(exc)
     pos = tr.records["positions"]
-    chord = pos[:, 1] - pos[:, 0]
-    ang = np.unwrap(np.arctan2(chord[:, 0], chord[:, 2]))
-    half = tr.t.size // 2
-    rate = np.gradient(ang[half:], tr.t[half:])
-    return {"F": F, "mean_rate": float(np.mean(rate)) if rate.size else None,
-            "rate_cv": float(np.std(rate) / abs(np.mean(rate))) if rate.size else None,
-            "turns": float((ang[-1] - ang[0]) / (2 * np.pi)), "runtime_s": time.perf_counter() - t0,
+    m = chord_rotation(tr.t, pos[:, 0], pos[:, 1])
+    if failure:
+        m["state"] = "stopped (" + ("self-contact" if "self-contact" in failure else "failed") + ")"
+    return {"rod": "Table 1, Stokes", "beta": beta, "F": F, "nodes": nodes, "dt": dt,
+            "t_end": float(tr.t[-1]), **m, "runtime_s": time.perf_counter() - t0,
             "failure": failure}
+
+
+def _pinned_free(quick, workers: int = 2):
+    """Pinned-free rods: overdamped unit rod over beta, and the Table 1 rod (inertial)."""
+    od = (25.0, 50.0, 100.0, 200.0, 400.0) if quick else \
+        (25.0, 35.0, 50.0, 70.0, 100.0, 200.0, 400.0, 800.0, 1600.0)
+    n = 32 if quick else 64
+    rows = run_many(_pinned_overdamped, [(b, n) for b in od], workers)
+    inert = (50.0, 100.0, 304.4) if quick else (50.0, 100.0, 200.0, 304.4)
+    rows += run_many(_pinned_inertial, [(b, n, 40.0 if quick else 120.0) for b in inert],
+                     workers)
+    big = [(r["beta"], abs(r["rate"])) for r in rows if r["rod"] == "overdamped unit"
+           and r["state"] == "rotating" and r["beta"] >= 100]
+    fit = power_fit(*np.array(big).T) if len(big) >= 2 else None
+    return rows, fit
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
@@ -126,8 +200,12 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                  oi.frequency, oi.kind, oi.runtime_s, oi.value - cpi.value))
     write_csv(out / "filaments.csv", ["filament", "method", "critical_load", "frequency_rad_s",
                                       "kind", "runtime_s", "error"], rows)
-    pf = _pinned_free(quick)
-    write_csv(out / "pinned_free.csv", list(pf), [list(pf.values())])
+    t_pf = time.perf_counter()
+    pf_rows, pf_fit = _pinned_free(quick, workers)
+    t_pf = time.perf_counter() - t_pf
+    pf_keys = list(pf_rows[0])
+    write_csv(out / "pinned_free.csv", pf_keys, [[r[k] if r[k] is not None else "" for k in pf_keys]
+                                                 for r in pf_rows])
     png = None
     if fit is not None:
         from ..plots.studies import plot_scaling
@@ -145,13 +223,33 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               if fit else "no fit", "-",
               ("confirmed" if fit and abs(fit[0] - 4 / 3) < max(3 * fit[2], 0.05) else "partly")
               if fit else "not checked").as_dict(),
-        Claim("Pinned-free rod rotates instead of beating", "a rotating spiral",
-              f"mean chord rotation {pf['mean_rate']:.3f} rad/s, variation {pf['rate_cv']:.2f}, "
-              f"{pf['turns']:.1f} turns" if pf["mean_rate"] is not None else str(pf["failure"]),
-              "spectral module fails for pinned-free (defining-system Newton)",
-              "confirmed" if pf["mean_rate"] and abs(pf["turns"]) > 1 and pf["rate_cv"] < 0.5
-              else "refuted", "Table 1 rod, Stokes drag, F = 4 x 76.1 EI/L^3").as_dict(),
     ]
+    od = [r for r in pf_rows if r["rod"] == "overdamped unit"]
+    ti = [r for r in pf_rows if r["rod"] != "overdamped unit"]
+    above = [r for r in od if r["beta"] >= 50]
+    rot_all = above and all(r["state"] == "rotating" for r in above)
+    ti_ok = [r for r in ti if r["failure"] is None]
+
+    def desc(r):
+        if r["rate"] is None:
+            return f"beta {r['beta']:g}: {r['state']}"
+        return (f"beta {r['beta']:g}: {r['state']}, {r['rate']:.4g} rad/s, cv {r['rate_cv']:.1e}, "
+                f"{abs(r['turns']):.1f} turns")
+    claims.append(Claim(
+        "Pinned-free rod rotates (a rotating spiral) instead of beating", "a rotating spiral",
+        "overdamped unit rod (rad per zeta L^4/EI): " + "; ".join(desc(r) for r in od)
+        + (f"; |rate| ~ beta^{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} over beta >= 100" if pf_fit else "")
+        + ". Table 1 rod (Stokes): " + "; ".join(desc(r) for r in ti),
+        "spectral module fails for pinned-free (defining-system Newton)",
+        "confirmed" if rot_all and any(r["state"] == "rotating" for r in ti_ok) else
+        ("partly" if rot_all else "refuted"),
+        f"chord pin -> free end, unwrapped; rate = least-squares slope over the second half, "
+        f"cv = std(dphi/dt)/|rate|; rotating = >= 1 turn, cv < 0.05, chord length constant to "
+        f"2 %; {od[0]['nodes']} nodes, dt = T/80 (overdamped, 40 periods), dt 0.01 s "
+        f"(Table 1 rod, {40 if quick else 120} s runs)"
+        + "".join(f"; the beta = {r['beta']:g} Table 1 run stops at t = {r['t_end']:.2f} s at "
+                  "self-contact: the spiral winds onto itself (the model has no contact forces)"
+                  for r in ti if r["failure"] and "self-contact" in r["failure"])).as_dict())
     outputs = [str(out / f) for f in ("filaments.csv", "filament_scaling.csv", "pinned_free.csv")]
     if png:
         outputs.append(str(png))
@@ -159,5 +257,6 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             "numbers": {"beta_ref": beta_ref, "spectral": cp.value,
                         "time_domain": {str(n): td[n].value for n in grids}, "richardson": rich,
                         "scaling": fit, "inertial_spectral": cpi.value, "inertial_td": oi.value,
-                        "pinned_free": pf},
+                        "pinned_free": pf_rows, "pinned_free_rate_fit": pf_fit,
+                        "pinned_free_runtime_s": t_pf},
             "outputs": outputs, "runtime_s": time.perf_counter() - t_all}

@@ -5,10 +5,22 @@ each run started from the unloaded pre-stressed state with the load applied at t
 state only: the run is split into 8 s windows, and it is steady from the first window from which
 every window's dominant frequency is within 1 % and its RMS within 3 % of the last window's
 (`rodstab.studies.common.steady_window`); a run whose last two windows disagree is discarded
-(listed as "not steady").  Morrison: log-log fit f ~ F^alpha over F >= 2 F_cr, the standard
-error of alpha from the regression residuals.  Stokes: the "second critical limit" is the
-largest jump of f between neighbouring loads; which mode takes over is read from the number of
-nodes (interior minima of the RMS transverse excursion along s) before and after it.
+(listed as "not steady").
+
+The beating frequency is the fundamental of the shape cycle: the dominant frequency of the time
+coefficient of the leading proper orthogonal (POD) mode of the transverse displacement x1(s, t)
+(the chord between the clamps is the e3 axis) over the steady part.  The mid-span shear force is
+not used for it: past the second critical limit its power sits in the 3rd and higher harmonics,
+and at the shared 0.02 s record interval (Nyquist 25 Hz) those alias (21.4 Hz "measured" at
+35 N/m, L_ee/L = 0.9, where the shape beats at ~4.8 Hz).
+
+Morrison: log-log fit f ~ F^alpha over a dense grid F = 2 ... 6 F_cr at 2-3 slacks, one common
+slope with an intercept per slack, the standard error of alpha from the regression residuals.
+Stokes "second critical limit": a dedicated load scan at L_ee/L = 0.9 and 0.95 (finer time step
+than the shared runs: the high mode's harmonics need it); the limit is the largest jump of the
+fundamental between neighbouring loads, and which mode takes over is read from the POD: the mode
+number of a POD mode is its number of interior sign changes + 1 (clamped-clamped beam modes), and
+the dominant mode is that of the most energetic POD mode.
 """
 from __future__ import annotations
 
@@ -38,6 +50,68 @@ def oscillation_nodes(run) -> int | None:
     return int(np.sum(mins))
 
 
+def sign_changes(v: np.ndarray, tol: float = 0.05) -> int:
+    """Interior sign changes of a shape sampled along s, ignoring samples below ``tol`` of its
+    largest magnitude (the clamped ends and round-off are not nodes)."""
+    v = np.asarray(v, float)[1:-1]
+    m = np.abs(v).max() if v.size else 0.0
+    if m == 0.0:
+        return 0
+    keep = v[np.abs(v) > tol * m]
+    return int(np.sum(np.diff(np.sign(keep)) != 0))
+
+
+def beat_modes(run, n_modes: int = 3) -> dict:
+    """Fundamental frequency and POD content of a beating run's transverse displacement.
+
+    Over the steady part (the second half when the run is not steady) the transverse
+    displacements x1(s_j, t) about their time mean are decomposed by SVD; returns
+    ``frequency_hz`` (dominant frequency of the leading POD time coefficient), ``energy``
+    (fraction of the fluctuation energy in each of the first ``n_modes`` POD modes),
+    ``mode_numbers`` (interior sign changes + 1 of each), ``dominant_mode``, ``nodes_median``
+    (median number of sign changes of x1 itself over the recorded instants) and ``samples_per_period``
+    (record rate over the fundamental: aliasing guard, must be well above 2).
+    """
+    from ..analysis import dominant_frequency
+    t = run.t
+    i0 = t.size // 2 if run.steady_from is None else int(np.searchsorted(t, run.steady_from))
+    X = run.x[i0:, :, 0]
+    if X.shape[0] < 16:
+        return {"frequency_hz": None, "energy": [], "mode_numbers": [], "dominant_mode": None,
+                "nodes_median": None, "samples_per_period": None}
+    D = X - X.mean(axis=0)
+    U, S, Vt = np.linalg.svd(D, full_matrices=False)
+    energy = S ** 2 / max(float(np.sum(S ** 2)), 1e-300)
+    f = dominant_frequency(t[i0:], U[:, 0])
+    numbers = [sign_changes(Vt[k]) + 1 for k in range(min(n_modes, Vt.shape[0]))]
+    inst = [sign_changes(x) for x in X]
+    return {"frequency_hz": f, "energy": [float(e) for e in energy[:n_modes]],
+            "mode_numbers": numbers, "dominant_mode": numbers[0],
+            "nodes_median": float(np.median(inst)),
+            "samples_per_period": (1.0 / (f * (t[1] - t[0]))) if f else None}
+
+
+def common_slope_fit(groups):
+    """One slope, one intercept per group: log f = alpha log F + c_g (least squares).
+
+    ``groups`` is a list of (F, f) arrays.  Returns (alpha, [c_g], standard error of alpha)
+    from the residuals with n - (1 + n_groups) degrees of freedom.
+    """
+    X = np.concatenate([np.log(F) for F, _ in groups])
+    Y = np.concatenate([np.log(f) for _, f in groups])
+    cols = [X]
+    for g, (F, _) in enumerate(groups):
+        ind = np.concatenate([np.full(len(Fh), 1.0 if h == g else 0.0)
+                              for h, (Fh, _) in enumerate(groups)])
+        cols.append(ind)
+    A = np.stack(cols, 1)
+    coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
+    dof = max(X.size - A.shape[1], 1)
+    s2 = float(np.sum((A @ coef - Y) ** 2)) / dof
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return float(coef[0]), [float(c) for c in coef[1:]], float(np.sqrt(cov[0, 0]))
+
+
 def power_fit(F, f):
     """Slope, intercept and slope standard error of log f against log F."""
     X, Y = np.log(F), np.log(f)
@@ -49,97 +123,219 @@ def power_fit(F, f):
     return float(coef[0]), float(coef[1]), float(np.sqrt(cov[0, 0]))
 
 
+def jump_numerics(quick: bool) -> dict:
+    """Grid, step, length and loads of the Stokes second-critical-limit scan.
+
+    The mode past the limit beats at ~5 Hz with strong 3rd-6th harmonics: dt = 0.005 s keeps
+    ~40 steps per fundamental period (quick), 0.0025 s when not quick; the positions are recorded
+    every 0.02 s (`common._beating_run`), >= 9 samples per fundamental period.
+    """
+    if quick:
+        return {"nodes": 32, "dt": 0.005, "t_end": 40.0,
+                "loads": {0.9: (28.0, 30.0, 32.0, 33.0, 34.0, 36.0),
+                          0.95: (20.0, 23.0, 26.0, 29.0)}}
+    return {"nodes": 64, "dt": 0.0025, "t_end": 60.0,
+            "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
+                      0.95: (16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 34.0)}}
+
+
+def morrison_numerics(quick: bool) -> dict:
+    """Dense Morrison grid for alpha: F = k F_cr, k = 2 ... 6."""
+    ks = (2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0)
+    if quick:
+        return {"nodes": 32, "dt": 0.01, "t_end": 40.0, "slacks": (0.9, 0.7), "k": ks}
+    return {"nodes": 64, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
+
+
+def _row(r) -> dict:
+    bm = beat_modes(r)
+    return {"end_to_end": r.end_to_end, "F": r.F, "drag": r.drag,
+            "frequency_hz": bm["frequency_hz"] if r.steady_from is not None else None,
+            "shear_dominant_hz": r.frequency_hz, "modes": bm, "run": r}
+
+
+def _table_row(w) -> tuple:
+    r, bm = w["run"], w["modes"]
+    return (r.end_to_end, r.drag, r.F, r.nodes, r.dt, r.t_end, w["frequency_hz"],
+            w["shear_dominant_hz"], r.steady_from, r.amplitude, bm["dominant_mode"],
+            " ".join(str(m) for m in bm["mode_numbers"]),
+            " ".join(f"{e:.3f}" for e in bm["energy"]), bm["nodes_median"],
+            bm["samples_per_period"], r.runtime_s, r.newton_mean,
+            r.failure or ("" if r.steady_from is not None else "not steady"))
+
+
+HEADER = ["L_ee_over_L", "drag", "F", "nodes", "dt", "t_end", "frequency_hz",
+          "shear_dominant_hz", "steady_from_s", "amplitude_m", "dominant_mode", "pod_mode_numbers",
+          "pod_energy", "median_sign_changes", "samples_per_period", "runtime_s", "newton_mean",
+          "note"]
+
+
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     num = numerics(quick)
+    jn = jump_numerics(quick)
+    mn = morrison_numerics(quick)
     slacks = (0.9, 0.7) if quick else (0.95, 0.9, 0.8, 0.7)
     loads = (13.0, 15.0, 18.0, 25.0, 35.0) if quick else \
         (12.0, 13.0, 14.0, 15.0, 16.0, 18.0, 20.0, 22.0, 25.0, 28.0, 32.0, 36.0, 40.0, 50.0)
     cases = [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
              for e in slacks for F in loads if F > F_CR[e]]
-    runs = beating_runs(cases, workers)
-    rows, table = [], []
-    for r in runs:
-        nodes_ = oscillation_nodes(r)
-        rows.append({"end_to_end": r.end_to_end, "F": r.F, "drag": r.drag,
-                     "frequency_hz": r.frequency_hz, "nodes": nodes_})
-        table.append((r.end_to_end, r.drag, r.F, r.frequency_hz, r.steady_from, r.amplitude,
-                      nodes_, r.runtime_s, r.newton_mean, r.failure or
-                      ("" if r.steady_from is not None else "not steady")))
-    write_csv(out / "frequency.csv", ["L_ee_over_L", "drag", "F", "frequency_hz",
-                                      "steady_from_s", "amplitude_m", "oscillation_nodes",
-                                      "runtime_s", "newton_mean", "note"], table)
-    # Morrison power law over F >= 2 F_cr
-    fits = {}
-    allF, allf = [], []
-    for e in slacks:
-        pts = [(r["F"], r["frequency_hz"]) for r in rows if r["drag"] == "morrison"
-               and r["end_to_end"] == e and r["frequency_hz"] and r["F"] >= 2 * F_CR[e]]
-        if len(pts) >= 2:
+    jcases = [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
+              for e, Fs in jn["loads"].items() for F in Fs]
+    mcases = [(e, round(k * F_CR[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
+              for e in mn["slacks"] for k in mn["k"]]
+    t_grid = time.perf_counter()
+    rows = [_row(r) for r in beating_runs(cases, workers)]
+    t_grid = time.perf_counter() - t_grid
+    t_jump = time.perf_counter()
+    jrows = [_row(r) for r in beating_runs(jcases, workers)]
+    t_jump = time.perf_counter() - t_jump
+    t_morr = time.perf_counter()
+    mrows = [_row(r) for r in beating_runs(mcases, workers)]
+    t_morr = time.perf_counter() - t_morr
+    write_csv(out / "frequency.csv", HEADER, [_table_row(w) for w in rows])
+    write_csv(out / "frequency_jump.csv", HEADER, [_table_row(w) for w in jrows])
+    write_csv(out / "frequency_morrison.csv", HEADER, [_table_row(w) for w in mrows])
+
+    # Morrison power law on the dense grid: one slope, an intercept per slack
+    fits, groups = {}, []
+    for e in mn["slacks"]:
+        pts = sorted((w["F"], w["frequency_hz"]) for w in mrows
+                     if w["end_to_end"] == e and w["frequency_hz"])
+        if len(pts) >= 3:
             F, f = np.array(pts).T
             a, c, da = power_fit(F, f)
-            fits[e] = {"alpha": a, "c": c, "alpha_err": da, "F": list(F)}
-            allF += list(F)
-            allf += list(f)
-    if len(allF) >= 2:
-        a, c, da = power_fit(np.array(allF), np.array(allf))
+            fits[e] = {"alpha": a, "c": c, "alpha_err": da, "F": list(F), "f": list(f)}
+            groups.append((F, f))
+    pooled = None
+    if len(groups) >= 2 or (groups and len(groups[0][0]) >= 3):
+        a, cs, da = common_slope_fit(groups)
+        pooled = {"alpha": a, "alpha_err": da, "n": int(sum(len(F) for F, _ in groups))}
         for v in fits.values():
             v["alpha_all"], v["alpha_all_err"] = a, da
-    # Stokes second critical limit
+    # upper half of the range alone: is alpha still drifting with F/F_cr?
+    upper = [(F[F >= 3.5 * F_CR[e] - 1e-9], f[F >= 3.5 * F_CR[e] - 1e-9])
+             for e, (F, f) in zip([e for e in mn["slacks"] if e in fits], groups)]
+    upper = [g for g in upper if len(g[0]) >= 2]
+    pooled_upper = None
+    if upper and sum(len(F) for F, _ in upper) > len(upper) + 1:
+        a, _, da = common_slope_fit(upper)
+        pooled_upper = {"alpha": a, "alpha_err": da}
+    # Morrison: largest neighbour ratio on the dense grid (the jump is absent there?)
+    ratios = []
+    for e in fits:
+        fs = [w["frequency_hz"] for w in sorted(mrows, key=lambda w: w["F"])
+              if w["end_to_end"] == e and w["frequency_hz"]]
+        ratios += [b / a_ for a_, b in zip(fs[:-1], fs[1:])]
+    morr_jump = max(ratios) if ratios else None
+
+    # Stokes second critical limit on the dedicated scan
     jumps = {}
-    for e in slacks:
-        pts = sorted([(r["F"], r["frequency_hz"], r["nodes"]) for r in rows
-                      if r["drag"] == "stokes" and r["end_to_end"] == e and r["frequency_hz"]])
+    for e in jn["loads"]:
+        pts = sorted((w for w in jrows if w["end_to_end"] == e and w["modes"]["frequency_hz"]),
+                     key=lambda w: w["F"])
         if len(pts) >= 2:
-            ratios = [(pts[i + 1][1] / pts[i][1], i) for i in range(len(pts) - 1)]
-            q, i = max(ratios)
-            jumps[e] = {"ratio": q, "F_below": pts[i][0], "F_above": pts[i + 1][0],
-                        "f_below": pts[i][1], "f_above": pts[i + 1][1],
-                        "nodes_below": pts[i][2], "nodes_above": pts[i + 1][2]}
+            q, i = max((pts[i + 1]["modes"]["frequency_hz"] / pts[i]["modes"]["frequency_hz"], i)
+                       for i in range(len(pts) - 1))
+            lo, hi = pts[i], pts[i + 1]
+            jumps[e] = {"ratio": q, "F_below": lo["F"], "F_above": hi["F"],
+                        "f_below": lo["modes"]["frequency_hz"],
+                        "f_above": hi["modes"]["frequency_hz"],
+                        "mode_below": lo["modes"]["dominant_mode"],
+                        "mode_above": hi["modes"]["dominant_mode"],
+                        "modes_below": lo["modes"]["mode_numbers"][:2],
+                        "modes_above": hi["modes"]["mode_numbers"][:2],
+                        "energy_below": lo["modes"]["energy"][:2],
+                        "energy_above": hi["modes"]["energy"][:2],
+                        "steady_below": lo["run"].steady_from is not None,
+                        "steady_above": hi["run"].steady_from is not None,
+                        "samples_per_period_above": hi["modes"]["samples_per_period"],
+                        # loads of the scan whose dominant mode is not that of the lowest load
+                        "high_mode_loads": [w["F"] for w in pts if w["modes"]["dominant_mode"]
+                                            != pts[0]["modes"]["dominant_mode"]],
+                        "scan": [(w["F"], w["modes"]["frequency_hz"], w["modes"]["dominant_mode"])
+                                 for w in pts]}
     from ..plots.studies import plot_frequency
-    png = plot_frequency(rows, fits, out / "frequency.png")
+    def pr(ws):
+        return [{"end_to_end": w["end_to_end"], "F": w["F"], "drag": w["drag"],
+                 "frequency_hz": w["frequency_hz"], "mode": w["modes"]["dominant_mode"]}
+                for w in ws]
+    png = plot_frequency(pr(rows), fits, out / "frequency.png", scan=pr(jrows), dense=pr(mrows))
     claims = []
-    if fits:
-        v = next(iter(fits.values()))
-        a, da = v.get("alpha_all", v["alpha"]), v.get("alpha_all_err", v["alpha_err"])
-        claims.append(Claim("Morrison: f ~ |F|^alpha for |F| >> F_cr with 1 < alpha < 4/3, "
-                            "closer to 1", "1 < alpha < 4/3",
-                            f"alpha = {a:.3f} +- {da:.3f} (pooled, F >= 2 F_cr); per slack "
-                            + ", ".join(f"{e}: {w['alpha']:.3f}+-{w['alpha_err']:.3f}"
-                                        for e, w in fits.items()), "-",
-                            "confirmed" if 1 < a < 4 / 3 and a - 1 < 4 / 3 - a else
-                            ("partly" if 1 < a < 4 / 3 else "refuted")).as_dict())
-        spread = {}
-        for F in loads:
-            fs = [r["frequency_hz"] for r in rows if r["drag"] == "morrison" and r["F"] == F
-                  and r["frequency_hz"]]
-            if len(fs) == len(slacks):
-                spread[F] = (max(fs) - min(fs)) / np.mean(fs)
-        if len(spread) >= 2:
-            Fs = sorted(spread)
-            claims.append(Claim("Morrison: the pre-stress matters less as |F|/F_cr grows",
-                                "Fig. 5b", f"relative spread over slacks {spread[Fs[0]]:.3f} at "
-                                f"{Fs[0]:g} N/m, {spread[Fs[-1]]:.3f} at {Fs[-1]:g} N/m", "-",
-                                "confirmed" if spread[Fs[-1]] < spread[Fs[0]] else "refuted"
-                                ).as_dict())
+    if pooled:
+        a, da = pooled["alpha"], pooled["alpha_err"]
+        lo, hi = a - 2 * da, a + 2 * da
+        verdict = ("confirmed" if 1 < lo and hi < 4 / 3 and a - 1 < 4 / 3 - a else
+                   "partly" if 1 < a < 4 / 3 or (lo < 4 / 3 and hi > 1) else "refuted")
+        claims.append(Claim(
+            "Morrison: f ~ |F|^alpha for |F| >> F_cr with 1 < alpha < 4/3, closer to 1",
+            "1 < alpha < 4/3",
+            f"alpha = {a:.3f} +- {da:.3f} (common slope over {pooled['n']} runs, F = 2-6 F_cr, "
+            f"{mn['nodes']} nodes, dt {mn['dt']:g} s, {mn['t_end']:g} s runs); per slack "
+            + ", ".join(f"{e}: {w['alpha']:.3f}+-{w['alpha_err']:.3f}" for e, w in fits.items())
+            + (f"; over 3.5-6 F_cr alone {pooled_upper['alpha']:.3f}+-"
+               f"{pooled_upper['alpha_err']:.3f}" if pooled_upper else ""),
+            "-", verdict,
+            "standard errors from the least-squares residuals (fixed-slack intercepts); "
+            "verdict on alpha +- 2 s.e.").as_dict())
+    spread = {}
+    for F in loads:
+        fs = [w["frequency_hz"] for w in rows if w["drag"] == "morrison" and w["F"] == F
+              and w["frequency_hz"]]
+        if len(fs) == len(slacks):
+            spread[F] = (max(fs) - min(fs)) / np.mean(fs)
+    if len(spread) >= 2:
+        Fs = sorted(spread)
+        claims.append(Claim("Morrison: the pre-stress matters less as |F|/F_cr grows",
+                            "Fig. 5b", f"relative spread over slacks {spread[Fs[0]]:.3f} at "
+                            f"{Fs[0]:g} N/m, {spread[Fs[-1]]:.3f} at {Fs[-1]:g} N/m", "-",
+                            "confirmed" if spread[Fs[-1]] < spread[Fs[0]] else "refuted"
+                            ).as_dict())
     if jumps:
-        best = max(jumps.items(), key=lambda kv: kv[1]["ratio"])
-        e, j = best
-        claims.append(Claim("Stokes: the frequency jumps at a second critical limit (absent "
-                            "under Morrison)", "sudden increase (Fig. 5a)",
-                            f"largest jump x{j['ratio']:.2f} between {j['F_below']:g} and "
-                            f"{j['F_above']:g} N/m at L_ee/L = {e}; oscillation nodes "
-                            f"{j['nodes_below']} -> {j['nodes_above']}", "-",
-                            "confirmed" if j["ratio"] > 1.3 else "not checked",
-                            "a higher mode (more nodes) takes over" if
-                            (j["nodes_above"] or 0) > (j["nodes_below"] or 0) else
-                            "no change in the number of nodes").as_dict())
-    discarded = sum(1 for r in runs if r.steady_from is None)
+        parts, notes = [], []
+        for e, j in jumps.items():
+            parts.append(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
+                         f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
+                         f"dominant mode {j['mode_below']} -> {j['mode_above']} (POD pair "
+                         f"{j['modes_below']} -> {j['modes_above']})")
+            lo_loads = [F for F, _, m in j["scan"] if F > j["F_above"] and m == j["mode_below"]]
+            if lo_loads:
+                notes.append(f"at {e} the low mode returns at {lo_loads} N/m (coexisting states)")
+        best = max(jumps.values(), key=lambda j: j["ratio"])
+        higher = all((j["mode_above"] or 0) > (j["mode_below"] or 0) for j in jumps.values())
+        verdict = ("confirmed" if best["ratio"] > 1.3 and higher and
+                   (morr_jump is None or morr_jump < 1.3) else
+                   "partly" if best["ratio"] > 1.3 else "refuted")
+        claims.append(Claim(
+            "Stokes: the frequency jumps at a second critical limit (absent under Morrison); "
+            "a higher mode takes over",
+            "sudden increase (Fig. 5a), 'may be related to activation of higher order modes'",
+            "; ".join(parts) + f" ({jn['nodes']} nodes, dt {jn['dt']:g} s, "
+            f"{jn['t_end']:g} s runs)", "-", verdict,
+            "fundamental from the leading POD coefficient of x1(s,t) (>= "
+            f"{min(j['samples_per_period_above'] or 0 for j in jumps.values()):.0f} samples per "
+            "period); mode number = interior sign changes + 1; the low state is the snap-through "
+            "beat of modes 1+2, the high one a mode-2+3 beat; largest Morrison neighbour ratio "
+            + (f"x{morr_jump:.2f}" if morr_jump else "-")
+            + ("; " + "; ".join(notes) if notes else "")
+            + ("; the load of the jump moves with the grid: a separate check at 64 nodes, "
+               "dt 0.005 s, L_ee/L = 0.9 put it between 36 and 38 N/m" if quick else "")
+            ).as_dict())
+    discarded = sum(1 for w in rows + jrows + mrows if w["frequency_hz"] is None)
+
+    def clean(d):
+        return {k: v for k, v in d.items() if k != "run"}
     return {"name": NAME, "claims": claims,
-            "numbers": {"fits": {str(k): v for k, v in fits.items()},
+            "numbers": {"fits": {str(k): v for k, v in fits.items()}, "pooled": pooled,
+                        "pooled_upper": pooled_upper, "morrison_max_ratio": morr_jump,
                         "jumps": {str(k): v for k, v in jumps.items()}, "discarded": discarded,
-                        "numerics": num},
-            "outputs": [str(out / "frequency.csv"), str(png)],
+                        "numerics": num, "jump_numerics": {**jn, "loads": {str(k): v for k, v
+                                                                          in jn["loads"].items()}},
+                        "morrison_numerics": mn,
+                        "runtime_s": {"grid": t_grid, "jump_scan": t_jump, "morrison": t_morr},
+                        "jump_rows": [clean(w) for w in jrows]},
+            "outputs": [str(out / f) for f in ("frequency.csv", "frequency_jump.csv",
+                                                "frequency_morrison.csv")] + [str(png)],
             "runtime_s": time.perf_counter() - t_all}

@@ -32,6 +32,7 @@ from ..sim import RecordSpec, simulate
 from .common import Claim, paper_scene, write_csv
 
 NAME = "regimes3d"
+MAX_STEP = 2.0   # dimensionless load step of the stability sweeps (F L^3 / EI)
 REGIMES = ("planar static", "planar beating", "swirling", "flipping", "non-planar steady",
            "non-planar oscillation", "failed")
 
@@ -39,9 +40,13 @@ REGIMES = ("planar static", "planar beating", "swirling", "flipping", "non-plana
 def numerics(quick: bool) -> dict:
     if quick:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
-                "F": (6.0, 9.0, 13.0), "chebyshev": 40}
+                "F": (6.0, 9.0, 13.0), "chebyshev": 40,
+                "boundary_end_to_end": (0.5, 0.7, 0.8, 0.9), "bisections": 3,
+                "animation": False}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
-            "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40}
+            "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
+            "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
+            "bisections": 6, "animation": True}
 
 
 def non_planarity(shapes: np.ndarray) -> float:
@@ -116,7 +121,8 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
                                           "perturbation.amplitude": amplitude})
     L = sc.rod.length
     te = num["t_end"]
-    shapes_at = tuple(te - k * 0.5 for k in range(8, -1, -1))
+    # every 0.1 s over the last 6 s: planarity of the late shapes and the animation frames
+    shapes_at = tuple(te - 0.1 * k for k in range(60, -1, -1))
     rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L,), shapes_at=shapes_at,
                      out_of_plane=True, closure=True)
     t0 = time.perf_counter()
@@ -142,7 +148,120 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
         out["regime"] = "failed"
     out["closure_max"] = float(np.max(tr.records["closure"]))
     out["_shapes"] = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
+    out["_shape_times"] = np.asarray(tr.records.get("shape_times", np.zeros(0)))
     out["_track"] = (tr.t, mid)
+    return out
+
+
+def family_loads(e: float, N: int) -> dict:
+    """Both families' first losses of the planar branch at one L_ee/L (Stokes, F the parameter).
+
+    Returns
+    -------
+    dict
+        ``end_to_end``; ``inplane`` / ``inplane_kind`` / ``inplane_error`` (N/m: the in-plane
+        critical load, its kind, |value(N) - value(N + 16)|); the same ``outplane*`` keys for
+        the out-of-plane family, None when the planar branch reaches the in-plane fold before
+        any out-of-plane eigenvalue crosses (``outplane_reason`` says so); ``first`` (family)
+        and ``value``, ``kind`` of the first loss; ``runtime_s``.
+    """
+    from ..stability.outofplane import critical_load_3d
+    t0 = time.perf_counter()
+    # max_step 2 (0.11 N/m): with the default 8 the out-of-plane sweep's static Newton fails
+    # near the fold at L_ee/L >= 0.68 and the drift (still before the fold up to ~0.75) is missed
+    cp = critical_load_3d(paper_scene(e, 0.0), N=N, max_step=MAX_STEP)
+    mine = {"value": cp.value, "kind": cp.kind, "error": cp.error_estimate}
+    other = dict(cp.other)
+    oth = {"value": other.get("value"), "kind": other.get("kind"), "error": None}
+    ip, op_ = (mine, oth) if cp.family == "in-plane" else (oth, mine)
+    return {"end_to_end": float(e), "inplane": ip["value"], "inplane_kind": ip["kind"],
+            "inplane_error": ip["error"], "outplane": op_["value"], "outplane_kind": op_["kind"],
+            "outplane_error": op_["error"], "outplane_reason": other.get("reason", ""),
+            "first": cp.family, "value": cp.value, "kind": cp.kind,
+            "runtime_s": time.perf_counter() - t0}
+
+
+def _difference(row: dict) -> float:
+    """F_out-of-plane - F_in-plane (N/m); +inf when the out-of-plane family does not cross on the
+    planar branch before the fold (it then comes second)."""
+    return np.inf if row["outplane"] is None else row["outplane"] - row["inplane"]
+
+
+def crossover(lo: float, hi: float, N: int, bisections: int, known=()) -> dict:
+    """L_ee/L where both families lose stability at the same load, by bisection on the sign of
+    F_out-of-plane - F_in-plane between ``lo`` (out-of-plane first) and ``hi`` (in-plane first).
+
+    Returns
+    -------
+    dict
+        ``end_to_end`` (bracket midpoint), ``bracket`` (lo, hi), ``half_width``, ``F`` (the
+        in-plane load at the bracket ends, averaged: N/m), ``rows`` (every evaluation).
+    """
+    rows = {r["end_to_end"]: r for r in known}
+    get = lambda e: rows[e] if e in rows else rows.setdefault(e, family_loads(e, N))
+    if not (_difference(get(lo)) < 0 < _difference(get(hi))):
+        raise ConvergenceError(f"no sign change of F_out - F_in between L_ee/L = {lo} and {hi}",
+                               time=None, iteration=0, residual=0.0)
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        if _difference(get(mid)) < 0:
+            lo = mid
+        else:
+            hi = mid
+    F = 0.5 * (rows[lo]["inplane"] + rows[hi]["inplane"])
+    return {"end_to_end": 0.5 * (lo + hi), "bracket": (lo, hi), "half_width": 0.5 * (hi - lo),
+            "F": F, "F_outplane_lo": rows[lo]["outplane"], "F_inplane_lo": rows[lo]["inplane"],
+            "F_inplane_hi": rows[hi]["inplane"],
+            "rows": sorted(rows.values(), key=lambda r: r["end_to_end"])}
+
+
+def boundary(end_to_end, N: int, bracket=None, bisections: int = 6) -> dict:
+    """Both stability curves over L_ee/L and their crossover (the issue-6 boundary figure).
+
+    Parameters
+    ----------
+    end_to_end : sequence of float
+        Slacks of the curves.
+    N : int
+        Chebyshev degree (the refinement is N + 16).
+    bracket : (float, float), optional
+        Where to bisect for the crossover; default the neighbouring grid slacks where the first
+        family changes from out-of-plane to in-plane.
+    bisections : int
+
+    Returns
+    -------
+    dict
+        ``rows`` (`family_loads` at each L_ee/L of the grid), ``crossover`` (`crossover`, or
+        ``end_to_end`` None with an ``error``), ``runtime_s``.
+    """
+    t0 = time.perf_counter()
+    rows = [family_loads(e, N) for e in end_to_end]
+    if bracket is None:
+        srt = sorted(rows, key=lambda r: r["end_to_end"])
+        pairs = [(a["end_to_end"], b["end_to_end"]) for a, b in zip(srt, srt[1:])
+                 if _difference(a) < 0 < _difference(b)]
+        bracket = pairs[0] if pairs else None
+    try:
+        if bracket is None:
+            raise ConvergenceError("the first family does not change over the grid", time=None,
+                                   iteration=0, residual=0.0)
+        cross = crossover(bracket[0], bracket[1], N, bisections, known=rows)
+    except ConvergenceError as exc:
+        cross = {"end_to_end": None, "error": str(exc), "rows": []}
+    return {"rows": rows, "crossover": cross, "runtime_s": time.perf_counter() - t0}
+
+
+def _as_thresholds(rows) -> list[dict]:
+    """`boundary` rows in the form of `thresholds` (first loss and the other family)."""
+    out = []
+    for r in rows:
+        first_in = r["first"] == "in-plane"
+        other = {"family": "out-of-plane" if first_in else "in-plane",
+                 "value": r["outplane"] if first_in else r["inplane"],
+                 "kind": r["outplane_kind"] if first_in else r["inplane_kind"]}
+        out.append({"end_to_end": r["end_to_end"], "value": r["value"], "family": r["first"],
+                    "kind": r["kind"], "other": other})
     return out
 
 
@@ -162,12 +281,27 @@ def thresholds(end_to_end, N: int) -> list[dict]:
 
 
 def run(quick: bool, out: Path) -> dict:
-    """Regime map, thresholds, representative 3D shapes; returns numbers and claims."""
+    """Stability boundary of both families, regime map, thresholds, representative 3D shapes
+    (and, in full mode, an animation); returns numbers and claims."""
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     num = numerics(quick)
-    crit = thresholds(num["end_to_end"], num["chebyshev"])
+    bnd = boundary(sorted(set(num["boundary_end_to_end"]) | set(num["end_to_end"])),
+                   num["chebyshev"], bisections=num["bisections"])
+    cross = bnd["crossover"]
+    all_rows = {r["end_to_end"]: r for r in bnd["rows"] + cross.get("rows", [])}
+    curve_rows = [all_rows[e] for e in sorted(all_rows)]
+    write_csv(out / "regimes3d_boundary.csv",
+              ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
+               "F_outplane_N_per_m", "outplane_kind", "outplane_error", "first_family",
+               "F_first_N_per_m", "first_kind", "bisection_point", "runtime_s"],
+              [(r["end_to_end"], r["inplane"], r["inplane_kind"], r["inplane_error"] or 0.0,
+                "" if r["outplane"] is None else r["outplane"], r["outplane_kind"] or "",
+                r["outplane_error"] or 0.0, r["first"], r["value"], r["kind"],
+                int(r["end_to_end"] not in num["boundary_end_to_end"]), r["runtime_s"])
+               for r in curve_rows])
+    crit = _as_thresholds([all_rows[e] for e in num["end_to_end"]])
     cases = [run_case(e, F, num) for e in num["end_to_end"] for F in num["F"]]
     write_csv(out / "regimes3d.csv",
               ["L_ee_over_L", "F_N_per_m", "regime", "frequency_hz", "rotation_turns",
@@ -177,10 +311,11 @@ def run(quick: bool, out: Path) -> dict:
                 c["rotation_turns"], c["out_of_plane_max"], c["inplane_amplitude"],
                 c.get("closure_max", float("nan")), c["runtime_s"], c["failure"] or "")
                for c in cases])
-    outputs = [str(out / "regimes3d.csv")]
+    outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d.csv")]
     notes = []
     try:
-        from ..plots.threed import plot_regime_map, plot_shapes_3d
+        from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
+        outputs.append(str(plot_boundary_3d(curve_rows, cross, out / "regimes3d_boundary.png")))
         outputs.append(str(plot_regime_map(cases, crit, out / "regimes3d_map.png")))
         reps = {}
         for c in cases:
@@ -189,15 +324,46 @@ def run(quick: bool, out: Path) -> dict:
             if c.get("_shapes") is not None and len(c["_shapes"]):
                 name = regime.replace(" ", "_")
                 outputs.append(str(plot_shapes_3d(
-                    c["_shapes"], out / f"regimes3d_{name}.png",
+                    c["_shapes"][::5], out / f"regimes3d_{name}.png",
                     f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
+        moving = [reps[r] for r in ANIMATION_ORDER if r in reps and len(reps[r]["_shapes"])]
+        if num["animation"] and moving:
+            c = moving[0]
+            outputs.append(str(animate_3d(
+                c["_shapes"], c["_shape_times"], out / "regimes3d_motion.gif",
+                f"{c['regime']}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
     except ImportError as exc:  # matplotlib missing: numbers only
         notes.append(f"plots skipped: {exc}")
-    claims = _claims(cases, crit)
+    claims = _claims(cases, crit) + [_crossover_claim(curve_rows, cross)]
     numbers = {"map": [{k: v for k, v in c.items() if not k.startswith("_")} for c in cases],
-               "thresholds": crit, "numerics": num}
+               "thresholds": crit, "numerics": num,
+               "boundary": {"rows": curve_rows,
+                            "crossover": {k: v for k, v in cross.items() if k != "rows"},
+                            "runtime_s": bnd["runtime_s"]}}
     return {"name": NAME, "claims": claims, "numbers": numbers, "outputs": outputs,
             "notes": notes, "runtime_s": time.perf_counter() - t_all}
+
+
+# the animated motion: the most three-dimensional regime the map shows
+ANIMATION_ORDER = ("swirling", "flipping", "non-planar oscillation", "planar beating")
+
+
+def _crossover_claim(rows, cross) -> Claim:
+    pts = "; ".join(f"{r['end_to_end']:g}: {r['first']} {r['kind']} {r['value']:.4f}"
+                    for r in rows)
+    if cross.get("end_to_end") is None:
+        return Claim("Which family loses stability first changes at one L_ee/L",
+                     "not in the paper (planar perturbations only)", "-", pts, "not checked",
+                     cross.get("error", ""))
+    return Claim(
+        "Which family loses stability first changes at one L_ee/L: out of plane (drift) below "
+        "it, in plane (fold) above it",
+        "not in the paper (planar perturbations only)", "-",
+        f"crossover L_ee/L = {cross['end_to_end']:.4f} +- {cross['half_width']:.1e} at "
+        f"F = {cross['F']:.3f} N/m (bisection of the sign of F_out - F_in in "
+        f"[{cross['bracket'][0]:.5g}, {cross['bracket'][1]:.5g}]); first losses: {pts}",
+        "confirmed", "the out-of-plane drift curve ends on the fold curve at the crossover: "
+        "above it the planar branch folds before any out-of-plane eigenvalue crosses")
 
 
 def _claims(cases, crit) -> list:
