@@ -6,8 +6,10 @@ across iterations and steps while Newton contracts fast (simplified Newton) and 
 contraction rate exceeds ``REFACTOR_RATE``: small-amplitude runs factor a handful of times in all.
 
 The algebraic unknown f (no time derivative in E1-E4) is weighted like the others; the initial
-rates ydot_0 and the initial f are made consistent by one linear solve of E1, E2, E4 and the time
-derivative of the constraint E3 (`consistent_rates`).
+rates ydot_0 and the initial f are made consistent with the initial state by one backward-Euler
+sub-step (`_Stepper.start`).  A step whose Newton solve fails is retried as two half steps
+(`_Stepper.advance`); a held right end is held by its reconstructed position
+(`rodstab.sim.closure`).
 """
 from __future__ import annotations
 
@@ -34,7 +36,6 @@ REFACTOR_RATE = 0.25
 ROUNDOFF_FLOOR = 100.0
 
 DIFFERENTIAL = np.array([0, 1, 2, 3, 4, 5, 9, 10, 11])  # v, w, k carry a time derivative
-E3_ROWS = np.array([6, 7, 8])
 
 
 @dataclass(frozen=True)
