@@ -225,9 +225,12 @@ class Perturbation:
     In the plane (``plane = "in"``) the rod starts at rest in the static shape it takes under an
     extra small transverse load p(s) = sin(pi s / L) + sin(2 pi s / L) / 2 (which excites the
     symmetric and the antisymmetric modes), scaled so that the peak transverse displacement from
-    the base state equals ``amplitude``.  Out of the plane (``"out"``) the rod starts in its base
-    shape with an out-of-plane velocity field whose peak is ``amplitude`` times the lowest
-    clamped-clamped bending frequency of the straight rod.
+    the base state equals ``amplitude``.  A rod whose left end is not clamped turns freely under
+    follower loads, so no static shape holds that disturbance: it starts in its base shape with
+    an in-plane bending velocity field instead.  Out of the plane (``"out"``) the rod starts in
+    its base shape with an out-of-plane velocity field.  Velocity fields peak at ``amplitude``
+    times the lowest clamped-clamped bending frequency of the straight rod (EI / (c_n L^4)
+    without inertia).  ``"both"`` applies the in-plane and the out-of-plane disturbance.
     """
 
     amplitude: float = 1e-3
