@@ -72,3 +72,70 @@ def test_reproduce_quick_only_beck(tmp_path, capsys):
     assert abs(res["spectral"] / exact - 1) < 1e-5          # rotary inertia shifts it 1e-6
     assert abs(res["richardson"] / exact - 1) < 5e-3
     assert (tmp_path / "results.md").read_text().count("Beck") >= 2
+
+
+def _fake_run(t, x, steady_from=0.0):
+    from types import SimpleNamespace
+    return SimpleNamespace(t=t, x=x, steady_from=steady_from)
+
+
+def test_beat_modes_of_a_two_mode_beat():
+    # x1 = sin(pi s/L) cos(wt) + 0.3 sin(2 pi s/L) sin(wt): POD gives clamped-beam modes 1 and 2
+    # with energies 1 : 0.09 (sampled sines and cos/sin over whole periods are orthogonal)
+    from rodstab.studies.frequency import beat_modes, sign_changes
+    L, f0 = 2.0, 1.7
+    s = np.linspace(0.0, L, 33)
+    t = np.arange(0.0, 20.0 / f0, 0.02)
+    w = 2 * np.pi * f0
+    x = np.zeros((t.size, s.size, 3))
+    x[..., 0] = (np.outer(np.cos(w * t), np.sin(np.pi * s / L))
+                 + 0.3 * np.outer(np.sin(w * t), np.sin(2 * np.pi * s / L)))
+    bm = beat_modes(_fake_run(t, x))
+    assert bm["frequency_hz"] == pytest.approx(f0, rel=2e-3)
+    assert bm["mode_numbers"][:2] == [1, 2] and bm["dominant_mode"] == 1
+    assert bm["energy"][0] == pytest.approx(1 / 1.09, rel=1e-3)
+    assert bm["energy"][1] == pytest.approx(0.09 / 1.09, rel=1e-2)
+    assert bm["samples_per_period"] == pytest.approx(1 / (f0 * 0.02), rel=2e-3)
+    assert sign_changes(np.sin(3 * np.pi * s / L)) == 2
+
+
+def test_common_slope_fit_matches_within_group_regression():
+    # one slope, an intercept per group: the slope is the within-group regression slope and its
+    # standard error sqrt(s2 / Sxx_within) with s2 = RSS / (n - 1 - groups)
+    from rodstab.studies.frequency import common_slope_fit
+    rng = np.random.default_rng(3)
+    groups = []
+    for c in (0.1, -0.4, 0.25):
+        F = np.geomspace(20.0, 70.0, 7)
+        groups.append((F, np.exp(c + 1.1 * np.log(F) + 0.01 * rng.standard_normal(F.size))))
+    a, cs, da = common_slope_fit(groups)
+    xs = [np.log(F) - np.log(F).mean() for F, _ in groups]
+    ys = [np.log(f) - np.log(f).mean() for _, f in groups]
+    sxx = sum(float(x @ x) for x in xs)
+    slope = sum(float(x @ y) for x, y in zip(xs, ys)) / sxx
+    rss = sum(float(np.sum((y - slope * x) ** 2)) for x, y in zip(xs, ys))
+    se = np.sqrt(rss / (21 - 1 - 3) / sxx)
+    assert a == pytest.approx(slope, rel=1e-10)
+    assert da == pytest.approx(se, rel=1e-8)
+    assert cs[1] == pytest.approx(np.log(groups[1][1]).mean() - slope * np.log(groups[1][0]).mean(),
+                                  rel=1e-9)
+
+
+def test_chord_rotation_states():
+    from rodstab.studies.filaments import chord_rotation
+    t = np.arange(0.0, 10.0, 0.001)
+    pin = np.zeros((t.size, 3))
+    omega = -3.0
+    tip = 0.8 * np.stack([np.sin(omega * t), 0 * t, np.cos(omega * t)], 1)   # rigid rotation
+    m = chord_rotation(t, pin, tip)
+    assert m["state"] == "rotating" and m["rate"] == pytest.approx(omega, rel=1e-10)
+    assert m["turns"] == pytest.approx(omega * 5.0 / (2 * np.pi), rel=1e-3)
+    phi = 0.4 * np.sin(2.0 * t)                                              # beating
+    tip = np.stack([np.sin(phi), 0 * t, np.cos(phi)], 1)
+    m = chord_rotation(t, pin, tip)
+    h = t.size // 2
+    slope = np.polyfit(t[h:], phi[h:], 1)[0]          # an incomplete beat tilts the line a little
+    assert m["state"] == "beating" and m["rate"] == pytest.approx(slope, rel=1e-9)
+    assert abs(m["turns"]) < 0.1
+    m = chord_rotation(t, pin, np.tile([0.0, 0.0, 1.0], (t.size, 1)))         # at rest
+    assert m["state"] == "static"

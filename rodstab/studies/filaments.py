@@ -222,7 +222,10 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               f"exponent {fit[0]:.3f} +- {fit[2]:.3f} over beta = {betas[0]:g}-{betas[-1]:g}"
               if fit else "no fit", "-",
               ("confirmed" if fit and abs(fit[0] - 4 / 3) < max(3 * fit[2], 0.05) else "partly")
-              if fit else "not checked").as_dict(),
+              if fit else "not checked",
+              (f"the pinned-free rod's rotation rate does follow it: |rate| ~ beta^"
+               f"{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} (overdamped, beta >= 100)" if pf_fit else "")
+              ).as_dict(),
     ]
     od = [r for r in pf_rows if r["rod"] == "overdamped unit"]
     ti = [r for r in pf_rows if r["rod"] != "overdamped unit"]
@@ -233,11 +236,12 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     def desc(r):
         if r["rate"] is None:
             return f"beta {r['beta']:g}: {r['state']}"
-        return (f"beta {r['beta']:g}: {r['state']}, {r['rate']:.4g} rad/s, cv {r['rate_cv']:.1e}, "
+        unit = "rad/s" if r["rod"] != "overdamped unit" else "rad"
+        return (f"beta {r['beta']:g}: {r['state']}, {r['rate']:.4g} {unit}, cv {r['rate_cv']:.1e}, "
                 f"{abs(r['turns']):.1f} turns")
     claims.append(Claim(
         "Pinned-free rod rotates (a rotating spiral) instead of beating", "a rotating spiral",
-        "overdamped unit rod (rad per zeta L^4/EI): " + "; ".join(desc(r) for r in od)
+        "overdamped unit rod (rates in rad per zeta L^4/EI): " + "; ".join(desc(r) for r in od)
         + (f"; |rate| ~ beta^{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} over beta >= 100" if pf_fit else "")
         + ". Table 1 rod (Stokes): " + "; ".join(desc(r) for r in ti),
         "spectral module fails for pinned-free (defining-system Newton)",
@@ -253,6 +257,12 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     outputs = [str(out / f) for f in ("filaments.csv", "filament_scaling.csv", "pinned_free.csv")]
     if png:
         outputs.append(str(png))
+    rot = [(r["beta"], abs(r["rate"])) for r in od if r["state"] == "rotating"]
+    if len(rot) >= 2:
+        from ..plots.studies import plot_scaling
+        outputs.append(str(plot_scaling([b for b, _ in rot], [w for _, w in rot], pf_fit,
+                                        out / "pinned_free_rate.png", r"$\beta = F L^3/EI$",
+                                        "overdamped pinned-free rod, chord rotation rate")))
     return {"name": NAME, "claims": claims,
             "numbers": {"beta_ref": beta_ref, "spectral": cp.value,
                         "time_domain": {str(n): td[n].value for n in grids}, "richardson": rich,

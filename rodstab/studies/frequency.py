@@ -29,25 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beating_runs, write_csv
+from .common import Claim, beating_runs, run_many, write_csv
 from .shapes import numerics
 
 NAME = "frequency"
 F_CR = {0.95: 10.95, 0.9: 11.18, 0.8: 11.64, 0.7: 12.08}   # spectral folds (N/m), for the fits
-
-
-def oscillation_nodes(run) -> int | None:
-    """Interior nodes of the beating: local minima of the RMS transverse (e1) excursion along
-    s over the steady part (the clamped ends excluded)."""
-    if run.steady_from is None:
-        return None
-    i0 = int(np.searchsorted(run.t, run.steady_from))
-    x = run.x[i0:, :, 0]
-    rms = np.std(x, axis=0)
-    inner = rms[1:-1]
-    mins = (inner[1:-1] < inner[:-2]) & (inner[1:-1] < inner[2:]) & \
-        (inner[1:-1] < 0.5 * inner.max())
-    return int(np.sum(mins))
 
 
 def sign_changes(v: np.ndarray, tol: float = 0.05) -> int:
@@ -123,6 +109,37 @@ def power_fit(F, f):
     return float(coef[0]), float(coef[1]), float(np.sqrt(cov[0, 0]))
 
 
+def continued_beat(end_to_end: float, F_from: float, F_to: float, nodes: int, dt: float,
+                   t_seed: float, t_end: float) -> dict:
+    """Cold start at ``F_from`` (unloaded pre-stressed rod, load at t = 0) for ``t_seed`` s, then
+    the load set to ``F_to`` from the final state for ``t_end`` s: which beating state does the
+    rod keep?  The dominant POD mode and the fundamental of the second run's last half."""
+    from types import SimpleNamespace
+
+    from ..errors import ConvergenceError
+    from ..sim import RecordSpec, simulate
+    from .common import paper_scene
+    sc = paper_scene(end_to_end, F_from, "stokes")
+    s_pts = tuple(np.linspace(0.0, sc.rod.length, 33))
+    every = max(1, int(round(0.02 / dt)))
+    t0 = time.perf_counter()
+    try:
+        spec = RecordSpec(every=every, positions_at=s_pts, shear_midspan=False, closure=False)
+        seed = simulate(sc, t_end=t_seed, dt=dt, nodes=nodes, record=spec)
+        seed_modes = beat_modes(SimpleNamespace(t=seed.t, x=seed.records["positions"],
+                                                steady_from=None))
+        tr = simulate(paper_scene(end_to_end, F_to, "stokes"), t_end=t_end, dt=dt, nodes=nodes,
+                      initial=seed.state, record=spec)
+    except ConvergenceError as exc:
+        return {"end_to_end": end_to_end, "F_from": F_from, "F_to": F_to, "failure": str(exc),
+                "runtime_s": time.perf_counter() - t0}
+    bm = beat_modes(SimpleNamespace(t=tr.t, x=tr.records["positions"], steady_from=None))
+    return {"end_to_end": end_to_end, "F_from": F_from, "F_to": F_to,
+            "seed_mode": seed_modes["dominant_mode"], "seed_hz": seed_modes["frequency_hz"],
+            "mode": bm["dominant_mode"], "frequency_hz": bm["frequency_hz"],
+            "energy": bm["energy"][:2], "failure": None, "runtime_s": time.perf_counter() - t0}
+
+
 def jump_numerics(quick: bool) -> dict:
     """Grid, step, length and loads of the Stokes second-critical-limit scan.
 
@@ -132,8 +149,8 @@ def jump_numerics(quick: bool) -> dict:
     """
     if quick:
         return {"nodes": 32, "dt": 0.005, "t_end": 40.0,
-                "loads": {0.9: (28.0, 30.0, 32.0, 33.0, 34.0, 36.0),
-                          0.95: (20.0, 23.0, 26.0, 29.0)}}
+                "loads": {0.9: (28.0, 32.0, 33.0, 34.0, 36.0),
+                          0.95: (20.0, 26.0, 29.0)}}
     return {"nodes": 64, "dt": 0.0025, "t_end": 60.0,
             "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
                       0.95: (16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 34.0)}}
@@ -143,7 +160,7 @@ def morrison_numerics(quick: bool) -> dict:
     """Dense Morrison grid for alpha: F = k F_cr, k = 2 ... 6."""
     ks = (2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0)
     if quick:
-        return {"nodes": 32, "dt": 0.01, "t_end": 40.0, "slacks": (0.9, 0.7), "k": ks}
+        return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9, 0.7), "k": ks}
     return {"nodes": 64, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
 
 
@@ -257,7 +274,31 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                                             != pts[0]["modes"]["dominant_mode"]],
                         "scan": [(w["F"], w["modes"]["frequency_hz"], w["modes"]["dominant_mode"])
                                  for w in pts]}
+    # hysteresis at the jump: continue each state across it from the other load's final state
+    t_cont = time.perf_counter()
+    cont_cases = []
+    for e, j in jumps.items():
+        if j["ratio"] > 1.3:
+            cont_cases += [(e, j["F_below"], j["F_above"]), (e, j["F_above"], j["F_below"])]
+    t_half = 0.5 * jn["t_end"]
+    cont = run_many(continued_beat, [(e, a_, b, jn["nodes"], jn["dt"], t_half, t_half)
+                                     for e, a_, b in cont_cases], workers)
+    t_cont = time.perf_counter() - t_cont
+    write_csv(out / "frequency_hysteresis.csv",
+              ["L_ee_over_L", "F_from", "F_to", "seed_mode", "seed_hz", "mode", "frequency_hz",
+               "runtime_s", "failure"],
+              [(c["end_to_end"], c["F_from"], c["F_to"], c.get("seed_mode"), c.get("seed_hz"),
+                c.get("mode"), c.get("frequency_hz"), c["runtime_s"], c["failure"] or "")
+               for c in cont])
+    for e, j in jumps.items():
+        cs = [c for c in cont if c["end_to_end"] == e and c["failure"] is None]
+        # bistable at both loads: each state survives the step across the jump
+        j["continued"] = [(c["F_from"], c["F_to"], c["seed_mode"], c["mode"], c["frequency_hz"])
+                          for c in cs]
+        j["bistable"] = len(cs) == 2 and all(c["mode"] == c["seed_mode"] for c in cs)
+
     from ..plots.studies import plot_frequency
+
     def pr(ws):
         return [{"end_to_end": w["end_to_end"], "F": w["F"], "drag": w["drag"],
                  "frequency_hz": w["frequency_hz"], "mode": w["modes"]["dominant_mode"]}
@@ -286,12 +327,34 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               and w["frequency_hz"]]
         if len(fs) == len(slacks):
             spread[F] = (max(fs) - min(fs)) / np.mean(fs)
+    # the same on the dense grid: each slack's f(F) interpolated (log-log) at common loads
+    dense_spread = {}
+    if len(fits) >= 2:
+        lo_F = max(min(v["F"]) for v in fits.values())
+        hi_F = min(max(v["F"]) for v in fits.values())
+        if hi_F > lo_F:
+            for F in np.geomspace(lo_F, hi_F, 5):
+                fs = [float(np.exp(np.interp(np.log(F), np.log(v["F"]), np.log(v["f"]))))
+                      for v in fits.values()]
+                dense_spread[float(F)] = (max(fs) - min(fs)) / np.mean(fs)
     if len(spread) >= 2:
         Fs = sorted(spread)
+        falls = spread[Fs[-1]] < spread[Fs[0]]
+        text = (f"relative spread over slacks {spread[Fs[0]]:.3f} at {Fs[0]:g} N/m, "
+                f"{spread[Fs[-1]]:.3f} at {Fs[-1]:g} N/m (shared grid)")
+        dense_falls = None
+        if dense_spread:
+            Ds = sorted(dense_spread)
+            dense_falls = dense_spread[Ds[-1]] < dense_spread[Ds[0]]
+            text += ("; dense grid " + ", ".join(f"{dense_spread[F]:.3f} at {F:.1f}"
+                                                   for F in Ds) + " N/m")
+        verdict = ("confirmed" if falls and dense_falls in (None, True) else
+                   "partly" if falls or dense_falls else "refuted")
         claims.append(Claim("Morrison: the pre-stress matters less as |F|/F_cr grows",
-                            "Fig. 5b", f"relative spread over slacks {spread[Fs[0]]:.3f} at "
-                            f"{Fs[0]:g} N/m, {spread[Fs[-1]]:.3f} at {Fs[-1]:g} N/m", "-",
-                            "confirmed" if spread[Fs[-1]] < spread[Fs[0]] else "refuted"
+                            "Fig. 5b", text, "-", verdict,
+                            "" if dense_falls in (None, True) else
+                            "the slack curves cross near 2 F_cr and part again above it: the "
+                            "spread is smallest at the crossing, not in the limit F >> F_cr"
                             ).as_dict())
     if jumps:
         parts, notes = [], []
@@ -302,12 +365,19 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                          f"{j['modes_below']} -> {j['modes_above']})")
             lo_loads = [F for F, _, m in j["scan"] if F > j["F_above"] and m == j["mode_below"]]
             if lo_loads:
-                notes.append(f"at {e} the low mode returns at {lo_loads} N/m (coexisting states)")
+                notes.append(f"at {e} the cold start gives the low mode again at {lo_loads} N/m")
+            for Fa, Fb, m0, m1, fq in j.get("continued", []):
+                notes.append(f"at {e}: mode-{m0} state continued {Fa:g} -> {Fb:g} N/m "
+                             + ("keeps" if m1 == m0 else "ends in") + f" mode {m1} ({fq:.3f} Hz)")
         best = max(jumps.values(), key=lambda j: j["ratio"])
         higher = all((j["mode_above"] or 0) > (j["mode_below"] or 0) for j in jumps.values())
-        verdict = ("confirmed" if best["ratio"] > 1.3 and higher and
-                   (morr_jump is None or morr_jump < 1.3) else
-                   "partly" if best["ratio"] > 1.3 else "refuted")
+        bistable = any(j.get("bistable") for j in jumps.values())
+        # a jump with a higher mode and none under Morrison confirms the observation; when the
+        # two states coexist on both sides the "limit" is where the cold start (the paper's
+        # protocol) changes basin, not a sharp critical load: partly
+        verdict = ("partly" if bistable else "confirmed") if (
+            best["ratio"] > 1.3 and higher and (morr_jump is None or morr_jump < 1.3)) else \
+            ("partly" if best["ratio"] > 1.3 else "refuted")
         claims.append(Claim(
             "Stokes: the frequency jumps at a second critical limit (absent under Morrison); "
             "a higher mode takes over",
@@ -316,10 +386,12 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             f"{jn['t_end']:g} s runs)", "-", verdict,
             "fundamental from the leading POD coefficient of x1(s,t) (>= "
             f"{min(j['samples_per_period_above'] or 0 for j in jumps.values()):.0f} samples per "
-            "period); mode number = interior sign changes + 1; the low state is the snap-through "
-            "beat of modes 1+2, the high one a mode-2+3 beat; largest Morrison neighbour ratio "
+            "period); mode number = interior sign changes + 1; largest Morrison neighbour ratio "
             + (f"x{morr_jump:.2f}" if morr_jump else "-")
             + ("; " + "; ".join(notes) if notes else "")
+            + "".join(f"; at {e} both beating states coexist on both sides of the jump (bistable "
+                      "window): there the limit is where the cold start changes basin, not a sharp "
+                      "critical load" for e, j in jumps.items() if j.get("bistable"))
             + ("; the load of the jump moves with the grid: a separate check at 64 nodes, "
                "dt 0.005 s, L_ee/L = 0.9 put it between 36 and 38 N/m" if quick else "")
             ).as_dict())
@@ -330,12 +402,16 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     return {"name": NAME, "claims": claims,
             "numbers": {"fits": {str(k): v for k, v in fits.items()}, "pooled": pooled,
                         "pooled_upper": pooled_upper, "morrison_max_ratio": morr_jump,
+                        "spread": {str(k): v for k, v in spread.items()},
+                        "dense_spread": {str(k): v for k, v in dense_spread.items()},
                         "jumps": {str(k): v for k, v in jumps.items()}, "discarded": discarded,
                         "numerics": num, "jump_numerics": {**jn, "loads": {str(k): v for k, v
                                                                           in jn["loads"].items()}},
                         "morrison_numerics": mn,
-                        "runtime_s": {"grid": t_grid, "jump_scan": t_jump, "morrison": t_morr},
+                        "runtime_s": {"grid": t_grid, "jump_scan": t_jump, "morrison": t_morr,
+                                      "hysteresis": t_cont},
                         "jump_rows": [clean(w) for w in jrows]},
             "outputs": [str(out / f) for f in ("frequency.csv", "frequency_jump.csv",
-                                                "frequency_morrison.csv")] + [str(png)],
+                                                "frequency_morrison.csv",
+                                                "frequency_hysteresis.csv")] + [str(png)],
             "runtime_s": time.perf_counter() - t_all}
