@@ -1,13 +1,30 @@
-"""The simulator, perturbed out of plane, against the out-of-plane eigenvalues (slow)."""
+"""The simulator, perturbed out of plane, against the out-of-plane eigenvalues.
+
+Paper rod (Table 1, Stokes), clamped-clamped at L_ee/L = 0.5, whose out-of-plane drift point is
+F = 7.199 N/m.  Below it (F = 6 N/m) the mode that turns into the drift is a damped swing about
+the chord, lambda = -1.1887 +- 1.856i 1/s; above it (F = 8 N/m) it is a real growing mode,
+lambda = +1.1010 1/s (Chebyshev N = 40).  Three checks:
+
+* the simulator's own discrete eigenvalues (`discrete_spectrum`, out-of-plane subset) converge
+  to the spectral ones as O(h^2) over 33 / 65 / 129 nodes;
+* started from the discrete eigenvector of that mode (a clean initial state: it excites neither
+  the neutral rotation about the chord nor any other mode at linear order), the simulated
+  mid-span R2 decays / grows at that discrete eigenvalue within 1% (Prony fit of the samples,
+  no eigenvalue used in the fit);
+* the scene's generic out-of-plane disturbance (slow tests, below).
+"""
+from unittest import mock
+
 import numpy as np
 import pytest
+import scipy.linalg
 
 from rodstab.scene import load_scene
-from rodstab.sim import RecordSpec, simulate, static_state
+from rodstab.sim import RecordSpec, linearize, simulate, static_state
 from rodstab.sim.linearize import discrete_spectrum
 from rodstab.stability import outofplane as oop
 
-OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
+OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])   # v2, w1, w3, f2, k1, k3
 NODES = 65
 
 
@@ -17,12 +34,127 @@ def scene(F):
            "perturbation.plane": "out", "perturbation.amplitude": 1e-5})
 
 
-def simulated_rate(sc, t_end, t_from):
+def discrete_pencil(sc, y_rest, comps):
+    """(A, B) of the simulator's discrete pencil A x = lambda B x, exactly as `discrete_spectrum`
+    builds it: its eigenvalue call is intercepted, so the matrices are not re-assembled here
+    (linearize has no public eigenvector API yet)."""
+    cap = {}
+    eigvals = scipy.linalg.eigvals
+
+    def grab(A, B):
+        cap["A"], cap["B"] = A.copy(), B.copy()
+        return eigvals(A, B)
+    with mock.patch.object(linearize.scipy.linalg, "eigvals", grab):
+        discrete_spectrum(sc, y_rest, comps)
+    return cap["A"], cap["B"]
+
+
+def target(lam, F):
+    """Index of the mode that becomes the drift: the slow complex pair (upper half) below the
+    drift point, the growing real eigenvalue above it."""
+    slow = np.isfinite(lam) & (np.abs(lam) < 10) & (np.abs(lam) > 1e-6)
+    if F < 7.199:
+        cand = np.where(slow & (lam.imag > 0.5))[0]
+    else:
+        cand = np.where(slow & (lam.real > 0))[0]
+    assert cand.size == 1
+    return int(cand[0])
+
+
+def spectral_target(F):
+    lam = oop.spectrum(scene(F), N=40).trusted_eigenvalues
+    return lam[target(lam, F)]
+
+
+def discrete_mode(F, nodes):
+    sc = scene(F)
+    y = static_state(sc, nodes).state_vector()
+    A, B = discrete_pencil(sc, y, OUT_OF_PLANE)
+    lam, V = scipy.linalg.eig(A, B)
+    i = target(lam, F)
+    v = V[:, i] / V[np.argmax(np.abs(V[:, i])), i]
+    return sc, y, lam[i], np.real(v).reshape(nodes, OUT_OF_PLANE.size)
+
+
+def prony(t, x):
+    """The two exponents of a uniformly sampled x = Re(c e^{lambda t}) (order-2 linear
+    prediction by least squares)."""
+    c = np.linalg.lstsq(np.stack([x[1:-1], x[:-2]], 1), x[2:], rcond=None)[0]
+    z = np.roots([1.0, -c[0], -c[1]]).astype(complex)
+    return np.log(z) / (t[1] - t[0])
+
+
+def simulated_mode(F, nodes, t_end, dt=0.005):
+    sc, y, lam, dy = discrete_mode(F, nodes)
+    y0 = y.copy()
+    # small: curvature change 1e-6 1/m, mid-span R2 ~ 2e-6 m (L = 8 m)
+    y0[:, OUT_OF_PLANE] += 1e-6 / np.max(np.abs(dy[:, 4:6])) * dy
+    L = sc.rod.length
+    tr = simulate(sc, t_end=t_end, dt=dt, nodes=nodes, planar=False, initial=y0,
+                  record=RecordSpec(every=2, shear_midspan=False, closure=False,
+                                    positions_at=(0.5 * L,)))
+    return tr.t, tr.records["positions"][:, 0, 1], lam
+
+
+@pytest.mark.parametrize("F", [6.0, 8.0])
+def test_discrete_eigenvalue_converges_to_spectral_as_h2(F):
+    ref = spectral_target(F)
+    # the reference itself is converged far below the discrete errors
+    lam56 = oop.spectrum(scene(F), N=56).trusted_eigenvalues
+    assert abs(lam56[target(lam56, F)] - ref) < 1e-6   # measured 1.1e-7 (F = 8)
+    err = [abs(discrete_mode(F, n)[2] - ref) for n in (33, 65, 129)]
+    # h halves: the error falls by 4 (measured 3.86, 3.96 at F = 6; 4.17, 4.04 at F = 8)
+    assert err[0] / err[1] == pytest.approx(4.0, rel=0.1)
+    assert err[1] / err[2] == pytest.approx(4.0, rel=0.1)
+    assert err[2] < 0.02 * abs(ref)
+
+
+def test_decay_below_the_drift_point_matches_the_discrete_eigenvalue():
+    t, x, lam = simulated_mode(6.0, NODES, 5.0)
+    fit = prony(t, x)
+    fit = fit[np.argmax(fit.imag)]
+    # measured -1.18855 + 1.90687i against -1.18870 + 1.90706i (dt = 0.005 s)
+    assert fit.real == pytest.approx(lam.real, rel=1e-2)
+    assert fit.imag == pytest.approx(lam.imag, rel=1e-2)
+    # and the spectral swing about the chord, within the O(h^2) error at 65 nodes (2.7 %)
+    assert fit.imag == pytest.approx(spectral_target(6.0).imag, rel=0.04)
+
+
+def test_growth_above_the_drift_point_matches_the_discrete_eigenvalue():
+    t, x, lam = simulated_mode(8.0, NODES, 4.0)
+    rate = np.polyfit(t, np.log(np.abs(x)), 1)[0]
+    # measured 1.039230 against 1.039227 1/s: no neutral rotation, no other mode excited
+    assert rate == pytest.approx(lam.real, rel=1e-2)
+    fit = prony(t, x)
+    assert np.max(fit.real) == pytest.approx(lam.real, rel=1e-2)
+    assert rate == pytest.approx(spectral_target(8.0).real, rel=0.07)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("F", [6.0, 8.0])
+def test_finest_grid_time_domain_matches_its_eigenvalue(F):
+    t, x, lam = simulated_mode(F, 129, 4.0)
+    fit = prony(t, x)
+    fit = fit[np.argmax(fit.imag)] if F < 7.199 else fit[np.argmax(fit.real)]
+    assert abs(fit - lam) < 1e-2 * abs(lam)
+    assert abs(fit - spectral_target(F)) < 2e-2 * abs(lam)
+
+
+def simulated_rate(sc, t_end, t_from, remove_neutral=False):
+    """Exponential rate of the out-of-plane excursion over t >= t_from.  ``remove_neutral``:
+    of the increments of the mid-span R2 instead, which removes the constant part the generic
+    disturbance puts into the neutral rotation about the chord (with it, max |R2| = a + b e^{rt}
+    and its log slope is 1.6 % low at t in [4, 8] s)."""
+    L = sc.rod.length
     tr = simulate(sc, t_end=t_end, dt=0.005, nodes=NODES, planar=False,
                   record=RecordSpec(every=4, shear_midspan=False, closure=False,
-                                    out_of_plane=True))
-    w = tr.t >= t_from
-    return np.polyfit(tr.t[w], np.log(tr.records["out_of_plane"][w]), 1)[0]
+                                    out_of_plane=True, positions_at=(0.5 * L,)))
+    if remove_neutral:
+        t, x = tr.t[:-1], np.abs(np.diff(tr.records["positions"][:, 0, 1]))
+    else:
+        t, x = tr.t, tr.records["out_of_plane"]
+    w = t >= t_from
+    return np.polyfit(t[w], np.log(x[w]), 1)[0]
 
 
 def discrete_rate(sc):
@@ -33,8 +165,9 @@ def discrete_rate(sc):
 @pytest.mark.slow
 def test_growth_above_the_drift_point_matches_the_eigenvalue():
     # F = 8 N/m > F_drift = 7.199 N/m at L_ee/L = 0.5: one real growing out-of-plane mode
+    # from the scene's generic disturbance (measured 1.039227 against 1.039227 1/s)
     sc = scene(8.0)
-    rate = simulated_rate(sc, 8.0, 4.0)
+    rate = simulated_rate(sc, 8.0, 4.0, remove_neutral=True)
     assert rate == pytest.approx(discrete_rate(sc), rel=1e-2)
     # and, within the box scheme's O(h^2) error at 65 nodes (7 %), the spectral eigenvalue
     lam = oop.spectrum(sc, N=40).least_stable()[0].real

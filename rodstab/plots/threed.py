@@ -104,9 +104,11 @@ def plot_boundary_3d(rows, cross, path: str | Path) -> Path:
                     f"F = {cross['F']:.3f} N/m", (cross["end_to_end"], cross["F"]),
                     xytext=(10, -40), textcoords="offset points", fontsize=7,
                     arrowprops={"arrowstyle": "->", "lw": 0.6})
-    ax.text(0.02, 0.97, "out of plane first", transform=ax.transAxes, va="top", fontsize=7)
-    ax.text(0.98, 0.97, "in plane first", transform=ax.transAxes, va="top", ha="right",
-            fontsize=7)
+        # which family comes first, on either side of the crossover
+        ax.text(cross["end_to_end"] - 0.005, 0.5, "out of plane first  ", fontsize=7,
+                ha="right", transform=ax.get_xaxis_transform())
+        ax.text(cross["end_to_end"] + 0.005, 0.5, "  in plane first", fontsize=7, ha="left",
+                transform=ax.get_xaxis_transform())
     ax.set_xlabel("$L_{ee}/L$")
     ax.set_ylabel("critical follower density $F$ (N/m)")
     ax.set_title("First loss of stability of the planar buckled rod (Stokes)")

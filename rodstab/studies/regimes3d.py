@@ -14,10 +14,21 @@ each run the mid-span point's position in the cross-plane (R1, R2) decides the r
 * ``flipping``: R1 changes sign with the rod dwelling near the two mirror buckled states;
 * ``non-planar steady`` / ``non-planar oscillation``: out of the plane, still or moving.
 
-The spectral out-of-plane thresholds (`critical_load_3d`) are computed at each L_ee/L of the map
-and compared with the simulated regimes.  Frequencies: the dominant frequency of R1(L/2) (Hz)
-for beating, the rotation rate Omega / 2 pi (Hz) for swirling.  Run time: quick (32 nodes,
-dt = 0.01 s, 20 s, 3 x 3 map) ~2.5 min; full (48 nodes, dt = 0.01 s, 40 s, 5 x 5 map) ~25 min.
+Non-planar oscillations are further told apart by ``pattern``: a swing about the chord (the
+mid-span angle about the chord sweeps back and forth at a steady distance; frequency of the
+transverse coordinate) or a flap through the chord (the mid-span passes near the chord).
+
+The stability boundary of both families (`boundary`): at each L_ee/L of a grid the in-plane
+critical load (a fold) and the out-of-plane one (a drift: steady rotation about the chord) of the
+planar branch, and the crossover L_ee/L where they coincide, by bisection on the sign of
+F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequencies: the
+dominant frequency of R1(L/2) (Hz) for beating, the rotation rate Omega / 2 pi (Hz) for swirling.
+Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes3d.csv``, the
+map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
+moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
+20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections) 1.5 min wall (1.4 min CPU; 3 min on a
+loaded machine); full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8 bisections, 61-frame
+GIF) 11 min wall, 6 min CPU.
 """
 from __future__ import annotations
 
@@ -32,6 +43,7 @@ from ..sim import RecordSpec, simulate
 from .common import Claim, paper_scene, write_csv
 
 NAME = "regimes3d"
+FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
 MAX_STEP = 2.0   # dimensionless load step of the stability sweeps (F L^3 / EI)
 REGIMES = ("planar static", "planar beating", "swirling", "flipping", "non-planar steady",
            "non-planar oscillation", "failed")
@@ -41,12 +53,12 @@ def numerics(quick: bool) -> dict:
     if quick:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
-                "boundary_end_to_end": (0.5, 0.7, 0.8, 0.9), "bisections": 3,
-                "animation": False}
+                "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 6,
+                "animation_every": 3}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
-            "bisections": 6, "animation": True}
+            "bisections": 8, "animation_every": 1}
 
 
 def non_planarity(shapes: np.ndarray) -> float:
@@ -77,7 +89,10 @@ def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float)
     dict
         ``regime``, ``frequency_hz`` (beating / flipping: dominant frequency of R1; swirling:
         rotation rate; None when still), ``rotation_turns`` (mid-span turns about the chord over
-        the window), ``out_of_plane_max`` (m), ``inplane_amplitude`` (m).
+        the window), ``out_of_plane_max`` (m), ``inplane_amplitude`` (m), ``angle_span_rad``
+        (range of the mid-span angle about the chord), ``radius_ratio`` (least / largest
+        mid-span distance from the chord), ``pattern`` (``swinging about the chord``,
+        ``flapping through the chord`` or empty).
     """
     w = t >= 0.5 * t[-1]
     tw = t[w]
@@ -93,14 +108,22 @@ def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float)
     amp = float(0.5 * (x.max() - x.min()))
     moving = float(np.max(np.abs(np.diff(mid[w], axis=0)))) / max(np.diff(tw).min(), 1e-12)
     still = moving < 1e-4 * L
+    span = float(ang.max() - ang.min())
+    rr = float(r.min() / max(r.max(), 1e-300))
+    # how a moving non-planar state moves: a swing about the chord at a steady distance, or a
+    # flap through (near) the chord between the two sides
+    pattern = ("swinging about the chord" if rr > 0.5 and span < 2 * np.pi else
+               "flapping through the chord" if rr < 0.2 else "")
     res = {"rotation_turns": float(turns), "out_of_plane_max": oop, "inplane_amplitude": amp,
-           "frequency_hz": None}
+           "frequency_hz": None, "angle_span_rad": span, "radius_ratio": rr,
+           "pattern": pattern}
     if abs(turns) > 0.5 and np.std(r) < 0.2 * np.mean(r):
+        res["pattern"] = ""     # a steady rotation, not a swing
         res.update(regime="swirling", frequency_hz=float(abs(turns) / (tw[-1] - tw[0])))
         return res
     if oop < 1e-3 * L:
         if still or amp < 1e-4 * L:
-            res["regime"] = "planar static"
+            res.update(regime="planar static", pattern="")
         else:
             res.update(regime="planar beating", frequency_hz=dominant_frequency(tw, x))
         return res
@@ -109,9 +132,11 @@ def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float)
     if crossings >= 2 and dwell > 0.5:
         res.update(regime="flipping", frequency_hz=dominant_frequency(tw, x))
     elif still:
-        res["regime"] = "non-planar steady"
+        res.update(regime="non-planar steady", pattern="")
     else:
-        res.update(regime="non-planar oscillation", frequency_hz=dominant_frequency(tw, x))
+        # a swing about the chord: x (along the mean direction) moves at twice the swing rate
+        sig = y if pattern == "swinging about the chord" else x
+        res.update(regime="non-planar oscillation", frequency_hz=dominant_frequency(tw, sig))
     return res
 
 
@@ -135,7 +160,8 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
            "initial_state": tr.settings.get("initial_state", "")}
     if failure is not None and (tr is None or tr.t.size < 10):
         out.update(regime="failed", frequency_hz=None, rotation_turns=0.0,
-                   out_of_plane_max=float("nan"), inplane_amplitude=float("nan"))
+                   out_of_plane_max=float("nan"), inplane_amplitude=float("nan"),
+                   angle_span_rad=float("nan"), radius_ratio=float("nan"), pattern="")
         return out
     mid = tr.records["positions"][:, 0, :]
     shapes = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
@@ -153,6 +179,51 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
     return out
 
 
+def branch_growth(e: float, loads, N: int) -> list[float]:
+    """Largest real part (1/s) of the slow (|lambda| < 10 1/s) non-neutral out-of-plane
+    eigenvalues on the planar branch at each follower density of ``loads`` (increasing, N/m),
+    by direct eigenvalues along a pseudo-arclength continuation of the branch."""
+    from ..stability import outofplane as oop
+    from ..stability.base_state import continuation, equilibrium
+    out, base = [], None
+    for F in loads:
+        sc = paper_scene(e, F)
+        base = equilibrium(sc, N=N) if base is None else \
+            continuation(sc, "follower_density", F, base)
+        lam = oop.spectrum(sc, base).trusted_eigenvalues
+        out.append(float(np.max(lam.real[np.abs(lam) < 10.0])))
+    return out
+
+
+def drift_before_fold(e: float, fold: float, N: int, span: float = 0.6, n: int = 7):
+    """Out-of-plane drift load (N/m) within ``span`` below the in-plane fold, or None.
+
+    The fallback when `critical_load_out_of_plane` reports no crossing: its sweep cannot step
+    closer than 1e-3 of the load to the fold, and its static Newton fails there at L_ee/L ~ 0.7
+    to 0.75, where the drift lies within 0.01 N/m of the fold.  Here the growth of the slow
+    out-of-plane mode is scanned up to ``FOLD_GAP`` below the fold (the last steps shrinking
+    tenfold: the branch's continuation overshoots a fold closer than its step) and its zero
+    found by Brent's method.
+    """
+    from scipy.optimize import brentq
+    loads = list(np.linspace(fold - span, fold - 0.05, n - 2)) + [fold - 0.005, fold - FOLD_GAP]
+    g = branch_growth(e, loads, N)
+    k = next((i for i in range(1, n) if g[i - 1] < 0 < g[i]), None)
+    if k is None:
+        return None
+    return float(brentq(lambda F: branch_growth(e, [loads[k - 1], F], N)[-1],
+                        loads[k - 1], loads[k], xtol=1e-7))
+
+
+def fold_growth(e: float, N: int) -> tuple[float, float]:
+    """(in-plane fold F (N/m), growth (1/s) of the slow out-of-plane mode just below it):
+    positive when the out-of-plane drift comes first, i.e. F_out - F_in < 0."""
+    from ..stability import critical_load
+    fold = critical_load(paper_scene(e, 0.0), N=N, max_step=MAX_STEP).value
+    return fold, branch_growth(e, [fold - 0.5, fold - 0.05, fold - 0.005, fold - FOLD_GAP],
+                               N)[-1]
+
+
 def family_loads(e: float, N: int) -> dict:
     """Both families' first losses of the planar branch at one L_ee/L (Stokes, F the parameter).
 
@@ -162,8 +233,9 @@ def family_loads(e: float, N: int) -> dict:
         ``end_to_end``; ``inplane`` / ``inplane_kind`` / ``inplane_error`` (N/m: the in-plane
         critical load, its kind, |value(N) - value(N + 16)|); the same ``outplane*`` keys for
         the out-of-plane family, None when the planar branch reaches the in-plane fold before
-        any out-of-plane eigenvalue crosses (``outplane_reason`` says so); ``first`` (family)
-        and ``value``, ``kind`` of the first loss; ``runtime_s``.
+        any out-of-plane eigenvalue crosses (``outplane_reason`` says so; ``outplane_method``
+        is ``newton`` or ``scan`` for `drift_before_fold`); ``first`` (family) and ``value``,
+        ``kind`` of the first loss; ``runtime_s``.
     """
     from ..stability.outofplane import critical_load_3d
     t0 = time.perf_counter()
@@ -174,11 +246,20 @@ def family_loads(e: float, N: int) -> dict:
     other = dict(cp.other)
     oth = {"value": other.get("value"), "kind": other.get("kind"), "error": None}
     ip, op_ = (mine, oth) if cp.family == "in-plane" else (oth, mine)
+    method, reason = "newton", other.get("reason", "")
+    if op_["value"] is None and ip["kind"] == "fold":
+        F = drift_before_fold(e, ip["value"], N)
+        if F is not None:
+            op_ = {"value": F, "kind": "drift", "error": None}
+            method = "scan"
+    first_out = op_["value"] is not None and op_["value"] < ip["value"]
+    first = op_ if first_out else ip
     return {"end_to_end": float(e), "inplane": ip["value"], "inplane_kind": ip["kind"],
             "inplane_error": ip["error"], "outplane": op_["value"], "outplane_kind": op_["kind"],
-            "outplane_error": op_["error"], "outplane_reason": other.get("reason", ""),
-            "first": cp.family, "value": cp.value, "kind": cp.kind,
-            "runtime_s": time.perf_counter() - t0}
+            "outplane_error": op_["error"], "outplane_reason": reason,
+            "outplane_method": method if op_["value"] is not None else "",
+            "first": "out-of-plane" if first_out else "in-plane", "value": first["value"],
+            "kind": first["kind"], "runtime_s": time.perf_counter() - t0}
 
 
 def _difference(row: dict) -> float:
@@ -191,28 +272,39 @@ def crossover(lo: float, hi: float, N: int, bisections: int, known=()) -> dict:
     """L_ee/L where both families lose stability at the same load, by bisection on the sign of
     F_out-of-plane - F_in-plane between ``lo`` (out-of-plane first) and ``hi`` (in-plane first).
 
+    Inside the bracket the sign is that of minus the slow out-of-plane growth just below the
+    fold (`fold_growth`): negative difference <=> the drift mode is already unstable there.
+
     Returns
     -------
     dict
         ``end_to_end`` (bracket midpoint), ``bracket`` (lo, hi), ``half_width``, ``F`` (the
-        in-plane load at the bracket ends, averaged: N/m), ``rows`` (every evaluation).
+        in-plane fold load at the bracket ends, averaged: N/m), ``points`` (L_ee/L, fold F,
+        growth at the fold) of every bisection step.
     """
     rows = {r["end_to_end"]: r for r in known}
-    get = lambda e: rows[e] if e in rows else rows.setdefault(e, family_loads(e, N))
-    if not (_difference(get(lo)) < 0 < _difference(get(hi))):
-        raise ConvergenceError(f"no sign change of F_out - F_in between L_ee/L = {lo} and {hi}",
-                               time=None, iteration=0, residual=0.0)
+    for e, want in ((lo, -1), (hi, 1)):
+        d = _difference(rows[e]) if e in rows else -fold_growth(e, N)[1]
+        if np.sign(d) != want:
+            raise ConvergenceError(f"F_out - F_in does not change sign between L_ee/L = {lo} "
+                                   f"and {hi}", time=None, iteration=0, residual=0.0)
+    folds = {e: rows[e]["inplane"] for e in (lo, hi) if e in rows}
+    points = []
     for _ in range(bisections):
         mid = 0.5 * (lo + hi)
-        if _difference(get(mid)) < 0:
+        fold, g = fold_growth(mid, N)
+        folds[mid] = fold
+        points.append((mid, fold, g))
+        if g > 0:
             lo = mid
         else:
             hi = mid
-    F = 0.5 * (rows[lo]["inplane"] + rows[hi]["inplane"])
+    for e in (lo, hi):
+        if e not in folds:
+            folds[e] = fold_growth(e, N)[0]
     return {"end_to_end": 0.5 * (lo + hi), "bracket": (lo, hi), "half_width": 0.5 * (hi - lo),
-            "F": F, "F_outplane_lo": rows[lo]["outplane"], "F_inplane_lo": rows[lo]["inplane"],
-            "F_inplane_hi": rows[hi]["inplane"],
-            "rows": sorted(rows.values(), key=lambda r: r["end_to_end"])}
+            "F": 0.5 * (folds[lo] + folds[hi]), "F_inplane_lo": folds[lo],
+            "F_inplane_hi": folds[hi], "points": points}
 
 
 def boundary(end_to_end, N: int, bracket=None, bisections: int = 6) -> dict:
@@ -290,28 +382,33 @@ def run(quick: bool, out: Path) -> dict:
     bnd = boundary(sorted(set(num["boundary_end_to_end"]) | set(num["end_to_end"])),
                    num["chebyshev"], bisections=num["bisections"])
     cross = bnd["crossover"]
-    all_rows = {r["end_to_end"]: r for r in bnd["rows"] + cross.get("rows", [])}
+    all_rows = {r["end_to_end"]: r for r in bnd["rows"]}
     curve_rows = [all_rows[e] for e in sorted(all_rows)]
+    write_csv(out / "regimes3d_crossover.csv",
+              ["L_ee_over_L", "F_fold_N_per_m", "outplane_growth_at_fold_per_s", "first_family"],
+              [(e, F, g, "out-of-plane" if g > 0 else "in-plane")
+               for e, F, g in cross.get("points", [])])
     write_csv(out / "regimes3d_boundary.csv",
               ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
-               "F_outplane_N_per_m", "outplane_kind", "outplane_error", "first_family",
-               "F_first_N_per_m", "first_kind", "bisection_point", "runtime_s"],
-              [(r["end_to_end"], r["inplane"], r["inplane_kind"], r["inplane_error"] or 0.0,
-                "" if r["outplane"] is None else r["outplane"], r["outplane_kind"] or "",
-                r["outplane_error"] or 0.0, r["first"], r["value"], r["kind"],
-                int(r["end_to_end"] not in num["boundary_end_to_end"]), r["runtime_s"])
+               "F_outplane_N_per_m", "outplane_kind", "outplane_error", "outplane_method",
+               "first_family", "F_first_N_per_m", "first_kind", "runtime_s"],
+              [(r["end_to_end"], r["inplane"], r["inplane_kind"], _blank(r["inplane_error"]),
+                _blank(r["outplane"]), r["outplane_kind"] or "", _blank(r["outplane_error"]), r["outplane_method"], r["first"], r["value"],
+                r["kind"], r["runtime_s"])
                for r in curve_rows])
     crit = _as_thresholds([all_rows[e] for e in num["end_to_end"]])
     cases = [run_case(e, F, num) for e in num["end_to_end"] for F in num["F"]]
     write_csv(out / "regimes3d.csv",
               ["L_ee_over_L", "F_N_per_m", "regime", "frequency_hz", "rotation_turns",
-               "out_of_plane_max_m", "inplane_amplitude_m", "closure_max", "runtime_s",
-               "failure"],
+               "out_of_plane_max_m", "inplane_amplitude_m", "angle_span_rad", "radius_ratio",
+               "pattern", "closure_max", "runtime_s", "failure"],
               [(c["end_to_end"], c["F"], c["regime"], c["frequency_hz"] or 0.0,
                 c["rotation_turns"], c["out_of_plane_max"], c["inplane_amplitude"],
+                c["angle_span_rad"], c["radius_ratio"], c["pattern"],
                 c.get("closure_max", float("nan")), c["runtime_s"], c["failure"] or "")
                for c in cases])
-    outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d.csv")]
+    outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d_crossover.csv"),
+               str(out / "regimes3d.csv")]
     notes = []
     try:
         from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
@@ -327,10 +424,11 @@ def run(quick: bool, out: Path) -> dict:
                     c["_shapes"][::5], out / f"regimes3d_{name}.png",
                     f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
         moving = [reps[r] for r in ANIMATION_ORDER if r in reps and len(reps[r]["_shapes"])]
-        if num["animation"] and moving:
-            c = moving[0]
+        if moving:
+            # quick: every third frame (21 frames, ~3 s to write); full: 61 frames at 0.1 s
+            c, k = moving[0], num["animation_every"]
             outputs.append(str(animate_3d(
-                c["_shapes"], c["_shape_times"], out / "regimes3d_motion.gif",
+                c["_shapes"][::k], c["_shape_times"][::k], out / "regimes3d_motion.gif",
                 f"{c['regime']}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
     except ImportError as exc:  # matplotlib missing: numbers only
         notes.append(f"plots skipped: {exc}")
@@ -342,6 +440,11 @@ def run(quick: bool, out: Path) -> dict:
                             "runtime_s": bnd["runtime_s"]}}
     return {"name": NAME, "claims": claims, "numbers": numbers, "outputs": outputs,
             "notes": notes, "runtime_s": time.perf_counter() - t_all}
+
+
+def _blank(v):
+    """CSV cell: empty for a missing number (e.g. no error estimate of the second family)."""
+    return "" if v is None else v
 
 
 # the animated motion: the most three-dimensional regime the map shows
@@ -360,10 +463,14 @@ def _crossover_claim(rows, cross) -> Claim:
         "it, in plane (fold) above it",
         "not in the paper (planar perturbations only)", "-",
         f"crossover L_ee/L = {cross['end_to_end']:.4f} +- {cross['half_width']:.1e} at "
-        f"F = {cross['F']:.3f} N/m (bisection of the sign of F_out - F_in in "
+        f"F = {cross['F']:.3f} N/m (bisection of the sign of F_out - F_in, i.e. of the slow "
+        f"out-of-plane growth at the fold, in "
         f"[{cross['bracket'][0]:.5g}, {cross['bracket'][1]:.5g}]); first losses: {pts}",
         "confirmed", "the out-of-plane drift curve ends on the fold curve at the crossover: "
-        "above it the planar branch folds before any out-of-plane eigenvalue crosses")
+        "above it the planar branch folds before any out-of-plane eigenvalue crosses.  The sign "
+        f"is taken {FOLD_GAP:g} N/m below the fold (closer, the branch continuation is not "
+        "reliable); the drift approaches the fold steeply, so the exact coincidence lies "
+        "slightly above (at 0.7548 the drift is still 3e-4 to 1e-3 N/m below the fold)")
 
 
 def _claims(cases, crit) -> list:
