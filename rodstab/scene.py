@@ -373,21 +373,29 @@ def scene_to_dict(scene: Scene) -> dict[str, dict[str, Any]]:
     return out
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read a TOML scene file (keys of ``shared/design.md``) and validate it."""
+def read_table(path: str | Path, key: str) -> dict:
+    """The table in a TOML file (JSON with a ``.json`` suffix); unreadable or malformed files raise
+    a one-line `SceneError` under ``key``."""
+    import json
+
     path = Path(path)
+    fmt = "JSON" if path.suffix == ".json" else "TOML"
     try:
         text = path.read_text()
     except OSError as exc:
-        raise SceneError("scene", f"cannot read {path}: {exc.strerror}") from None
+        raise SceneError(key, f"cannot read {path}: {exc.strerror}") from None
     except UnicodeDecodeError:
-        raise SceneError("scene", f"{path} is not a text (UTF-8 TOML) file") from None
+        raise SceneError(key, f"{path} is not a text (UTF-8 {fmt}) file") from None
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+        return json.loads(text) if fmt == "JSON" else tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else "decode error"
-        raise SceneError("scene", f"{path} is not valid TOML: {first}") from None
-    return scene_from_dict(data)
+        raise SceneError(key, f"{path} is not valid {fmt}: {first}") from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read a TOML scene file (keys of ``shared/design.md``) and validate it."""
+    return scene_from_dict(read_table(path, "scene"))
 
 
 def with_numerics(scene: Scene, **overrides: Any) -> Scene:

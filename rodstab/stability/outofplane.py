@@ -67,7 +67,6 @@ __all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral
            "LoadFreeStability", "load_free_stability", "FAMILIES"]
 
 FAMILIES = ("in-plane", "out-of-plane")
-KINDS_3D = ("hopf", "flutter", "fold", "divergence", "drift")
 BLOCKS = ("u2", "phi1", "phi3", "n2")
 
 
@@ -410,7 +409,7 @@ def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = Non
 # -- critical points ----------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class CriticalPoint3D:
+class CriticalPoint3D(bifurcation.CriticalPoint):
     """The first loss of stability over the in-plane and out-of-plane families.
 
     Attributes
@@ -432,26 +431,11 @@ class CriticalPoint3D:
         planar branch ends at the in-plane fold first).
     """
 
-    param: str
-    value: float
-    units: str
-    kind: str
-    family: str
-    frequency: float
-    error_estimate: float
-    runtime_s: float
-    N: int
-    N_coarse: int
-    value_coarse: float
-    dimensionless: float
-    newton_iterations: int
-    residual: float
-    mode: np.ndarray = field(repr=False)
+    family: str = "in-plane"
     other: Mapping = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.kind not in KINDS_3D:
-            raise ValueError(f"kind must be one of {KINDS_3D}, got {self.kind!r}")
+        super().__post_init__()
         if self.family not in FAMILIES:
             raise ValueError(f"family must be one of {FAMILIES}, got {self.family!r}")
 

@@ -30,9 +30,7 @@ value raises `SceneError` naming the scene key and the sweep point.
 from __future__ import annotations
 
 import itertools
-import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -40,7 +38,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import SceneError
-from ..scene import Scene, scene_from_dict
+from ..scene import Scene, read_table, scene_from_dict
 
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 SPEC_KEYS = ("name", "quantity", "base", "scene", "options", "axes", "points", "mode", "plot")
@@ -249,11 +247,7 @@ def _base_scene(base: Any, root: Path | None) -> dict:
     candidates += [path, SCENES_DIR / base, SCENES_DIR / f"{base}.toml"]
     for c in candidates:
         if c.is_file():
-            try:
-                return tomllib.loads(c.read_text())
-            except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-                raise SceneError("spec.base", f"{c} is not a valid TOML scene: "
-                                              f"{str(exc).splitlines()[0]}") from None
+            return read_table(c, "spec.base")
     bundled = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.toml")))
     raise SceneError("spec.base", f"no scene file {base!r} (relative to the spec) and no bundled "
                                   f"scene of that name; bundled: {bundled}")
@@ -337,15 +331,5 @@ def spec_from_dict(data: Mapping[str, Any], *, root: str | Path | None = None,
 def load_spec(path: str | Path) -> SweepSpec:
     """Read a sweep spec from a TOML file (or a JSON file, by its ``.json`` suffix)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise SceneError("spec", f"cannot read {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise SceneError("spec", f"{path} is not a text file") from None
-    try:
-        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise SceneError("spec", f"{path} is not valid {'JSON' if path.suffix == '.json' else 'TOML'}"
-                                 f": {str(exc).splitlines()[0]}") from None
+    data = read_table(path, "spec")
     return spec_from_dict(data, root=path.parent, name=path.stem, source=str(path))
