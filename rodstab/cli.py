@@ -47,7 +47,8 @@ def cmd_simulate(args) -> dict:
     # ten shapes over the last ~second of the run (one beat at the paper's frequencies)
     span = min(num.t_end, 1.0)
     shapes = tuple(num.t_end - span + span * k / n_shapes for k in range(1, n_shapes + 1))
-    every = max(1, int(round(0.02 / num.dt))) if num.dt < 0.02 else 1
+    # sample at 200 Hz or every step: the shear force carries harmonics far above the beat
+    every = max(1, int(round(0.005 / num.dt)))
     spec = RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,), shapes_at=shapes)
     name = Path(args.scene).stem
     checkpoint = None
