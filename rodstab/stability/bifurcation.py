@@ -484,15 +484,21 @@ def _unstable(g: float) -> bool:
     return g > 1e-7
 
 
-def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
-    """Narrow [p_a stable, p_b unstable], classify, and solve the defining system at N."""
-    branch = tracker.lo
+def narrow_bracket(tracker, p_a: float, p_b: float, bisections: int):
+    """Bisect [p_a stable, p_b unstable] on the tracker's growth rate; returns the new ends."""
     for _ in range(bisections):
         mid = 0.5 * (p_a + p_b)
         if _unstable(tracker.growth(mid)[0]):
             p_b = mid
         else:
             p_a = mid
+    return p_a, p_b
+
+
+def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
+    """Narrow [p_a stable, p_b unstable], classify, and solve the defining system at N."""
+    branch = tracker.lo
+    p_a, p_b = narrow_bracket(tracker, p_a, p_b, bisections)
     g_a, lam_a, _ = tracker.growth(p_a)
     g_b, lam_b, x_b = tracker.growth(p_b)
     x_b = np.asarray(x_b)

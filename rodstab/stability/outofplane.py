@@ -57,6 +57,7 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from . import bifurcation, cheb
+from .bifurcation import _real_vector, _unstable
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
 from .linear import Operators, drag_coefficients, time_scale
@@ -527,10 +528,6 @@ class _OutTracker:
         return g[k], lam[k], V[:, k]
 
 
-def _unstable(g: float) -> bool:
-    return g > 1e-7
-
-
 def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
     """Real crossing of the deflated pencil: K~ xi = 0, c . xi = 1 (unknowns xi, p).
 
@@ -551,20 +548,9 @@ def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
             "residual": res, "kind": kind}
 
 
-def _real_vector(v: np.ndarray) -> np.ndarray:
-    k = int(np.argmax(np.abs(v)))
-    r = (v * np.exp(-1j * np.angle(v[k]))).real
-    return r / np.linalg.norm(r)
-
-
 def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 6):
     """Narrow [p_a stable, p_b unstable], classify and solve the defining system."""
-    for _ in range(bisections):
-        mid = 0.5 * (p_a + p_b)
-        if _unstable(tracker.growth(mid)[0]):
-            p_b = mid
-        else:
-            p_a = mid
+    p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b, bisections)
     g_a, lam_a, _ = tracker.growth(p_a)
     g_b, lam_b, x_b = tracker.growth(p_b)
     p0 = p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300)
