@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 
 from rodstab import reference
-from rodstab.errors import ConvergenceError, SceneError
+from rodstab.errors import SceneError
 from rodstab.onset import find_onset, matrix_pencil, leading
 from rodstab.onset.detect import load_scale
 from rodstab.scene import load_scene
-from rodstab.sim import static_state
+from rodstab.sim.static import static_branch_end
 from rodstab.cli import DEFAULT_SCENE
 from pathlib import Path
 
@@ -61,14 +61,7 @@ def test_beck_flutter_time_domain_64_nodes():
 
 def _discrete_fold(scene, nodes, lo=10.0, hi=14.0, bisections=16):
     """The simulator's own static branch ends (continuation fails) between lo and hi."""
-    for _ in range(bisections):
-        mid = 0.5 * (lo + hi)
-        try:
-            static_state(scene.with_values(**{"loads.follower_density": mid}), nodes)
-            lo = mid
-        except ConvergenceError:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return static_branch_end(scene, nodes, lo, hi, bisections)
 
 
 def test_fold_onset_matches_static_branch_end():

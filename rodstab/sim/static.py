@@ -307,3 +307,20 @@ def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
                        max_deflection=float(np.max(np.abs(u[:, X]))), iterations=total,
                        residual=float(res), runtime_s=time.perf_counter() - t0,
                        settings={"nodes": nodes, "space_weight": space_weight, "newton_tol": tol})
+
+
+def static_branch_end(scene: Scene, nodes: int, lo: float, hi: float, bisections: int,
+                      param: str = "follower_density") -> float:
+    """Load at which the simulator's own static branch ends (the discrete fold), by bisection.
+
+    ``lo`` must have a rest state and ``hi`` none (the static continuation fails there); the
+    midpoint of the final bracket is returned, in the units of ``loads.<param>``.
+    """
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        try:
+            static_state(scene.with_values(**{f"loads.{param}": mid}), nodes)
+            lo = mid
+        except ConvergenceError:
+            hi = mid
+    return 0.5 * (lo + hi)

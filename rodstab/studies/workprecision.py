@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import dominant_frequency
-from ..errors import ConvergenceError
-from ..sim import RecordSpec, simulate, static_state
+from ..sim import RecordSpec, simulate
+from ..sim.static import static_branch_end
 from .common import Claim, paper_scene, run_many, write_csv
 
 NAME = "workprecision"
@@ -25,15 +25,8 @@ NAME = "workprecision"
 def static_fold(nodes: int, lo: float = 10.0, hi: float = 14.0, bisections: int = 18):
     """End of the simulator's static branch in F (N/m) at L_ee/L = 0.9, and the time it took."""
     t0 = time.perf_counter()
-    sc = paper_scene(0.9, 0.0, "stokes")
-    for _ in range(bisections):
-        mid = 0.5 * (lo + hi)
-        try:
-            static_state(sc.with_values(**{"loads.follower_density": mid}), nodes)
-            lo = mid
-        except ConvergenceError:
-            hi = mid
-    return 0.5 * (lo + hi), time.perf_counter() - t0
+    fold = static_branch_end(paper_scene(0.9, 0.0, "stokes"), nodes, lo, hi, bisections)
+    return fold, time.perf_counter() - t0
 
 
 def _beat(nodes, dt, t_end):
