@@ -147,6 +147,20 @@ def test_drift_point_of_the_paper_rod_at_half_end_to_end():
     assert cp.value == pytest.approx(7.1991355, abs=2e-6)
 
 
+def test_drift_within_half_a_thousandth_of_the_fold_is_found():
+    # at L_ee/L = 0.75 the drift lies 5e-3 N/m (4e-4 of the load) below the in-plane fold, closer
+    # than the sweep's natural-parameter Newton reaches; the near-fold stretch finds it, and
+    # direct eigenvalues on states continued by arclength change sign across it
+    from rodstab.studies.regimes3d import branch_growth
+    cp = oop.critical_load_3d(paper_scene(**{"prestress.end_to_end": 0.75}), N=40)
+    assert cp.family == "out-of-plane" and cp.kind == "drift"
+    fold = cp.other["value"]
+    assert cp.other["kind"] == "fold" and 3e-4 < 1 - cp.value / fold < 6e-4
+    below, above = branch_growth(0.75, [11.0, cp.value * (1 - 5e-5), cp.value * (1 + 5e-5)],
+                                 40)[1:]
+    assert below < 0 < above
+
+
 def test_simulator_jacobian_converges_to_spectral_out_of_plane_eigenvalues():
     # past the drift point: one real growing out-of-plane eigenvalue; the box scheme's O(h^2)
     # error is removed by Richardson extrapolation from 65 and 129 nodes

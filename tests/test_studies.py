@@ -82,7 +82,7 @@ def _fake_run(t, x, steady_from=0.0):
 def test_beat_modes_of_a_two_mode_beat():
     # x1 = sin(pi s/L) cos(wt) + 0.3 sin(2 pi s/L) sin(wt): POD gives clamped-beam modes 1 and 2
     # with energies 1 : 0.09 (sampled sines and cos/sin over whole periods are orthogonal)
-    from rodstab.studies.frequency import beat_modes, sign_changes
+    from rodstab.studies.common import beat_modes, sign_changes
     L, f0 = 2.0, 1.7
     s = np.linspace(0.0, L, 33)
     t = np.arange(0.0, 20.0 / f0, 0.02)

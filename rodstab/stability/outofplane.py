@@ -58,7 +58,8 @@ from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from . import bifurcation, cheb
 from .bifurcation import _real_vector, _unstable
-from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
+from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
+                         solve_at)
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
 from .linear import Operators, drag_coefficients, time_scale
 
@@ -492,6 +493,10 @@ class _OutBranch:
         return (a.K - b.K) / (2 * h), (a.C - b.C) / (2 * h)
 
 
+#: drift (absolute, in units of the rate 1/T) up to which a slow out-of-plane mode is trusted
+SLOW_DRIFT_TOL = 1e-3
+
+
 class _OutTracker:
     """Trusted out-of-plane spectra (neutral mode removed) along a load, at N and N2."""
 
@@ -505,7 +510,12 @@ class _OutTracker:
     def spectrum(self, p, with_fine: bool = False):
         lam, V = eigenvalues(self.lo.ops(p))
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
-        ok = drift(lam, lam2, self.rate) < self.drift_tol
+        d = drift(lam, lam2, self.rate)
+        # slow modes (|lambda| below the rate) are kept up to an absolute drift of
+        # SLOW_DRIFT_TOL x rate: the drift mode near a fold converges more slowly in N than the
+        # base state (2e-5 at N = 32, L_ee/L = 0.75), yet its sign is certain, and spurious
+        # collocation modes are never slow
+        ok = (d < self.drift_tol) | ((np.abs(lam) < self.rate) & (d < SLOW_DRIFT_TOL))
         if not with_fine:
             return lam[ok], V[:, ok]
         near = lam2[np.argmin(np.abs(lam[ok][:, None] - lam2[None, :]), axis=1)] \
@@ -592,16 +602,57 @@ def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: 
         p, h = p_new, min(1.25 * h, max_step)
 
 
+#: relative distances below an in-plane fold at which `_near_fold` tests the out-of-plane
+#: spectrum: the sweep's natural-parameter Newton stops ~1e-3 of the load short of a fold, and
+#: at L_ee/L ~ 0.7-0.75 the drift of the paper's rod lies closer than that (within 4e-4)
+NEAR_FOLD_GAPS = (3e-3, 1e-3, 3e-4, 1e-4, 3e-5)
+
+
+def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
+    """Out-of-plane crossing in the last stretch of the planar branch below an in-plane fold.
+
+    The base states at p_fold (1 - gap), gap in `NEAR_FOLD_GAPS`, are reached by pseudo-arclength
+    continuation from the sweep's last stable state ``p_from`` (natural-parameter Newton loses
+    its way that close to the fold) and put into the tracker's caches; where the growth changes
+    sign the crossing is located as in the sweep (`_locate_out`).  Returns its dict, or None
+    when the out-of-plane family is still stable at the smallest gap.
+    """
+    scale = tracker.lo.scale
+    param = tracker.lo.param
+    scene = tracker.scene
+    base_lo, base_hi = tracker.lo.state(p_from), tracker.hi.state(p_from)
+    p_prev, g_prev = p_from, tracker.growth(p_from)[0]
+    if _unstable(g_prev):
+        return None
+    for gap in NEAR_FOLD_GAPS:
+        p = p_fold * (1.0 - gap)
+        if p <= p_prev:
+            continue
+        base_lo = continuation(scene, param, p * scale, base_lo)
+        base_hi = continuation(scene, param, p * scale, base_hi)
+        tracker.lo.cache[p], tracker.hi.cache[p] = base_lo, base_hi
+        g = tracker.growth(p)[0]
+        if _unstable(g):
+            return _locate_out(tracker, p_prev, p)
+        p_prev, g_prev = p, g
+    return None
+
+
 def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int | None = None,
                                N_refine: int | None = None, step: float = 1.0,
                                max_step: float = 8.0, load_max: float = 2000.0,
-                               drift_tol: float = 1e-6) -> CriticalPoint3D:
+                               drift_tol: float = 1e-6,
+                               fold_at: float | None = None) -> CriticalPoint3D:
     """First out-of-plane loss of stability of the planar branch as a follower load grows.
 
     The sweep follows the least stable trusted out-of-plane eigenvalue (neutral mode deflated)
     from zero load; the crossing is classified (``hopf``, ``flutter``, ``divergence``,
     ``drift``) and located by Newton on its defining system, then again at ``N_refine``.
-    Parameters are those of `rodstab.stability.critical_load`.
+    Parameters are those of `rodstab.stability.critical_load`; ``fold_at`` (dimensional), the
+    load of an in-plane fold that ends the planar branch, lets the search test the last
+    stretch below it, down to 3e-5 of the load (`_near_fold`), which the sweep cannot reach;
+    without it the fold is located (`rodstab.stability.critical_load`) when the sweep ends at
+    one.
 
     Raises
     ------
@@ -613,26 +664,47 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
     param = bifurcation.default_param(scene) if param is None else param
     if param not in bifurcation.UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
+    bifurcation._check_determinate(scene)
     N = scene.numerics.chebyshev_points if N is None else N
     N_refine = N + 16 if N_refine is None else N_refine
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
     tracker = _OutTracker(scene0, param, N, default_refinement(N), drift_tol)
     p_a, p_b, reason = _sweep(tracker, 0.0, step, max_step, load_max)
+    scale = tracker.lo.scale
+    if p_b is None and p_a is not None and fold_at is None and "(fold)" in reason:
+        ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine)
+        fold_at = ip.value if ip.kind == "fold" else None
+    if p_b is None and p_a is not None and fold_at is not None:
+        near = _near_fold(tracker, p_a, fold_at / scale)
+        if near is not None:
+            fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine),
+                                  drift_tol, start=tracker.lo.state(p_a))
+            fine = _near_fold(fine_tr, p_a, fold_at / scale)
+            if fine is not None:
+                return _point(param, near, fine, N, N_refine, scale, t0)
+        reason += f"; stable out of plane up to {NEAR_FOLD_GAPS[-1]:g} below the fold"
     if p_b is None or p_a is None:
         raise ConvergenceError(reason, time=None, iteration=0, residual=0.0)
     found = _locate_out(tracker, p_a, p_b)
-    scale = tracker.lo.scale
-    # refinement: the same search in a narrow bracket at N_refine
+    # refinement: the same search at N_refine in the sweep's bracket, whose ends the planar
+    # branch is known to reach (a bracket widened upwards can pass an in-plane fold)
     fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine), drift_tol,
                           start=tracker.lo.state(p_a))
-    width = max(abs(p_b - p_a), 1e-3 * max(1.0, found["p"]))
-    lo, hi = found["p"] - width, found["p"] + width
+    lo = p_a
     for _ in range(8):
-        if not _unstable(fine_tr.growth(lo)[0]) and _unstable(fine_tr.growth(hi)[0]):
+        if not _unstable(fine_tr.growth(lo)[0]):
             break
-        width *= 2.0
-        lo, hi = max(p_a - width, 0.0), found["p"] + width
-    fine = _locate_out(fine_tr, lo, hi)
+        lo = max(lo - max(p_b - p_a, 1e-3 * max(1.0, p_a)), 0.0)
+    if not _unstable(fine_tr.growth(p_b)[0]):
+        raise ConvergenceError(f"out-of-plane crossing in [{p_a:.6g}, {p_b:.6g}] (x "
+                               f"{scale:.4g}) at N = {N} but not at N = {N_refine}",
+                               time=None, iteration=0, residual=0.0)
+    fine = _locate_out(fine_tr, lo, p_b)
+    return _point(param, found, fine, N, N_refine, scale, t0)
+
+
+def _point(param, found, fine, N, N_refine, scale, t0) -> CriticalPoint3D:
+    """The out-of-plane critical point from the searches at N (``found``) and N_refine."""
     if fine["kind"] != found["kind"]:
         raise ConvergenceError(f"{found['kind']} at N = {N} but {fine['kind']} at "
                                f"N = {N_refine}", time=None, iteration=0, residual=0.0)
@@ -678,6 +750,7 @@ def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = 
     try:
         oop = critical_load_out_of_plane(scene, param, N=N, N_refine=N_refine,
                                          load_max=min(load_max, 1.001 * ip.dimensionless),
+                                         fold_at=ip.value if ip.kind == "fold" else None,
                                          **rest)
         reason = ""
     except ConvergenceError as exc:

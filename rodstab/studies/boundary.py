@@ -59,30 +59,33 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
         curves[drag] = v
         spec_time[drag] = time.perf_counter() - t0
     spec = lambda e: float(np.interp(-e, -curve_x, curves["stokes"]))
-    td_x = (0.9, 0.7) if quick else (0.98, 0.9, 0.8, 0.7, 0.6, 0.5)
+    # time-domain onset at every slack of the curve (Stokes); Morrison at fewer slacks, since
+    # the fold is drag-independent and the Morrison points only confirm that
+    morrison_x = (0.9,) if quick else (0.98, 0.9, 0.8, 0.7, 0.6, 0.5)
+    td = [(float(e), "stokes") for e in curve_x] + [(e, "morrison") for e in morrison_x]
     grids = (32, 64) if quick else (64, 128)
     rel_tol = 2e-3 if quick else 1e-3
     # the guess only saves probes: the box scheme puts the fold ~0.4 % high at 64 nodes
     cases = [(e, d, n, spec(e) * (1 + 0.004 * (64 / n) ** 2), rel_tol)
-             for e in td_x for d in ("stokes", "morrison") for n in grids]
+             for e, d in td for n in grids]
     res = run_many(_onset_case, cases, workers)
     by = {(r["end_to_end"], r["drag"], r["nodes"]): r for r in res}
     points, rows = [], []
-    for e in td_x:
-        for d in ("stokes", "morrison"):
-            a, b = by[(e, d, grids[0])], by[(e, d, grids[1])]
-            rich = b["value"] + (b["value"] - a["value"]) / ((grids[1] / grids[0]) ** 2 - 1)
-            # the spectral value exactly at this slack (the curve's grid may not hold it)
-            sv = spec(e) if e in curve_x else None
-            if sv is None:
-                from ..stability import critical_load
-                sv = critical_load(paper_scene(e, 0.0, d), "follower_density", N=N).value
-            p = {"end_to_end": e, "drag": d, "time_domain": rich, "lo": b["lo"], "hi": b["hi"],
-                 "spectral": sv, "kind": b["kind"], "coarse": a["value"], "fine": b["value"]}
-            points.append(p)
-            rows.append((e, d, sv, a["value"], b["value"], rich, b["lo"], b["hi"],
-                         100 * (rich / sv - 1), 100 * (b["value"] / sv - 1), b["kind"],
-                         a["runtime_s"], b["runtime_s"], a["failures"] + b["failures"]))
+    for e, d in td:
+        a, b = by[(e, d, grids[0])], by[(e, d, grids[1])]
+        rich = b["value"] + (b["value"] - a["value"]) / ((grids[1] / grids[0]) ** 2 - 1)
+        # the spectral value exactly at this slack (the curve's grid may not hold it)
+        sv = (float(np.interp(-e, -curve_x, curves[d])) if d in curves and e in curve_x
+              else None)
+        if sv is None:
+            from ..stability import critical_load
+            sv = critical_load(paper_scene(e, 0.0, d), "follower_density", N=N).value
+        p = {"end_to_end": e, "drag": d, "time_domain": rich, "lo": b["lo"], "hi": b["hi"],
+             "spectral": sv, "kind": b["kind"], "coarse": a["value"], "fine": b["value"]}
+        points.append(p)
+        rows.append((e, d, sv, a["value"], b["value"], rich, b["lo"], b["hi"],
+                     100 * (rich / sv - 1), 100 * (b["value"] / sv - 1), b["kind"],
+                     a["runtime_s"], b["runtime_s"], a["failures"] + b["failures"]))
     write_csv(out / "boundary.csv",
               ["L_ee_over_L", "drag", "F_cr_spectral", f"F_td_{grids[0]}", f"F_td_{grids[1]}",
                "F_td_richardson", "bracket_lo", "bracket_hi", "diff_richardson_pct",

@@ -61,7 +61,10 @@ class BeatingRun:
     ``t, shear`` mid-span shear force f1(L/2) (N) every ``record_dt``; ``x`` positions of
     ``n_s`` points along s (n_t, n_s, 3); ``shapes`` the centreline every 0.02 s over the last
     ``shape_span`` s; ``steady_from`` the time after which the run is steady (None: never);
-    ``frequency_hz`` the dominant frequency of the shear force over the steady part.
+    ``frequency_hz`` the beating frequency, the fundamental of the shape cycle (`beat_modes`:
+    the leading POD time coefficient of the transverse displacement over the steady part;
+    None when not steady); ``shear_hz`` the dominant frequency of the mid-span shear force over
+    the steady part, which past the Stokes second limit is a harmonic, not the fundamental.
     """
 
     end_to_end: float
@@ -78,6 +81,7 @@ class BeatingRun:
     shapes: np.ndarray
     steady_from: float | None
     frequency_hz: float | None
+    shear_hz: float | None
     amplitude: float
     runtime_s: float
     newton_mean: float
@@ -118,6 +122,46 @@ def steady_window(t: np.ndarray, sig: np.ndarray, *, window: float = 8.0, ftol: 
     return float(t0), dominant_frequency(t[i0:], sig[i0:])
 
 
+def sign_changes(v: np.ndarray, tol: float = 0.05) -> int:
+    """Interior sign changes of a shape sampled along s, ignoring samples below ``tol`` of its
+    largest magnitude (the clamped ends and round-off are not nodes)."""
+    v = np.asarray(v, float)[1:-1]
+    m = np.abs(v).max() if v.size else 0.0
+    if m == 0.0:
+        return 0
+    keep = v[np.abs(v) > tol * m]
+    return int(np.sum(np.diff(np.sign(keep)) != 0))
+
+
+def beat_modes(run, n_modes: int = 3) -> dict:
+    """Fundamental frequency and POD content of a beating run's transverse displacement.
+
+    Over the steady part (the second half when the run is not steady) the transverse
+    displacements x1(s_j, t) about their time mean are decomposed by SVD; returns
+    ``frequency_hz`` (dominant frequency of the leading POD time coefficient), ``energy``
+    (fraction of the fluctuation energy in each of the first ``n_modes`` POD modes),
+    ``mode_numbers`` (interior sign changes + 1 of each), ``dominant_mode``, ``nodes_median``
+    (median number of sign changes of x1 itself over the recorded instants) and ``samples_per_period``
+    (record rate over the fundamental: aliasing guard, must be well above 2).
+    """
+    t = run.t
+    i0 = t.size // 2 if run.steady_from is None else int(np.searchsorted(t, run.steady_from))
+    X = run.x[i0:, :, 0]
+    if X.shape[0] < 16:
+        return {"frequency_hz": None, "energy": [], "mode_numbers": [], "dominant_mode": None,
+                "nodes_median": None, "samples_per_period": None}
+    D = X - X.mean(axis=0)
+    U, S, Vt = np.linalg.svd(D, full_matrices=False)
+    energy = S ** 2 / max(float(np.sum(S ** 2)), 1e-300)
+    f = dominant_frequency(t[i0:], U[:, 0])
+    numbers = [sign_changes(Vt[k]) + 1 for k in range(min(n_modes, Vt.shape[0]))]
+    inst = [sign_changes(x) for x in X]
+    return {"frequency_hz": f, "energy": [float(e) for e in energy[:n_modes]],
+            "mode_numbers": numbers, "dominant_mode": numbers[0],
+            "nodes_median": float(np.median(inst)),
+            "samples_per_period": (1.0 / (f * (t[1] - t[0]))) if f else None}
+
+
 def _beating_run(end_to_end: float, F: float, drag: str, nodes: int, dt: float, t_end: float,
                 shape_span: float = 3.0, n_s: int = 33) -> BeatingRun:
     """Run (once per process; cached) the paper's rod from its unloaded pre-stressed state with
@@ -152,11 +196,15 @@ def _beating_run(end_to_end: float, F: float, drag: str, nodes: int, dt: float, 
         i0 = int(np.searchsorted(t, t_s))
         amp = 0.5 * float(np.ptp(xs[i0:, n_s // 2, 0]))
     rec = traj.records
+    from types import SimpleNamespace
+    f_beat = (beat_modes(SimpleNamespace(t=t, x=xs, steady_from=t_s))["frequency_hz"]
+              if t_s is not None else None)
     return BeatingRun(end_to_end=end_to_end, F=F, drag=drag, nodes=nodes, dt=traj.settings['dt'], t_end=t_end,
                       t=t, shear=shear, s_points=s_points, x=xs,
                       shape_times=np.asarray(rec.get("shape_times", [])),
                       shapes=np.asarray(rec.get("shapes", np.zeros((0, nodes, 3)))),
-                      steady_from=t_s, frequency_hz=f, amplitude=amp,
+                      steady_from=t_s, frequency_hz=f_beat, shear_hz=f,
+                      amplitude=amp,
                       runtime_s=time.perf_counter() - t0,
                       newton_mean=traj.newton_iterations_mean, failure=failure)
 

@@ -29,52 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beating_runs, run_many, write_csv
+from .common import Claim, beat_modes, beating_runs, run_many, sign_changes, write_csv  # noqa: F401
 from .shapes import numerics
 
 NAME = "frequency"
 F_CR = {0.95: 10.95, 0.9: 11.18, 0.8: 11.64, 0.7: 12.08}   # spectral folds (N/m), for the fits
-
-
-def sign_changes(v: np.ndarray, tol: float = 0.05) -> int:
-    """Interior sign changes of a shape sampled along s, ignoring samples below ``tol`` of its
-    largest magnitude (the clamped ends and round-off are not nodes)."""
-    v = np.asarray(v, float)[1:-1]
-    m = np.abs(v).max() if v.size else 0.0
-    if m == 0.0:
-        return 0
-    keep = v[np.abs(v) > tol * m]
-    return int(np.sum(np.diff(np.sign(keep)) != 0))
-
-
-def beat_modes(run, n_modes: int = 3) -> dict:
-    """Fundamental frequency and POD content of a beating run's transverse displacement.
-
-    Over the steady part (the second half when the run is not steady) the transverse
-    displacements x1(s_j, t) about their time mean are decomposed by SVD; returns
-    ``frequency_hz`` (dominant frequency of the leading POD time coefficient), ``energy``
-    (fraction of the fluctuation energy in each of the first ``n_modes`` POD modes),
-    ``mode_numbers`` (interior sign changes + 1 of each), ``dominant_mode``, ``nodes_median``
-    (median number of sign changes of x1 itself over the recorded instants) and ``samples_per_period``
-    (record rate over the fundamental: aliasing guard, must be well above 2).
-    """
-    from ..analysis import dominant_frequency
-    t = run.t
-    i0 = t.size // 2 if run.steady_from is None else int(np.searchsorted(t, run.steady_from))
-    X = run.x[i0:, :, 0]
-    if X.shape[0] < 16:
-        return {"frequency_hz": None, "energy": [], "mode_numbers": [], "dominant_mode": None,
-                "nodes_median": None, "samples_per_period": None}
-    D = X - X.mean(axis=0)
-    U, S, Vt = np.linalg.svd(D, full_matrices=False)
-    energy = S ** 2 / max(float(np.sum(S ** 2)), 1e-300)
-    f = dominant_frequency(t[i0:], U[:, 0])
-    numbers = [sign_changes(Vt[k]) + 1 for k in range(min(n_modes, Vt.shape[0]))]
-    inst = [sign_changes(x) for x in X]
-    return {"frequency_hz": f, "energy": [float(e) for e in energy[:n_modes]],
-            "mode_numbers": numbers, "dominant_mode": numbers[0],
-            "nodes_median": float(np.median(inst)),
-            "samples_per_period": (1.0 / (f * (t[1] - t[0]))) if f else None}
 
 
 def common_slope_fit(groups):
@@ -167,8 +126,8 @@ def morrison_numerics(quick: bool) -> dict:
 def _row(r) -> dict:
     bm = beat_modes(r)
     return {"end_to_end": r.end_to_end, "F": r.F, "drag": r.drag,
-            "frequency_hz": bm["frequency_hz"] if r.steady_from is not None else None,
-            "shear_dominant_hz": r.frequency_hz, "modes": bm, "run": r}
+            "frequency_hz": r.frequency_hz,
+            "shear_dominant_hz": r.shear_hz, "modes": bm, "run": r}
 
 
 def _table_row(w) -> tuple:

@@ -195,26 +195,6 @@ def branch_growth(e: float, loads, N: int) -> list[float]:
     return out
 
 
-def drift_before_fold(e: float, fold: float, N: int, span: float = 0.6, n: int = 7):
-    """Out-of-plane drift load (N/m) within ``span`` below the in-plane fold, or None.
-
-    The fallback when `critical_load_out_of_plane` reports no crossing: its sweep cannot step
-    closer than 1e-3 of the load to the fold, and its static Newton fails there at L_ee/L ~ 0.7
-    to 0.75, where the drift lies within 0.01 N/m of the fold.  Here the growth of the slow
-    out-of-plane mode is scanned up to ``FOLD_GAP`` below the fold (the last steps shrinking
-    tenfold: the branch's continuation overshoots a fold closer than its step) and its zero
-    found by Brent's method.
-    """
-    from scipy.optimize import brentq
-    loads = list(np.linspace(fold - span, fold - 0.05, n - 2)) + [fold - 0.005, fold - FOLD_GAP]
-    g = branch_growth(e, loads, N)
-    k = next((i for i in range(1, n) if g[i - 1] < 0 < g[i]), None)
-    if k is None:
-        return None
-    return float(brentq(lambda F: branch_growth(e, [loads[k - 1], F], N)[-1],
-                        loads[k - 1], loads[k], xtol=1e-7))
-
-
 def fold_growth(e: float, N: int) -> tuple[float, float]:
     """(in-plane fold F (N/m), growth (1/s) of the slow out-of-plane mode just below it):
     positive when the out-of-plane drift comes first, i.e. F_out - F_in < 0."""
@@ -233,31 +213,24 @@ def family_loads(e: float, N: int) -> dict:
         ``end_to_end``; ``inplane`` / ``inplane_kind`` / ``inplane_error`` (N/m: the in-plane
         critical load, its kind, |value(N) - value(N + 16)|); the same ``outplane*`` keys for
         the out-of-plane family, None when the planar branch reaches the in-plane fold before
-        any out-of-plane eigenvalue crosses (``outplane_reason`` says so; ``outplane_method``
-        is ``newton`` or ``scan`` for `drift_before_fold`); ``first`` (family) and ``value``,
-        ``kind`` of the first loss; ``runtime_s``.
+        any out-of-plane eigenvalue crosses (``outplane_reason`` says so); ``first`` (family)
+        and ``value``, ``kind`` of the first loss; ``runtime_s``.
     """
     from ..stability.outofplane import critical_load_3d
     t0 = time.perf_counter()
-    # max_step 2 (0.11 N/m): with the default 8 the out-of-plane sweep's static Newton fails
-    # near the fold at L_ee/L >= 0.68 and the drift (still before the fold up to ~0.75) is missed
+    # the out-of-plane search tests the last stretch below the in-plane fold itself (down to
+    # 3e-5 of the load): at L_ee/L 0.7-0.75 the drift lies within 0.01 N/m of the fold
     cp = critical_load_3d(paper_scene(e, 0.0), N=N, max_step=MAX_STEP)
     mine = {"value": cp.value, "kind": cp.kind, "error": cp.error_estimate}
     other = dict(cp.other)
     oth = {"value": other.get("value"), "kind": other.get("kind"), "error": None}
     ip, op_ = (mine, oth) if cp.family == "in-plane" else (oth, mine)
-    method, reason = "newton", other.get("reason", "")
-    if op_["value"] is None and ip["kind"] == "fold":
-        F = drift_before_fold(e, ip["value"], N)
-        if F is not None:
-            op_ = {"value": F, "kind": "drift", "error": None}
-            method = "scan"
+    reason = other.get("reason", "")
     first_out = op_["value"] is not None and op_["value"] < ip["value"]
     first = op_ if first_out else ip
     return {"end_to_end": float(e), "inplane": ip["value"], "inplane_kind": ip["kind"],
             "inplane_error": ip["error"], "outplane": op_["value"], "outplane_kind": op_["kind"],
             "outplane_error": op_["error"], "outplane_reason": reason,
-            "outplane_method": method if op_["value"] is not None else "",
             "first": "out-of-plane" if first_out else "in-plane", "value": first["value"],
             "kind": first["kind"], "runtime_s": time.perf_counter() - t0}
 
@@ -390,10 +363,10 @@ def run(quick: bool, out: Path) -> dict:
                for e, F, g in cross.get("points", [])])
     write_csv(out / "regimes3d_boundary.csv",
               ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
-               "F_outplane_N_per_m", "outplane_kind", "outplane_error", "outplane_method",
+               "F_outplane_N_per_m", "outplane_kind", "outplane_error",
                "first_family", "F_first_N_per_m", "first_kind", "runtime_s"],
               [(r["end_to_end"], r["inplane"], r["inplane_kind"], _blank(r["inplane_error"]),
-                _blank(r["outplane"]), r["outplane_kind"] or "", _blank(r["outplane_error"]), r["outplane_method"], r["first"], r["value"],
+                _blank(r["outplane"]), r["outplane_kind"] or "", _blank(r["outplane_error"]), r["first"], r["value"],
                 r["kind"], r["runtime_s"])
                for r in curve_rows])
     crit = _as_thresholds([all_rows[e] for e in num["end_to_end"]])
