@@ -177,6 +177,9 @@ def main(argv=None) -> int:
     except ValueError as exc:  # e.g. a numerics override out of range
         print(f"rodstab {args.command}: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
+    # a command that finished but wants a failure status (e.g. a study of `reproduce` failed,
+    # everything else written) says so by "exit_status"
+    status = int(result.pop("exit_status", 0)) if isinstance(result, dict) else 0
     if args.json:
         print(json.dumps(result, default=float))
     else:
@@ -184,4 +187,4 @@ def main(argv=None) -> int:
             if k != "settings":
                 print(f"{k:>24}: {v}")
         print(f"{'wall time':>24}: {time.perf_counter() - t0:.2f} s")
-    return 0
+    return status

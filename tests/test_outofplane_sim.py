@@ -13,15 +13,12 @@ lambda = +1.1010 1/s (Chebyshev N = 40).  Three checks:
   no eigenvalue used in the fit);
 * the scene's generic out-of-plane disturbance (slow tests, below).
 """
-from unittest import mock
-
 import numpy as np
 import pytest
-import scipy.linalg
 
 from rodstab.scene import load_scene
-from rodstab.sim import RecordSpec, linearize, simulate, static_state
-from rodstab.sim.linearize import discrete_spectrum
+from rodstab.sim import RecordSpec, simulate, static_state
+from rodstab.sim.linearize import discrete_modes, discrete_spectrum
 from rodstab.stability import outofplane as oop
 
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])   # v2, w1, w3, f2, k1, k3
@@ -32,21 +29,6 @@ def scene(F):
     return load_scene("rodstab/scenes/prestressed_stokes.toml").with_values(
         **{"prestress.end_to_end": 0.5, "loads.follower_density": F,
            "perturbation.plane": "out", "perturbation.amplitude": 1e-5})
-
-
-def discrete_pencil(sc, y_rest, comps):
-    """(A, B) of the simulator's discrete pencil A x = lambda B x, exactly as `discrete_spectrum`
-    builds it: its eigenvalue call is intercepted, so the matrices are not re-assembled here
-    (linearize has no public eigenvector API yet)."""
-    cap = {}
-    eigvals = scipy.linalg.eigvals
-
-    def grab(A, B):
-        cap["A"], cap["B"] = A.copy(), B.copy()
-        return eigvals(A, B)
-    with mock.patch.object(linearize.scipy.linalg, "eigvals", grab):
-        discrete_spectrum(sc, y_rest, comps)
-    return cap["A"], cap["B"]
 
 
 def target(lam, F):
@@ -69,11 +51,9 @@ def spectral_target(F):
 def discrete_mode(F, nodes):
     sc = scene(F)
     y = static_state(sc, nodes).state_vector()
-    A, B = discrete_pencil(sc, y, OUT_OF_PLANE)
-    lam, V = scipy.linalg.eig(A, B)
+    lam, modes = discrete_modes(sc, y, OUT_OF_PLANE)
     i = target(lam, F)
-    v = V[:, i] / V[np.argmax(np.abs(V[:, i])), i]
-    return sc, y, lam[i], np.real(v).reshape(nodes, OUT_OF_PLANE.size)
+    return sc, y, lam[i], np.real(modes[i])
 
 
 def prony(t, x):

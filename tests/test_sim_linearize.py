@@ -23,3 +23,32 @@ def test_rotation_about_the_chord_is_exactly_neutral(nodes):
     assert np.max(lam.real) < 1e-9
     broken = discrete_spectrum(scene, y, OUT_OF_PLANE, held="velocity")
     assert np.max(broken[np.abs(broken) < 1e3].real) > 1e-3       # the O(h^2) artefact
+
+
+def test_discrete_modes_are_eigenvectors_of_the_pencil_and_the_neutral_mode_a_rotation():
+    from rodstab.sim.linearize import discrete_modes, discrete_pencil
+    scene = scene_from_dict({"prestress": {"end_to_end": 0.5}, "loads": {"follower_density": 6.0},
+                             "drag": {"law": "stokes"}})
+    nodes = 33
+    st = static_state(scene, nodes)
+    y = st.state_vector()
+    lam, modes = discrete_modes(scene, y, OUT_OF_PLANE)
+    assert np.array_equal(np.sort_complex(lam), np.sort_complex(discrete_spectrum(scene, y,
+                                                                                  OUT_OF_PLANE)))
+    A, B = discrete_pencil(scene, y, OUT_OF_PLANE)
+    V = modes.reshape(lam.size, -1).T
+    res = np.linalg.norm(A @ V - (B @ V) * lam, axis=0) / (np.linalg.norm(A, 1) + np.abs(lam)
+                                                           * np.linalg.norm(B, 1))
+    assert res.max() < 1e-12
+    # the zero mode is the turn about the chord, seen in body-frame unknowns: the material
+    # frame turned by a constant angle phi about the tangent, delta f2 = phi f1 and
+    # delta kappa1 = -phi kappa2 of the base state, no velocity (measured: 4e-12 off)
+    k = int(np.argmin(np.abs(lam)))
+    assert abs(lam[k]) < 1e-9
+    m = np.real(modes[k])
+    f2, k1 = m[:, 3], m[:, 4]
+    f1, kappa2 = st.f[:, 0], st.kappa[:, 1]
+    phi = f2 @ f1 / (f1 @ f1)
+    assert np.linalg.norm(f2 - phi * f1) < 1e-9 * np.linalg.norm(f2)
+    assert np.linalg.norm(k1 + phi * kappa2) < 1e-9 * np.linalg.norm(k1)
+    assert np.max(np.abs(m[:, :3])) < 1e-9         # v2, w1, w3

@@ -74,6 +74,28 @@ def test_reproduce_quick_only_beck(tmp_path, capsys):
     assert (tmp_path / "results.md").read_text().count("Beck") >= 2
 
 
+def test_reproduce_keeps_going_past_a_failed_study_and_exits_3(tmp_path, monkeypatch, capsys):
+    from types import SimpleNamespace
+
+    from rodstab.cli import main
+
+    def broken(quick, out):
+        raise RuntimeError("boom at t = 1.5 s")
+
+    def fine(quick, out):
+        return {"name": "fine", "claims": [], "numbers": {"x": 1.0}, "outputs": []}
+    monkeypatch.setattr("rodstab.studies.reproduce.available",
+                        lambda: {"broken": SimpleNamespace(run=broken),
+                                 "fine": SimpleNamespace(run=fine)})
+    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--json"]) == 3
+    captured = capsys.readouterr()
+    assert "1 of 2 studies failed (broken)" in captured.err
+    d = json.loads(captured.out)
+    assert d["studies"]["fine"]["error"] is None and "boom" in d["studies"]["broken"]["error"]
+    assert "FAILED: RuntimeError: boom at t = 1.5 s" in (tmp_path / "results.md").read_text()
+    assert json.loads((tmp_path / "results.json").read_text())["fine"]["numbers"]["x"] == 1.0
+
+
 def _fake_run(t, x, steady_from=0.0):
     from types import SimpleNamespace
     return SimpleNamespace(t=t, x=x, steady_from=steady_from)

@@ -8,7 +8,7 @@ import pytest
 import rodstab
 from rodstab.errors import SceneError
 from rodstab.reference import beck_critical_load
-from rodstab.sweep import (LocalExecutor, SerialExecutor, Store, get_quantity, load_spec, prepare,
+from rodstab.sweep import (LocalExecutor, SerialExecutor, Store, load_spec, prepare,
                            run_sweep, spec_from_dict, write_table)
 from rodstab.sweep.quantities import summary_quantity
 

@@ -6,7 +6,6 @@ import subprocess
 import sys
 import time
 
-import pytest
 
 from rodstab.sweep import Store, spec_from_dict
 from rodstab.sweep.quantities import summary_quantity

@@ -27,23 +27,17 @@ HELD = ("clamped", "pinned")
 TRANSVERSE_IN_PLANE = np.array([0, 4, 6, 10])
 
 
-def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
-                      space_weight: float = 0.5, held: str = "position") -> np.ndarray:
-    """Finite eigenvalues lambda (1/s) of the linearised discrete rod, sorted by imaginary part.
-
-    Parameters
-    ----------
-    scene : Scene
-        Rod, ends, loads and drag.
-    y_rest : ndarray, shape (N + 1, 12)
-        Rest state (v = w = 0), e.g. `StaticState.state_vector()`.
-    comps : ndarray of int
-        Unknowns kept (e.g. `rodstab.sim.discrete.PLANAR` or `TRANSVERSE_IN_PLANE`); the
-        equations kept are the same indices, and each end holds the kept components of its kind.
-    held : {"position", "velocity"}
-        How a clamped or pinned right end (with a held left end) is held: by the reconstructed
-        end position and angle, as the time integrator does (default), or by its velocities.
+def discrete_pencil(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
+                    space_weight: float = 0.5, held: str = "position"):
+    """The linearised discrete rod as a pencil (A, B): lambda B x = A x, x the kept unknowns
+    node by node (shape ((N + 1) len(comps),)); the parameters are those of
+    `discrete_spectrum`.  B is singular (constraint rows), so some eigenvalues are infinite.
     """
+    return _assemble(scene, y_rest, comps, space_weight, held)
+
+
+def _assemble(scene, y_rest, comps, space_weight, held):
+    """(A, B) of `discrete_pencil`."""
     nodes = y_rest.shape[0]
     op = operator_for(scene, nodes, space_weight)
     yb = op.averages(y_rest)[0]
@@ -79,6 +73,54 @@ def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
                     J[row, pos[9 + k]::nc] = G[c, k::3]
     elif held not in ("position", "velocity"):
         raise ValueError(f"held must be 'position' or 'velocity', got {held!r}")
-    lam = scipy.linalg.eigvals(-J, M)
+    return -J, M
+
+
+def discrete_spectrum(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
+                      space_weight: float = 0.5, held: str = "position") -> np.ndarray:
+    """Finite eigenvalues lambda (1/s) of the linearised discrete rod, sorted by imaginary part.
+
+    Parameters
+    ----------
+    scene : Scene
+        Rod, ends, loads and drag.
+    y_rest : ndarray, shape (N + 1, 12)
+        Rest state (v = w = 0), e.g. `StaticState.state_vector()`.
+    comps : ndarray of int
+        Unknowns kept (e.g. `rodstab.sim.discrete.PLANAR` or `TRANSVERSE_IN_PLANE`); the
+        equations kept are the same indices, and each end holds the kept components of its kind.
+    held : {"position", "velocity"}
+        How a clamped or pinned right end (with a held left end) is held: by the reconstructed
+        end position and angle, as the time integrator does (default), or by its velocities.
+    """
+    A, B = _assemble(scene, y_rest, comps, space_weight, held)
+    lam = scipy.linalg.eigvals(A, B)
     lam = lam[np.isfinite(lam)]
     return lam[np.argsort(lam.imag)]
+
+
+def discrete_modes(scene: Scene, y_rest: np.ndarray, comps: np.ndarray,
+                   space_weight: float = 0.5, held: str = "position"):
+    """Finite eigenvalues and eigenvectors of the linearised discrete rod.
+
+    Parameters are those of `discrete_spectrum`.
+
+    Returns
+    -------
+    lam : ndarray, shape (k,), complex
+        Finite eigenvalues (1/s), sorted by imaginary part.
+    modes : ndarray, shape (k, N + 1, len(comps)), complex
+        The eigenvectors as node-by-component arrays (unknowns in the order of ``comps``),
+        each scaled to largest magnitude 1 (real and positive there): a perturbation of the
+        rest state that the simulator evolves as exp(lambda t) at linear order.
+    """
+    A, B = _assemble(scene, y_rest, comps, space_weight, held)
+    lam, V = scipy.linalg.eig(A, B)
+    keep = np.isfinite(lam)
+    lam, V = lam[keep], V[:, keep]
+    order = np.argsort(lam.imag)
+    lam, V = lam[order], V[:, order]
+    peak = V[np.argmax(np.abs(V), axis=0), np.arange(V.shape[1])]
+    V = V / peak
+    return lam, V.T.reshape(lam.size, y_rest.shape[0], len(comps))
+

@@ -112,7 +112,7 @@ class Discretization:
     # -- residual and Jacobian ---------------------------------------------------------------------
     def _bc(self, u, q, P, e):
         """End-condition residuals (6,) and their gradient rows (6, size)."""
-        N, n1 = self.N, self.n1
+        N = self.N
         th, x, z, nx, nz = self.split(u)
         r = np.zeros(6)
         G = np.zeros((6, self.size))

@@ -117,7 +117,7 @@ class OutOfPlaneDiscretization:
         """K = -dR/dv of the static out-of-plane residual, shape (size, size)."""
         q, P, _ = Discretization(self.scene, base.N).dimensionless(base.params)
         th, kap, f1, f3, _ = self.base_fields(base)
-        D, D2, I = self.D, self.D2, np.eye(self.n1)
+        D, I = self.D, np.eye(self.n1)
         b1, g = self.b1, self.g
         K_ = np.diag(kap)
         Z = np.zeros((self.n1, self.n1))
@@ -134,7 +134,7 @@ class OutOfPlaneDiscretization:
         return -R
 
     def _bc_rows(self, kap, P, M1_p1, M1_p3, M3_p1, M3_p3) -> np.ndarray:
-        N, n1 = self.N, self.n1
+        N = self.N
         G = np.zeros((6, self.size))
         col = {b: self.sl[b].start for b in BLOCKS}
         # rows: u2@0, phi1@0, phi1@N, phi3@0, phi3@N, n2@N (same order as bc_rows)
@@ -493,6 +493,9 @@ class _OutBranch:
         return (a.K - b.K) / (2 * h), (a.C - b.C) / (2 * h)
 
 
+#: real parts below this fraction of |lambda| are rounding: the undamped torsion modes of a
+#: clamped-pinned rod (|lambda| ~ 5.6e3 rad/s, no drag on spin) show Re ~ +7e-6 = 1.3e-9 |lambda|
+ROUNDING_GUARD = 1e-8
 #: drift (absolute, in units of the rate 1/T) up to which a slow out-of-plane mode is trusted
 SLOW_DRIFT_TOL = 1e-3
 
@@ -527,13 +530,13 @@ class _OutTracker:
 
         The relative drift test trusts a weakly damped torsion mode (~1e3 rad/s) whose real
         part, ~1e-8 of its modulus, is not resolved at N = 32; an instability is only taken
-        where the nearest eigenvalue at N2 shows it too (and above ~1e-9 |lambda| of rounding).
+        where the nearest eigenvalue at N2 shows it too, and above `ROUNDING_GUARD` |lambda|.
         """
         lam, V, near = self.spectrum(p, with_fine=True)
         if lam.size == 0:
             raise ConvergenceError("no trusted out-of-plane eigenvalue; raise N", time=None,
                                    iteration=0, residual=np.inf)
-        g = (np.minimum(lam.real, near.real) - 1e-9 * np.abs(lam)) / self.rate
+        g = (np.minimum(lam.real, near.real) - ROUNDING_GUARD * np.abs(lam)) / self.rate
         k = int(np.argmax(g))
         return g[k], lam[k], V[:, k]
 

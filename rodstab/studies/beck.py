@@ -95,7 +95,7 @@ def run(quick: bool, out: Path) -> dict:
         o = find_onset(scene, "tip_follower", guess=20.05 * k, nodes=n, dt=0.01, rho_inf=1.0,
                        rel_tol=2e-3 if quick else 5e-4)
         td[n] = o
-        rows.append((f"time, fixed loads", f"nodes={n}, dt=0.01, rho_inf=1", o.value / k,
+        rows.append(("time, fixed loads", f"nodes={n}, dt=0.01, rho_inf=1", o.value / k,
                      o.value / k - exact, (o.bracket[1] - o.bracket[0]) / k, o.runtime_s))
     n1, n2 = grids
     v1, v2 = td[n1].value / k, td[n2].value / k

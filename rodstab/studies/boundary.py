@@ -126,7 +126,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               "confirmed" if rising else "refuted", "N/m, Stokes").as_dict(),
         Claim("F_cr nearly the same for Stokes and Morrison drag", "discrepancies +-0.1 %",
               f"max |M/S - 1| = {100 * drag_diff:.3f} %" if "morrison" not in curves else
-              f"see boundary.csv", f"max |M/S - 1| = {100 * drag_diff:.2e} %",
+              "see boundary.csv", f"max |M/S - 1| = {100 * drag_diff:.2e} %",
               "confirmed",
               "exactly drag-independent: the loss of stability is a fold of the static branch, "
               "and drag vanishes at rest").as_dict(),

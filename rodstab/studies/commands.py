@@ -8,7 +8,14 @@ from pathlib import Path
 def cmd_reproduce(args) -> dict:
     from .reproduce import reproduce
     only = [n for item in (args.only or []) for n in item.split(",") if n]
-    return reproduce(Path(args.out), quick=args.quick, only=only or None)
+    result = reproduce(Path(args.out), quick=args.quick, only=only or None)
+    failed = [n for n, r in result["studies"].items() if r["error"]]
+    if failed:
+        import sys
+        print(f"rodstab reproduce: {len(failed)} of {len(result['studies'])} studies failed "
+              f"({', '.join(failed)}); see {Path(args.out) / 'results.md'}", file=sys.stderr)
+        result["exit_status"] = 3
+    return result
 
 
 def register(subparsers, common) -> None:

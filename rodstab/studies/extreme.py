@@ -36,7 +36,7 @@ def self_distance(pos: np.ndarray, s: np.ndarray, gap: float) -> float:
 
 def _case(name, overrides, kw, t_end, refine):
     sc = paper_scene(0.9, 15.0, "stokes").with_values(**overrides)
-    d, L = sc.rod.diameter, sc.rod.length
+    d = sc.rod.diameter
     nodes = kw.get("nodes", 32)
     dt = kw.get("dt", 0.01)
     shapes = tuple(np.round(np.arange(0.5, t_end + 1e-9, 0.5), 6))
@@ -92,7 +92,6 @@ def cases(quick: bool):
     for frac in (0.02, 0.1, 0.2):
         c.append((f"dt = {frac:g} x beating period", {}, {"dt": frac * period, "nodes": 32}, T,
                   False))
-    EI0 = 68.95e9 * 4.24e-10
     for slender in ((800.0, 3000.0, 1e4) if not quick else (3000.0, 1e4)):
         d = 8.0 / slender
         scale = (d / 0.0096) ** 4

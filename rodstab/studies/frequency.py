@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beat_modes, beating_runs, run_many, sign_changes, write_csv  # noqa: F401
+from .common import Claim, beat_modes, beating_runs, run_many, write_csv
 from .shapes import numerics
 
 NAME = "frequency"

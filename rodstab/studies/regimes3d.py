@@ -18,6 +18,11 @@ Non-planar oscillations are further told apart by ``pattern``: a swing about the
 mid-span angle about the chord sweeps back and forth at a steady distance; frequency of the
 transverse coordinate) or a flap through the chord (the mid-span passes near the chord).
 
+The clamped-pinned rod (`clamped_pinned`), the softly constrained case of Fatehiboroujeni,
+Gopinath & Goyal (PRE 2021), who report planar flapping only: the spectral first losses of both
+families and 3D runs past the fold (and between an out-of-plane drift and the fold).  The pinned
+end is a ball joint, so the rotation about the chord is a neutral mode here too.
+
 The stability boundary of both families (`boundary`): at each L_ee/L of a grid the in-plane
 critical load (a fold) and the out-of-plane one (a drift: steady rotation about the chord) of the
 planar branch, and the crossover L_ee/L where they coincide, by bisection on the sign of
@@ -26,9 +31,9 @@ dominant frequency of R1(L/2) (Hz) for beating, the rotation rate Omega / 2 pi (
 Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes3d.csv``, the
 map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
-20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections) 1.5 min wall (1.4 min CPU; 3 min on a
-loaded machine); full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8 bisections, 61-frame
-GIF) 11 min wall, 6 min CPU.
+20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections, clamped-pinned at 2 slacks) about
+2 min wall on 2 cores; full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8
+bisections, clamped-pinned at 5 slacks, 61-frame GIF): see the README.
 """
 from __future__ import annotations
 
@@ -54,11 +59,13 @@ def numerics(quick: bool) -> dict:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
                 "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 6,
-                "animation_every": 3}
+                "animation_every": 3, "pinned_end_to_end": (0.5, 0.9),
+                "pinned_t_end": 20.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
-            "bisections": 8, "animation_every": 1}
+            "bisections": 8, "animation_every": 1,
+            "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0}
 
 
 def non_planarity(shapes: np.ndarray) -> float:
@@ -140,10 +147,13 @@ def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float)
     return res
 
 
-def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2) -> dict:
-    """One 3D run of the map and its classification (numbers only)."""
+def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
+             right_end: str = "clamped") -> dict:
+    """One 3D run of the map and its classification (numbers only); ``right_end`` "pinned"
+    for the clamped-pinned rod."""
     sc = paper_scene(e, F).with_values(**{"perturbation.plane": "both",
-                                          "perturbation.amplitude": amplitude})
+                                          "perturbation.amplitude": amplitude,
+                                          "ends.right": right_end})
     L = sc.rod.length
     te = num["t_end"]
     # every 0.1 s over the last 6 s: planarity of the late shapes and the animation frames
@@ -345,7 +355,69 @@ def thresholds(end_to_end, N: int) -> list[dict]:
     return rows
 
 
-def run(quick: bool, out: Path) -> dict:
+PAST_FOLD = 1.3  # the clamped-pinned runs past the fold load at this multiple of it
+
+
+def clamped_pinned(num: dict, N: int, workers: int = 2) -> dict:
+    """The softly constrained rod of Fatehiboroujeni et al. (PRE 2021): clamped at s = 0,
+    pinned (a ball joint: no moment about any axis) at s = L, the follower load pointing to the
+    clamp.
+
+    At each L_ee/L of ``num["pinned_end_to_end"]``: the spectral first losses of both families
+    (`critical_load_3d`), and 3D runs from a small 3D disturbance at ``PAST_FOLD`` x the in-plane
+    fold (the flapping regime) and, where the out-of-plane drift comes first, midway between
+    the drift and the fold (classified as the map's runs).
+    """
+    from ..stability.outofplane import critical_load_3d
+    from .common import run_many
+    t0 = time.perf_counter()
+    spectral, cases = [], []
+    for e in num["pinned_end_to_end"]:
+        sc = paper_scene(e, 0.0).with_values(**{"ends.right": "pinned"})
+        cp = critical_load_3d(sc, N=N)
+        fold = cp.value if cp.family == "in-plane" else cp.other["value"]
+        drift_F = cp.value if cp.family == "out-of-plane" else cp.other.get("value")
+        spectral.append({"end_to_end": e, "fold": fold, "first_family": cp.family,
+                         "first_kind": cp.kind, "first": cp.value, "outplane": drift_F,
+                         "outplane_kind": (cp.kind if cp.family == "out-of-plane"
+                                           else cp.other.get("kind"))})
+        cases.append((e, round(PAST_FOLD * fold, 2)))
+        if cp.family == "out-of-plane":
+            cases.append((e, round(0.5 * (cp.value + fold), 3)))
+    pnum = dict(num, t_end=num["pinned_t_end"])
+    runs = run_many(run_case, [(e, F, pnum, 1e-2, "pinned") for e, F in cases], workers)
+    return {"spectral": spectral, "runs": runs, "runtime_s": time.perf_counter() - t0}
+
+
+def _pinned_claim(cp: dict) -> Claim:
+    spec = {r["end_to_end"]: r for r in cp["spectral"]}
+    past = [r for r in cp["runs"] if r["F"] > spec[r["end_to_end"]]["fold"]]
+    between = [r for r in cp["runs"] if r["F"] <= spec[r["end_to_end"]]["fold"]]
+    planar = [r for r in past if r["regime"] in ("planar beating", "planar static")]
+    td = "; ".join(f"{r['end_to_end']:g} at {r['F']:g} N/m: {r['regime']}"
+                   + (f" ({r['pattern']})" if r.get("pattern") else "")
+                   + f", non-planarity {r['out_of_plane_max']:.3g} m"
+                   for r in cp["runs"])
+    sp = "; ".join(f"{r['end_to_end']:g}: in-plane fold {r['fold']:.4f}"
+                   + (f", out-of-plane {r['outplane_kind']} {r['outplane']:.4f} first"
+                      if r["first_family"] == "out-of-plane" else ", first")
+                   for r in cp["spectral"])
+    swirl_ok = all(r["regime"] == "swirling" for r in between)
+    verdict = "confirmed" if len(planar) == len(past) else "refuted"
+    return Claim(
+        "Clamped-pinned rod, follower load towards the clamp: only planar flapping past the "
+        "instability (no 3D motion)",
+        "PRE 2021 (Fatehiboroujeni, Gopinath, Goyal): stable planar flapping only", td,
+        sp + " (N/m)", verdict,
+        f"{len(planar)} of {len(past)} runs at {PAST_FOLD} x the fold stay planar; "
+        + ("between an out-of-plane drift and the fold the rod swirls slowly about the chord, "
+           "as the spectrum predicts; " if between and swirl_ok else "")
+        + "rodstab's pinned end is a ball joint (no moment about any axis, so a rotation about "
+        "the chord is a neutral mode); a hinge that blocks the end's rotation out of the "
+        "plane would remove that neutral mode and may be what the paper's planar result needs")
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
     """Stability boundary of both families, regime map, thresholds, representative 3D shapes
     (and, in full mode, an animation); returns numbers and claims."""
     t_all = time.perf_counter()
@@ -370,7 +442,19 @@ def run(quick: bool, out: Path) -> dict:
                 r["kind"], r["runtime_s"])
                for r in curve_rows])
     crit = _as_thresholds([all_rows[e] for e in num["end_to_end"]])
-    cases = [run_case(e, F, num) for e in num["end_to_end"] for F in num["F"]]
+    from .common import run_many
+    cases = run_many(run_case, [(e, F, num) for e in num["end_to_end"] for F in num["F"]],
+                     workers)
+    cpin = clamped_pinned(num, num["chebyshev"], workers)
+    write_csv(out / "regimes3d_clamped_pinned.csv",
+              ["L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
+               "first_family", "first_kind", "regime", "pattern", "frequency_hz",
+               "rotation_turns", "out_of_plane_max_m", "runtime_s", "failure"],
+              [(r["end_to_end"], r["F"], sp["fold"], sp["first"], sp["first_family"],
+                sp["first_kind"], r["regime"], r["pattern"], r["frequency_hz"] or 0.0,
+                r["rotation_turns"], r["out_of_plane_max"], r["runtime_s"], r["failure"] or "")
+               for r in cpin["runs"]
+               for sp in [next(x for x in cpin["spectral"] if x["end_to_end"] == r["end_to_end"])]])
     write_csv(out / "regimes3d.csv",
               ["L_ee_over_L", "F_N_per_m", "regime", "frequency_hz", "rotation_turns",
                "out_of_plane_max_m", "inplane_amplitude_m", "angle_span_rad", "radius_ratio",
@@ -381,7 +465,7 @@ def run(quick: bool, out: Path) -> dict:
                 c.get("closure_max", float("nan")), c["runtime_s"], c["failure"] or "")
                for c in cases])
     outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d_crossover.csv"),
-               str(out / "regimes3d.csv")]
+               str(out / "regimes3d.csv"), str(out / "regimes3d_clamped_pinned.csv")]
     notes = []
     try:
         from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
@@ -396,6 +480,13 @@ def run(quick: bool, out: Path) -> dict:
                 outputs.append(str(plot_shapes_3d(
                     c["_shapes"][::5], out / f"regimes3d_{name}.png",
                     f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
+        flap = max(cpin["runs"], key=lambda r: r["out_of_plane_max"]
+                   if np.isfinite(r["out_of_plane_max"]) else -1.0)
+        if flap.get("_shapes") is not None and len(flap["_shapes"]):
+            outputs.append(str(plot_shapes_3d(
+                flap["_shapes"][::5], out / "regimes3d_clamped_pinned.png",
+                f"clamped-pinned, {flap['regime']}: L_ee/L = {flap['end_to_end']}, "
+                f"F = {flap['F']} N/m")))
         moving = [reps[r] for r in ANIMATION_ORDER if r in reps and len(reps[r]["_shapes"])]
         if moving:
             # quick: every third frame (21 frames, ~3 s to write); full: 61 frames at 0.1 s
@@ -405,12 +496,16 @@ def run(quick: bool, out: Path) -> dict:
                 f"{c['regime']}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
     except ImportError as exc:  # matplotlib missing: numbers only
         notes.append(f"plots skipped: {exc}")
-    claims = _claims(cases, crit) + [_crossover_claim(curve_rows, cross)]
+    claims = _claims(cases, crit) + [_crossover_claim(curve_rows, cross), _pinned_claim(cpin)]
     numbers = {"map": [{k: v for k, v in c.items() if not k.startswith("_")} for c in cases],
                "thresholds": crit, "numerics": num,
                "boundary": {"rows": curve_rows,
                             "crossover": {k: v for k, v in cross.items() if k != "rows"},
-                            "runtime_s": bnd["runtime_s"]}}
+                            "runtime_s": bnd["runtime_s"]},
+               "clamped_pinned": {"spectral": cpin["spectral"],
+                                  "runs": [{k: v for k, v in r.items() if not k.startswith("_")}
+                                           for r in cpin["runs"]],
+                                  "runtime_s": cpin["runtime_s"]}}
     return {"name": NAME, "claims": claims, "numbers": numbers, "outputs": outputs,
             "notes": notes, "runtime_s": time.perf_counter() - t_all}
 

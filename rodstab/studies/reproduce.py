@@ -3,6 +3,7 @@ gives, rodstab's number from each solver, and the verdict."""
 from __future__ import annotations
 
 import json
+import sys
 import time
 import traceback
 from pathlib import Path
@@ -10,8 +11,12 @@ from pathlib import Path
 from . import available
 
 
-def reproduce(out: Path, quick: bool = False, only: list[str] | None = None) -> dict:
-    """Run the studies (all, or ``only``) under ``out``; returns the `rodstab reproduce` JSON."""
+def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
+              progress: bool = True) -> dict:
+    """Run the studies (all, or ``only``) under ``out``; returns the `rodstab reproduce` JSON.
+
+    With ``progress`` one line per study goes to stderr when it starts and when it ends.
+    """
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -23,14 +28,20 @@ def reproduce(out: Path, quick: bool = False, only: list[str] | None = None) -> 
             raise SceneError("--only", f"unknown study {bad[0]!r}; available: {', '.join(mods)}")
         mods = {n: m for n, m in mods.items() if n in only}
     results, outputs = {}, []
-    for name, mod in mods.items():
+    for i, (name, mod) in enumerate(mods.items(), 1):
         t = time.perf_counter()
+        if progress:
+            print(f"rodstab reproduce: [{i}/{len(mods)}] {name} ...", file=sys.stderr, flush=True)
         try:
             r = mod.run(quick, out)
         except Exception as exc:  # a failed study is reported, the others still run
             r = {"name": name, "claims": [], "numbers": {}, "outputs": [],
                  "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}
         r.setdefault("runtime_s", time.perf_counter() - t)
+        if progress:
+            print(f"rodstab reproduce: [{i}/{len(mods)}] {name} "
+                  f"{'FAILED' if r.get('error') else 'done'} in {r['runtime_s']:.0f} s "
+                  f"(total {time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
         r["claims"] = [_claim_dict(c) for c in r.get("claims", [])]
         results[name] = r
         outputs += r.get("outputs", [])
@@ -67,7 +78,7 @@ def _jsonable(x):
 
 
 def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> Path:
-    lines = [f"# rodstab reproduction of Fatehiboroujeni, Gopinath & Goyal (IDETC 2018)", "",
+    lines = ["# rodstab reproduction of Fatehiboroujeni, Gopinath & Goyal (IDETC 2018)", "",
              f"Mode: {'quick (reduced resolution)' if quick else 'full'}; total run time "
              f"{runtime:.0f} s.", "",
              "| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
