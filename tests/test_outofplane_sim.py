@@ -25,17 +25,21 @@ OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])   # v2, w1, w3, f2, k1, k3
 NODES = 65
 
 
-def scene(F):
+#: out-of-plane drift loads (N/m, Chebyshev N = 56) at L_ee/L = 0.5, right end clamped / pinned
+DRIFT = {"clamped": 7.199, "pinned": 6.4219}
+
+
+def scene(F, right="clamped"):
     return load_scene("rodstab/scenes/prestressed_stokes.toml").with_values(
-        **{"prestress.end_to_end": 0.5, "loads.follower_density": F,
+        **{"prestress.end_to_end": 0.5, "loads.follower_density": F, "ends.right": right,
            "perturbation.plane": "out", "perturbation.amplitude": 1e-5})
 
 
-def target(lam, F):
+def target(lam, F, right="clamped"):
     """Index of the mode that becomes the drift: the slow complex pair (upper half) below the
     drift point, the growing real eigenvalue above it."""
     slow = np.isfinite(lam) & (np.abs(lam) < 10) & (np.abs(lam) > 1e-6)
-    if F < 7.199:
+    if F < DRIFT[right]:
         cand = np.where(slow & (lam.imag > 0.5))[0]
     else:
         cand = np.where(slow & (lam.real > 0))[0]
@@ -43,16 +47,16 @@ def target(lam, F):
     return int(cand[0])
 
 
-def spectral_target(F):
-    lam = oop.spectrum(scene(F), N=40).trusted_eigenvalues
-    return lam[target(lam, F)]
+def spectral_target(F, right="clamped"):
+    lam = oop.spectrum(scene(F, right), N=40).trusted_eigenvalues
+    return lam[target(lam, F, right)]
 
 
-def discrete_mode(F, nodes):
-    sc = scene(F)
+def discrete_mode(F, nodes, right="clamped"):
+    sc = scene(F, right)
     y = static_state(sc, nodes).state_vector()
     lam, modes = discrete_modes(sc, y, OUT_OF_PLANE)
-    i = target(lam, F)
+    i = target(lam, F, right)
     return sc, y, lam[i], np.real(modes[i])
 
 
@@ -64,8 +68,8 @@ def prony(t, x):
     return np.log(z) / (t[1] - t[0])
 
 
-def simulated_mode(F, nodes, t_end, dt=0.005):
-    sc, y, lam, dy = discrete_mode(F, nodes)
+def simulated_mode(F, nodes, t_end, dt=0.005, right="clamped"):
+    sc, y, lam, dy = discrete_mode(F, nodes, right)
     y0 = y.copy()
     # small: curvature change 1e-6 1/m, mid-span R2 ~ 2e-6 m (L = 8 m)
     y0[:, OUT_OF_PLANE] += 1e-6 / np.max(np.abs(dy[:, 4:6])) * dy
@@ -110,12 +114,29 @@ def test_growth_above_the_drift_point_matches_the_discrete_eigenvalue():
     assert rate == pytest.approx(spectral_target(8.0).real, rel=0.07)
 
 
+def test_clamped_pinned_rod_drifts_out_of_plane_at_the_spectral_load():
+    # pinned right end (a ball joint): the same neutral turn about the chord and the same drift,
+    # at 6.4219 N/m, before the in-plane fold at 10.687 N/m.  Both sides in the time domain.
+    cp = oop.critical_load_out_of_plane(scene(0.0, "pinned"), N=40)
+    assert cp.kind == "drift" and cp.value == pytest.approx(DRIFT["pinned"], abs=1e-4)
+    t, x, lam = simulated_mode(6.0, NODES, 5.0, right="pinned")
+    fit = prony(t, x)
+    fit = fit[np.argmax(fit.imag)]
+    assert lam.real < 0 and fit.real == pytest.approx(lam.real, rel=1e-2)
+    assert fit.imag == pytest.approx(lam.imag, rel=1e-2)
+    t, x, lam = simulated_mode(7.0, NODES, 4.0, right="pinned")
+    rate = np.polyfit(t, np.log(np.abs(x)), 1)[0]
+    assert lam.real > 0 and rate == pytest.approx(lam.real, rel=1e-2)
+    # the discrete eigenvalue against the spectral one: the O(h^2) error at 65 nodes
+    assert rate == pytest.approx(spectral_target(7.0, "pinned").real, rel=0.07)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("F", [6.0, 8.0])
 def test_finest_grid_time_domain_matches_its_eigenvalue(F):
     t, x, lam = simulated_mode(F, 129, 4.0)
     fit = prony(t, x)
-    fit = fit[np.argmax(fit.imag)] if F < 7.199 else fit[np.argmax(fit.real)]
+    fit = fit[np.argmax(fit.imag)] if F < DRIFT["clamped"] else fit[np.argmax(fit.real)]
     assert abs(fit - lam) < 1e-2 * abs(lam)
     assert abs(fit - spectral_target(F)) < 2e-2 * abs(lam)
 
