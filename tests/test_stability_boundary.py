@@ -183,6 +183,22 @@ def test_cli_boundary_and_spectrum(tmp_path, capsys, stokes_folds):
     assert main(["spectrum", scene, "--json"]) == 3   # 15 N/m is past the fold: no rest state
 
 
+def test_cli_boundary_of_both_families(tmp_path, capsys, stokes_folds):
+    # 0.5: the out-of-plane drift (7.1991355 N/m, its Jordan chain and the time-domain growth on
+    # both sides are tested in test_outofplane*) comes long before the fold; 0.9: the fold first
+    import rodstab.cli as cli
+    assert main(["boundary", str(cli.DEFAULT_SCENE), "--values", "0.9,0.5", "--family", "both",
+                 "--json", "--out", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["first_family"] == ["in-plane", "out-of-plane"]
+    assert out["out_of_plane"][0]["value"] is None and "fold" in out["out_of_plane"][0]["reason"]
+    assert out["out_of_plane"][1]["kind"] == "drift"
+    assert out["first"][1] == pytest.approx(7.1991355, abs=2e-6)
+    assert out["first"][0] == pytest.approx(stokes_folds[0.9].value, rel=2e-9)
+    header = (tmp_path / "boundary.csv").read_text().splitlines()[0]
+    assert header.endswith("out_of_plane_cr,out_of_plane_kind,first_family")
+
+
 def test_hopf_and_flutter_continuation_in_the_other_load():
     """Hopf (inertial cantilever, Stokes) and flutter (Beck-Leipholz) points continued in the
     second load agree with full searches; the ends of the flutter line are Beck's and (nearly)

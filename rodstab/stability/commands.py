@@ -151,11 +151,40 @@ def _boundary_of(path: str, param: str | None, second: str, values: np.ndarray, 
             "growth": b.checked_growth[back]}
 
 
+def _out_of_plane_of(curve: dict, second: str, values: np.ndarray, N) -> list:
+    """The out-of-plane first loss (`critical_load_out_of_plane`) at each value of the second
+    parameter, searched up to the in-plane critical load (and below its fold); None where the
+    out-of-plane family does not cross first (the reason is kept)."""
+    from .outofplane import critical_load_out_of_plane
+    scene = load_scene(curve["scene"])
+    out = []
+    for v, ip in zip(values, curve["points"]):
+        sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
+        try:
+            cp = critical_load_out_of_plane(
+                sc, curve["param"], N=N or ip.N_coarse, load_max=1.001 * ip.dimensionless,
+                fold_at=ip.value if ip.kind == "fold" else None)
+            out.append({"value": cp.value, "kind": cp.kind, "frequency": cp.frequency,
+                        "error_estimate": cp.error_estimate, "reason": ""})
+        except ConvergenceError as exc:
+            out.append({"value": None, "kind": None, "frequency": None,
+                        "error_estimate": None, "reason": str(exc)})
+    return out
+
+
+def _first_family(ip, out: dict) -> str:
+    return "out-of-plane" if out["value"] is not None and out["value"] < ip.value else "in-plane"
+
+
 def cmd_boundary(args) -> dict:
     t0 = time.perf_counter()
     values = _values(args.values)
     curves = [_boundary_of(path, args.param, args.second, values, args.chebyshev_points)
               for path in [args.scene] + list(args.also or [])]
+    both = args.family == "both"
+    for c in curves:
+        c["out"] = (_out_of_plane_of(c, args.second, values, args.chebyshev_points) if both
+                    else [None] * values.size)
     main, param = curves[0], curves[0]["param"]
     outputs = []
     out = _out(args)
@@ -166,26 +195,49 @@ def cmd_boundary(args) -> dict:
             w = csv.writer(fh)
             w.writerow(["scene", "drag", args.second, f"{param}_cr", "units", "kind",
                         "frequency_rad_s", "error_estimate", "N", "method",
-                        "max_growth_at_0.98_per_s"])
+                        "max_growth_at_0.98_per_s"]
+                       + (["out_of_plane_cr", "out_of_plane_kind", "first_family"] if both
+                          else []))
             for c in curves:
-                for v, cp, m, g in zip(values, c["points"], c["method"], c["growth"]):
-                    w.writerow([Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
-                                cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
-                                cp.N, m, repr(float(g))])
+                for v, cp, m, g, o in zip(values, c["points"], c["method"], c["growth"],
+                                          c["out"]):
+                    row = [Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
+                           cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
+                           cp.N, m, repr(float(g))]
+                    if both:
+                        first = _first_family(cp, o)
+                        row += ["" if o["value"] is None else repr(o["value"]),
+                                o["kind"] or "", first]
+                    w.writerow(row)
+        series = {}
+        for c in curves:
+            label = f"{Path(c['scene']).stem} ({c['drag']})"
+            series[label + (", in-plane" if both else "")] = (
+                values, [cp.value for cp in c["points"]], [cp.kind for cp in c["points"]])
+            if both:
+                ok = [o["value"] is not None for o in c["out"]]
+                series[label + ", out-of-plane"] = (
+                    values[ok], [o["value"] for o in c["out"] if o["value"] is not None],
+                    [o["kind"] for o in c["out"] if o["value"] is not None])
         plot = plot_boundary(
-            {f"{Path(c['scene']).stem} ({c['drag']})":
-             (values, [cp.value for cp in c["points"]], [cp.kind for cp in c["points"]])
-             for c in curves},
-            out / "boundary.png", xlabel=args.second, ylabel=f"{param} critical ({UNITS[param]})",
-            title="critical load (first loss of stability of the planar equilibrium)")
+            series, out / "boundary.png", xlabel=args.second,
+            ylabel=f"{param} critical ({UNITS[param]})",
+            title="critical load (first loss of stability of the planar equilibrium)"
+                  + ("; the lower curve comes first" if both else ""))
         outputs += [str(path), str(plot)]
 
     def keys(c):
         pts = c["points"]
-        return {"critical": [cp.value for cp in pts], "kind": [cp.kind for cp in pts],
-                "frequency": [cp.frequency for cp in pts],
-                "error_estimate": [cp.error_estimate for cp in pts], "N": [cp.N for cp in pts],
-                "method": c["method"]}
+        d = {"critical": [cp.value for cp in pts], "kind": [cp.kind for cp in pts],
+             "frequency": [cp.frequency for cp in pts],
+             "error_estimate": [cp.error_estimate for cp in pts], "N": [cp.N for cp in pts],
+             "method": c["method"]}
+        if both:
+            d["out_of_plane"] = c["out"]
+            d["first_family"] = [_first_family(cp, o) for cp, o in zip(pts, c["out"])]
+            d["first"] = [min(cp.value, o["value"]) if o["value"] is not None else cp.value
+                          for cp, o in zip(pts, c["out"])]
+        return d
 
     result = {"param": param, "units": UNITS[param], "second": args.second,
               "values": [float(v) for v in values], **keys(main)}
@@ -230,4 +282,7 @@ def register(subparsers, common) -> None:
     s.add_argument("--values", default="0.5:0.98:20", help="a:b:n or a comma-separated list")
     s.add_argument("--also", action="append", metavar="SCENE",
                    help="another scene on the same CSV and plot (repeatable)")
+    s.add_argument("--family", choices=["in-plane", "both"], default="in-plane",
+                   help="in-plane perturbations only (default), or also the out-of-plane "
+                        "family (about 6 s more per value)")
     s.set_defaults(func=cmd_boundary)
