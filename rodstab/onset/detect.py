@@ -422,14 +422,17 @@ def _classify(scene, probes, lo, hi):
 
 def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, dt: float,
                rho_inf: float, factor_up: float = 1.2, step: float = 0.03, stages: int = 8,
-               stage_time: float | None = None, amp_tol: float = 0.02) -> Hysteresis:
+               stage_time: float | None = None, amp_tol: float = 0.02,
+               refine: int = 0) -> Hysteresis:
     """Sweep the load down from a large-amplitude state and see where the motion dies.
 
     The rod starts at ``factor_up`` x ``high`` (loads applied at t = 0 to the rest state of a
     stable load when no rest state exists, as the simulator does), runs one stage, and each next
     stage starts from the previous final state with the load lowered by ``step`` (relative to
     ``lo``).  The motion persists at a stage when the peak-to-peak of x over its last third
-    exceeds ``amp_tol`` L.
+    exceeds ``amp_tol`` L.  With ``refine`` > 0, once the motion dies the sweep goes back to the
+    last state that still moved and descends again in steps five times smaller, ``refine``
+    times: the end of the bistable window is then bracketed to ``step`` / 5**refine of ``lo``.
     """
     t0 = time.perf_counter()
     key = load_key(param)
@@ -438,11 +441,9 @@ def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, 
     spec = RecordSpec(every=max(1, int(round(0.02 / dt))), shear_midspan=False,
                       positions_at=(0.5 * L,), closure=False)
     values = [factor_up * high] + [lo * (1.0 + step * (1 - j)) for j in range(stages - 1)]
-    state = None
-    persists, amps, dies = [], [], None
-    for k, value in enumerate(values):
+
+    def stage(value, state, t_stage):
         sc = scene.with_values(**{key: float(value)})
-        t_stage = stage_time if k else 2 * stage_time
         try:
             traj = simulate(sc, t_end=t_stage, dt=dt, nodes=nodes, rho_inf=rho_inf, record=spec,
                             initial=state, planar=True)
@@ -451,14 +452,33 @@ def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, 
             traj = simulate(sc, t_end=t_stage, dt=0.5 * dt, nodes=nodes, rho_inf=rho_inf,
                             record=replace(spec, every=2 * spec.every), initial=state, planar=True)
         x = _mid_x(traj)
-        amp = float(np.ptp(x[-max(3, x.size // 3):]) / L)
+        return float(np.ptp(x[-max(3, x.size // 3):]) / L), traj.state
+
+    state = None
+    persists, amps, dies = [], [], None
+    for k, value in enumerate(values):
+        amp, new_state = stage(value, state, stage_time if k else 2 * stage_time)
         amps.append(amp)
         if amp > amp_tol:
             persists.append(float(value))
         else:
             dies = float(value)
             break
-        state = traj.state
+        state = new_state
+    fine = step
+    for _ in range(refine if dies is not None and state is not None else 0):
+        # back to the last moving state, down again in smaller steps until it dies again
+        fine /= 5.0
+        top = min(persists)
+        for j in range(1, 5):
+            value = top - j * fine * lo
+            amp, new_state = stage(value, state, stage_time)
+            amps.append(amp)
+            if amp <= amp_tol:
+                dies = float(value)
+                break
+            persists.append(float(value))
+            state = new_state
     loop = bool(persists and min(persists) < lo)
     return Hysteresis(persists=tuple(persists), amplitudes=tuple(amps), dies=dies, loop=loop,
                       runtime_s=time.perf_counter() - t0)

@@ -35,10 +35,10 @@ def _onset_case(end_to_end, drag, nodes, guess, rel_tol):
             "failures": sum(p.failure is not None for p in o.probes)}
 
 
-def _hysteresis_case(end_to_end, drag, nodes, lo, hi):
+def _hysteresis_case(end_to_end, drag, nodes, lo, hi, stages=6, refine=0):
     sc = paper_scene(end_to_end, 0.0, drag)
     h = sweep_down(sc, "follower_density", hi, lo, nodes=nodes, dt=0.01, rho_inf=0.5,
-                   stages=6)
+                   stages=stages, refine=refine)
     return {"end_to_end": end_to_end, "drag": drag, "persists": h.persists, "dies": h.dies,
             "loop": h.loop, "amplitudes": h.amplitudes, "runtime_s": h.runtime_s}
 
@@ -93,12 +93,14 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                f"runtime_{grids[1]}_s", "probes_newton_failed"], rows)
     write_csv(out / "boundary_spectral.csv", ["L_ee_over_L"] + [f"F_cr_{d}" for d in curves],
               list(zip(curve_x, *curves.values())))
-    # hysteresis at L_ee/L = 0.9
+    # hysteresis at L_ee/L = 0.9; the full run lowers the load (3 % steps) until the beating
+    # dies, then brackets the lower end of the bistable window to 0.12 % of the fold
+    stages, refine = (6, 0) if quick else (30, 2)
     hcases = [(0.9, "stokes", grids[0], by[(0.9, "stokes", grids[0])]["lo"],
-               by[(0.9, "stokes", grids[0])]["hi"])]
+               by[(0.9, "stokes", grids[0])]["hi"], stages, refine)]
     if not quick:
         hcases.append((0.9, "morrison", grids[0], by[(0.9, "morrison", grids[0])]["lo"],
-                       by[(0.9, "morrison", grids[0])]["hi"]))
+                       by[(0.9, "morrison", grids[0])]["hi"], stages, refine))
     hyst = run_many(_hysteresis_case, hcases, workers)
     write_csv(out / "hysteresis.csv", ["L_ee_over_L", "drag", "beating_persists_at", "dies_at",
                                        "loop", "runtime_s"],
@@ -140,7 +142,9 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               f"{100 * worst_fine:.3f} % at {grids[1]} nodes alone", "reference",
               "confirmed" if worst < 5e-3 else "refuted").as_dict(),
         Claim("Hysteresis at L_ee/L = 0.9 (Stokes)", "not discussed",
-              f"beating persists down to {min(h0['persists']):.3f} N/m, dies at {h0['dies']}"
+              f"beating persists down to {min(h0['persists']):.3f} N/m, "
+              + (f"dies at {h0['dies']:.3f} N/m" if h0["dies"] is not None else
+                 "not seen to die (lower the load further)")
               if h0["persists"] else "no beating state found", "-",
               "new" if h0["loop"] else "not checked",
               "bistable window below the fold: the onset is subcritical").as_dict(),
