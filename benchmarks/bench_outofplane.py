@@ -3,8 +3,9 @@
 The paper's rod (Table 1, Stokes), clamped-clamped, at L_ee/L = 0.5 (out-of-plane drift first),
 0.7 (drift first, 0.27 N/m below the fold) and 0.9 (in-plane fold first).  For each N the first
 loss is located at N itself (``N_refine = N``), so the time is that of one search; the error is
-against the same search at N = 72.  The load sweep uses max_step = 2 (dimensionless F L^3/EI):
-with the default 8 the out-of-plane sweep fails near the fold at 0.7 and reports the fold.
+against the same search at N = 72.  The load sweep uses max_step = 2 (dimensionless F L^3/EI),
+as the regimes3d study does; the default 8 finds the same points (the search tests the last
+stretch below a fold by arclength continuation).
 
     python benchmarks/bench_outofplane.py [--quick]
 
