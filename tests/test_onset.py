@@ -109,3 +109,20 @@ def test_beating_and_rest_coexist_below_the_fold():
                    stages=6, stage_time=20.0)
     assert h.loop and min(h.persists) == pytest.approx(0.91 * fold, rel=1e-9)
     assert min(h.amplitudes[:-1]) > 0.3          # peak-to-peak of the mid-span, in L
+
+
+def test_fold_seen_through_undamped_oscillations_is_a_fold():
+    """Morrison drag leaves the rest state's oscillations undamped at linear order, so below
+    the fold the fits find ~10 rad/s modes; the departing probe turns at 0.72 rad/s.  Recorded
+    probes of the paper rod, L_ee/L = 0.6, 128 nodes (the spectral fold is 12.5377 N/m)."""
+    from rodstab.onset.detect import Probe, _classify
+    sc = load_scene(SCENES / "prestressed_morrison.toml").with_values(
+        **{"prestress.end_to_end": 0.6})
+    rec = [(12.1737, False, -0.011398, 3.88515), (12.3620, False, -0.002807, 10.10563),
+           (12.5267, False, -0.001001, 9.90950), (12.5385, False, -0.001659, 9.88392),
+           (12.5502, True, 0.101624, 0.72487), (12.9267, True, np.nan, np.nan)]
+    probes = [Probe(value=v, start=0.0, unstable=u, departed=u, growth_rate=g, frequency=f,
+                    excursion=0.3 if u else 1e-4, runtime_s=1.0, failure=None)
+              for v, u, g, f in rec]
+    kind, value, _, _ = _classify(sc, probes, 12.5385, 12.5502)
+    assert kind == "fold" and value == pytest.approx(0.5 * (12.5385 + 12.5502))

@@ -392,8 +392,15 @@ def _classify(scene, probes, lo, hi):
     undamped = scene.drag.law == "none" and scene.rod.mass_per_length > 0
     T = _time_scale(scene)
     real = not np.isfinite(ref) or ref < 0.2 / T
+    # a Hopf or flutter pair keeps its frequency across the onset; a departing probe whose
+    # leading exponent turns four times slower than the least-damped mode below the onset is a
+    # real crossing seen through other motion (Morrison drag leaves the rest state's
+    # oscillations undamped at linear order, and they fill the stable side's fits)
+    departed = any(p.departed for p in unstable)
+    if departed and np.isfinite(f_u) and np.isfinite(f_s) and f_u < 0.25 * f_s:
+        real = True
     extrap = None
-    if real and any(p.departed for p in unstable):
+    if real and departed:
         kind = "fold"
         value = 0.5 * (lo + hi)
         reals = [p for p in stable[:4] if np.isfinite(p.growth_rate) and p.frequency < 0.2 / T]

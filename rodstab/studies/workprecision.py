@@ -3,9 +3,9 @@
 * Spectral N: the fold F_cr at L_ee/L = 0.9 (`critical_load`) for N = 32..56 against N = 64.
 * Simulator grid: the end of the simulator's own static branch (the fold its time runs see; the
   onset detector agrees with it to its bracket) for 16..128 nodes against the Chebyshev value.
-* Simulator grid and time step: the beating frequency at |F| = 15 N/m, L_ee/L = 0.9, Stokes,
-  against the finest run (nodes 64 and dt = 0.0025 for the grid sweep at dt 0.0025 ... the
-  reference is the finest of each sweep).
+* Simulator grid and time step: the beating frequency (fundamental of the shape cycle) at
+  |F| = 15 N/m, L_ee/L = 0.9, Stokes, against the finest run of each sweep (grid at
+  dt = 0.005 s; time step at 32 nodes).
 """
 from __future__ import annotations
 
@@ -14,10 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import dominant_frequency
 from ..sim import RecordSpec, simulate
 from ..sim.static import static_branch_end
-from .common import Claim, paper_scene, run_many, write_csv
+from .common import Claim, beat_modes, paper_scene, run_many, write_csv
 
 NAME = "workprecision"
 
@@ -30,11 +29,17 @@ def static_fold(nodes: int, lo: float = 10.0, hi: float = 14.0, bisections: int 
 
 
 def _beat(nodes, dt, t_end):
+    """Beating frequency (Hz) at 15 N/m, L_ee/L = 0.9, Stokes: the fundamental of the shape
+    cycle over the second half (`common.beat_modes`; the mid-span shear force's strongest line
+    can be a harmonic), and the run time."""
+    from types import SimpleNamespace
     sc = paper_scene(0.9, 15.0, "stokes")
-    spec = RecordSpec(every=max(1, int(round(0.01 / dt))), closure=False)
+    s_pts = tuple(np.linspace(0.0, sc.rod.length, 33))
+    spec = RecordSpec(every=max(1, int(round(0.01 / dt))), closure=False, shear_midspan=False,
+                      positions_at=s_pts)
     tr = simulate(sc, t_end=t_end, dt=dt, nodes=nodes, record=spec)
-    h = tr.t.size // 2
-    return dominant_frequency(tr.t[h:], tr.records["shear_midspan"][h:]), tr.runtime_s
+    bm = beat_modes(SimpleNamespace(t=tr.t, x=tr.records["positions"], steady_from=None))
+    return bm["frequency_hz"], tr.runtime_s
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
