@@ -110,7 +110,7 @@ def jump_numerics(quick: bool) -> dict:
         return {"nodes": 32, "dt": 0.005, "t_end": 40.0,
                 "loads": {0.9: (28.0, 32.0, 33.0, 34.0, 36.0),
                           0.95: (20.0, 26.0, 29.0)}}
-    return {"nodes": 64, "dt": 0.0025, "t_end": 60.0,
+    return {"nodes": 128, "dt": 0.0025, "t_end": 60.0,
             "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
                       0.95: (16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 34.0)}}
 
@@ -120,7 +120,7 @@ def morrison_numerics(quick: bool) -> dict:
     ks = (2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0)
     if quick:
         return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9, 0.7), "k": ks}
-    return {"nodes": 64, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
+    return {"nodes": 128, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
 
 
 def _row(r) -> dict:
