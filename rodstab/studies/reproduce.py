@@ -80,9 +80,14 @@ def _jsonable(x):
 def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> Path:
     lines = ["# rodstab reproduction of Fatehiboroujeni, Gopinath & Goyal (IDETC 2018)", "",
              f"Mode: {'quick (reduced resolution)' if quick else 'full'}; total run time "
-             f"{runtime:.0f} s.", "",
-             "| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
-             "|---|---|---|---|---|---|---|"]
+             f"{runtime:.0f} s.", ""]
+    if quick:
+        lines += ["Quick numbers are not converged: the beating runs use 32 nodes and dt = 0.01 s, "
+                  "on which the Stokes beating at L_ee/L = 0.9 settles on a cycle of the coarse "
+                  "numerics (1.10 Hz at 15 N/m, against 1.37 Hz from 96 nodes at dt = 0.005 s "
+                  "up); the full run (`rodstab reproduce`) uses 128 nodes and dt = 0.005 s.", ""]
+    lines += ["| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
+              "|---|---|---|---|---|---|---|"]
     esc = lambda s: str(s).replace("|", "/").replace("\n", " ")
     for name, r in results.items():
         for c in r["claims"]:
