@@ -161,3 +161,19 @@ def test_chord_rotation_states():
     assert abs(m["turns"]) < 0.1
     m = chord_rotation(t, pin, np.tile([0.0, 0.0, 1.0], (t.size, 1)))         # at rest
     assert m["state"] == "static"
+
+
+def test_first_jump_is_the_largest_neighbour_ratio_below_the_scan():
+    from rodstab.studies.frequency import first_jumps
+
+    def row(F, f, drag="stokes", e=0.9, mode=1):
+        return {"end_to_end": e, "drag": drag, "F": F, "frequency_hz": f,
+                "modes": {"dominant_mode": mode}}
+    rows = [row(12, 0.83), row(13, 0.95), row(14, 1.04), row(15, 1.37), row(16, 1.47),
+            row(30, 2.1), row(32, 4.4, mode=2),          # above `below`: the second limit
+            row(13, 0.5, "morrison"), row(15, 1.5, "morrison"),
+            row(12, 1.0, e=0.7), row(13, 1.1, e=0.7)]     # no jump above 1.25 at 0.7
+    j = first_jumps(rows)
+    assert set(j) == {0.9}
+    assert (j[0.9]["F_below"], j[0.9]["F_above"]) == (14, 15)
+    assert j[0.9]["ratio"] == pytest.approx(1.37 / 1.04, rel=1e-12)

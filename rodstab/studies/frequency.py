@@ -99,6 +99,26 @@ def continued_beat(end_to_end: float, F_from: float, F_to: float, nodes: int, dt
             "energy": bm["energy"][:2], "failure": None, "runtime_s": time.perf_counter() - t0}
 
 
+def first_jumps(rows, below: float = 28.0) -> dict:
+    """Per slack (Stokes), the largest ratio of the fundamentals of neighbouring loads of the
+    shared grid below ``below`` N/m (where the dedicated jump scan starts), when above 1.25:
+    ``F_below``, ``F_above``, ``f_below``, ``f_above``, ``ratio``, ``mode_below``, ``mode_above``.
+    """
+    out = {}
+    for e in sorted({w["end_to_end"] for w in rows}):
+        pts = sorted((w["F"], w["frequency_hz"], w["modes"]["dominant_mode"]) for w in rows
+                     if w["end_to_end"] == e and w["drag"] == "stokes" and w["frequency_hz"]
+                     and w["F"] < below)
+        best = None
+        for (Fa, fa, ma), (Fb, fb, mb) in zip(pts, pts[1:]):
+            if best is None or fb / fa > best["ratio"]:
+                best = {"F_below": Fa, "F_above": Fb, "f_below": fa, "f_above": fb,
+                        "ratio": fb / fa, "mode_below": ma, "mode_above": mb}
+        if best is not None and best["ratio"] > 1.25:
+            out[e] = best
+    return out
+
+
 def jump_numerics(quick: bool) -> dict:
     """Grid, step, length and loads of the Stokes second-critical-limit scan.
 
@@ -315,6 +335,21 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                             "the slack curves cross near 2 F_cr and part again above it: the "
                             "spread is smallest at the crossing, not in the limit F >> F_cr"
                             ).as_dict())
+    first = first_jumps(rows)
+    if first:
+        claims.append(Claim(
+            "Stokes: a first jump soon past the fold, within mode 1 (a slow beating branch from "
+            "the fold ends; not in the paper's text, which may mean it by its second limit)",
+            "frequency 'undergoes a sudden increase' (Fig. 5a); the slack ordering of the "
+            "frequencies changes at 18 N/m",
+            "; ".join(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
+                      f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
+                      f"mode {j['mode_below']} -> {j['mode_above']}"
+                      for e, j in sorted(first.items(), reverse=True))
+            + f" ({num['nodes']} nodes, dt {num['dt']:g} s)", "-",
+            "new", "the largest ratio of neighbouring loads' fundamentals below the dedicated "
+            "jump scan, Stokes, shared load grid; Morrison's largest is "
+            + (f"x{morr_jump:.2f}" if morr_jump else "-")).as_dict())
     if jumps:
         parts, notes = [], []
         for e, j in jumps.items():
