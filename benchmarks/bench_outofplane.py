@@ -10,11 +10,12 @@ stretch below a fold by arclength continuation).
     python benchmarks/bench_outofplane.py [--quick]
 
 Times: wall clock (time.perf_counter) and process CPU (time.process_time), one BLAS thread.
-Run time: ``--quick`` (0.5 and 0.9, N = 32, 40) 3.2 min wall / 1.8 min CPU, most of it the two
-N = 72 references; the full script about three times that.  Measured (--quick): 0.5 drift
-7.1991354583 (N = 72), error 9.0e-8 at N = 40 (9 s), N = 32 fails (no trusted eigenvalue:
-L_ee/L = 0.5 needs N >= 40); 0.9 fold 11.1832530490, errors 2.5e-9 (N = 32, 11 s) and 7.8e-11
-(N = 40, 18 s).
+Run time: ``--quick`` (0.5 and 0.9, N = 32, 40) about 3 min wall, most of it the two N = 72
+references; the full script 4.4 min.  Measured (full; error against N = 72, wall s):
+0.5 drift 7.1991354583: N = 40 9.0e-8 (10 s), N = 56 1.8e-11 (20 s); 0.7 drift 11.8153612840:
+N = 40 1.4e-8 (11 s), N = 56 4.8e-12 (28 s); 0.9 fold 11.1832530490: N = 32 2.5e-9 (5 s),
+N = 40 7.8e-11 (10 s), N = 56 3.7e-13 (26 s).  N <= 32 finds no trusted out-of-plane
+eigenvalue at 0.5 and 0.7 and says so (raise numerics.chebyshev_points).
 """
 from __future__ import annotations
 
