@@ -83,9 +83,10 @@ def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> 
              f"{runtime:.0f} s.", ""]
     if quick:
         lines += ["Quick numbers are not converged: the beating runs use 32 nodes and dt = 0.01 s, "
-                  "on which the Stokes beating at L_ee/L = 0.9 settles on a cycle of the coarse "
-                  "numerics (1.10 Hz at 15 N/m, against 1.37 Hz from 96 nodes at dt = 0.005 s "
-                  "up); the full run (`rodstab reproduce`) uses 128 nodes and dt = 0.005 s.", ""]
+                  "on which the slow Stokes beating branch born at the fold reaches further in "
+                  "load (at L_ee/L = 0.9 it still holds at 15 N/m, 1.10 Hz, where from 96 nodes "
+                  "at dt = 0.005 s up the rod beats at 1.37 Hz); the full run "
+                  "(`rodstab reproduce`) uses 128 nodes and dt = 0.005 s.", ""]
     lines += ["| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
               "|---|---|---|---|---|---|---|"]
     esc = lambda s: str(s).replace("|", "/").replace("\n", " ")
