@@ -155,20 +155,16 @@ def _out_of_plane_of(curve: dict, second: str, values: np.ndarray, N) -> list:
     """The out-of-plane first loss (`critical_load_out_of_plane`) at each value of the second
     parameter, searched up to the in-plane critical load (and below its fold); None where the
     out-of-plane family does not cross first (the reason is kept)."""
-    from .outofplane import critical_load_out_of_plane
+    from .outofplane import out_of_plane_before
     scene = load_scene(curve["scene"])
     out = []
     for v, ip in zip(values, curve["points"]):
         sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
-        try:
-            cp = critical_load_out_of_plane(
-                sc, curve["param"], N=N or ip.N_coarse, load_max=1.001 * ip.dimensionless,
-                fold_at=ip.value if ip.kind == "fold" else None)
-            out.append({"value": cp.value, "kind": cp.kind, "frequency": cp.frequency,
-                        "error_estimate": cp.error_estimate, "reason": ""})
-        except ConvergenceError as exc:
-            out.append({"value": None, "kind": None, "frequency": None,
-                        "error_estimate": None, "reason": str(exc)})
+        cp, reason = out_of_plane_before(sc, ip, N=N or ip.N_coarse)
+        out.append({"value": cp.value, "kind": cp.kind, "frequency": cp.frequency,
+                    "error_estimate": cp.error_estimate, "reason": ""} if cp is not None else
+                   {"value": None, "kind": None, "frequency": None, "error_estimate": None,
+                    "reason": reason})
     return out
 
 

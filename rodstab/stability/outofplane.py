@@ -581,15 +581,15 @@ def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 
 def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: float):
     """Step the load from p until an out-of-plane eigenvalue is unstable at both resolutions.
 
-    Returns (p_stable, p_unstable) or (p_last, None) with a reason when the planar branch ends
-    (fold) or load_max is passed first.
+    Returns (p_stable, p_unstable, reason, at_fold): p_unstable is None, with a reason, when
+    load_max is passed first or the planar branch ends (a fold: ``at_fold``).
     """
     g, _, _ = tracker.growth(p)
     if _unstable(g):
-        return None, p, "unstable out of plane at the start of the sweep"
+        return None, p, "unstable out of plane at the start of the sweep", False
     while True:
         if p >= load_max:
-            return p, None, f"stable out of plane up to {load_max * tracker.lo.scale:.6g}"
+            return p, None, f"stable out of plane up to {load_max * tracker.lo.scale:.6g}", False
         # the last step ends on load_max itself, so that the whole range is tested
         p_new = min(p + h, load_max)
         try:
@@ -599,9 +599,9 @@ def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: 
                 h *= 0.25
                 continue
             return p, None, (f"the planar branch ends (fold) near {p * tracker.lo.scale:.6g} "
-                             f"before any out-of-plane loss")
+                             f"before any out-of-plane loss"), True
         if _unstable(g_new):
-            return p, p_new, ""
+            return p, p_new, "", False
         p, h = p_new, min(1.25 * h, max_step)
 
 
@@ -624,8 +624,8 @@ def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
     param = tracker.lo.param
     scene = tracker.scene
     base_lo, base_hi = tracker.lo.state(p_from), tracker.hi.state(p_from)
-    p_prev, g_prev = p_from, tracker.growth(p_from)[0]
-    if _unstable(g_prev):
+    p_prev = p_from
+    if _unstable(tracker.growth(p_from)[0]):
         return None
     for gap in NEAR_FOLD_GAPS:
         p = p_fold * (1.0 - gap)
@@ -634,10 +634,9 @@ def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
         base_lo = continuation(scene, param, p * scale, base_lo)
         base_hi = continuation(scene, param, p * scale, base_hi)
         tracker.lo.cache[p], tracker.hi.cache[p] = base_lo, base_hi
-        g = tracker.growth(p)[0]
-        if _unstable(g):
+        if _unstable(tracker.growth(p)[0]):
             return _locate_out(tracker, p_prev, p)
-        p_prev, g_prev = p, g
+        p_prev = p
     return None
 
 
@@ -672,12 +671,12 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
     N_refine = N + 16 if N_refine is None else N_refine
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
     tracker = _OutTracker(scene0, param, N, default_refinement(N), drift_tol)
-    p_a, p_b, reason = _sweep(tracker, 0.0, step, max_step, load_max)
+    p_a, p_b, reason, at_fold = _sweep(tracker, 0.0, step, max_step, load_max)
     scale = tracker.lo.scale
-    if p_b is None and p_a is not None and fold_at is None and "(fold)" in reason:
+    if at_fold and fold_at is None:
         ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine)
         fold_at = ip.value if ip.kind == "fold" else None
-    if p_b is None and p_a is not None and fold_at is not None:
+    if at_fold and fold_at is not None:
         near = _near_fold(tracker, p_a, fold_at / scale)
         if near is not None:
             fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine),
@@ -722,6 +721,25 @@ def _point(param, found, fine, N, N_refine, scale, t0) -> CriticalPoint3D:
                            residual=float(found["residual"]), mode=found["mode"])
 
 
+def out_of_plane_before(scene: Scene, inplane: bifurcation.CriticalPoint, *,
+                        N: int | None = None, N_refine: int | None = None,
+                        load_max: float = 2000.0, **kwargs):
+    """The out-of-plane first loss of the planar branch, searched up to just past the in-plane
+    critical point ``inplane`` (and through the last stretch below it when it is a fold).
+
+    Returns (`CriticalPoint3D`, "") or (None, the reason no out-of-plane loss was found).
+    ``kwargs`` as in `critical_load_out_of_plane`.
+    """
+    try:
+        cp = critical_load_out_of_plane(
+            scene, inplane.param, N=N, N_refine=N_refine,
+            load_max=min(load_max, 1.001 * inplane.dimensionless),
+            fold_at=inplane.value if inplane.kind == "fold" else None, **kwargs)
+        return cp, ""
+    except ConvergenceError as exc:
+        return None, str(exc)
+
+
 def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = None,
                      N_refine: int | None = None, **kwargs) -> CriticalPoint3D:
     """First loss of stability over both families (in-plane and out-of-plane).
@@ -748,16 +766,7 @@ def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = 
     param = bifurcation.default_param(scene) if param is None else param
     N = scene.numerics.chebyshev_points if N is None else N
     ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine, **kwargs)
-    load_max = kwargs.get("load_max", 2000.0)
-    rest = {k: v for k, v in kwargs.items() if k != "load_max"}
-    try:
-        oop = critical_load_out_of_plane(scene, param, N=N, N_refine=N_refine,
-                                         load_max=min(load_max, 1.001 * ip.dimensionless),
-                                         fold_at=ip.value if ip.kind == "fold" else None,
-                                         **rest)
-        reason = ""
-    except ConvergenceError as exc:
-        oop, reason = None, str(exc)
+    oop, reason = out_of_plane_before(scene, ip, N=N, N_refine=N_refine, **kwargs)
     ip_json = {"family": "in-plane", "value": ip.value, "kind": ip.kind,
                "frequency": ip.frequency}
     if oop is not None and oop.value < ip.value:

@@ -99,6 +99,14 @@ def continued_beat(end_to_end: float, F_from: float, F_to: float, nodes: int, dt
             "energy": bm["energy"][:2], "failure": None, "runtime_s": time.perf_counter() - t0}
 
 
+def largest_step(freqs) -> tuple[float, int] | None:
+    """(largest ratio freqs[i + 1] / freqs[i], its i) over a sequence in load order; None for
+    fewer than two values."""
+    if len(freqs) < 2:
+        return None
+    return max((b / a, i) for i, (a, b) in enumerate(zip(freqs[:-1], freqs[1:])))
+
+
 def first_jumps(rows, below: float = 28.0) -> dict:
     """Per slack (Stokes), the largest ratio of the fundamentals of neighbouring loads of the
     shared grid below ``below`` N/m (where the dedicated jump scan starts), when above 1.25:
@@ -109,13 +117,11 @@ def first_jumps(rows, below: float = 28.0) -> dict:
         pts = sorted((w["F"], w["frequency_hz"], w["modes"]["dominant_mode"]) for w in rows
                      if w["end_to_end"] == e and w["drag"] == "stokes" and w["frequency_hz"]
                      and w["F"] < below)
-        best = None
-        for (Fa, fa, ma), (Fb, fb, mb) in zip(pts, pts[1:]):
-            if best is None or fb / fa > best["ratio"]:
-                best = {"F_below": Fa, "F_above": Fb, "f_below": fa, "f_above": fb,
-                        "ratio": fb / fa, "mode_below": ma, "mode_above": mb}
-        if best is not None and best["ratio"] > 1.25:
-            out[e] = best
+        step = largest_step([f for _, f, _ in pts])
+        if step is not None and step[0] > 1.25:
+            (Fa, fa, ma), (Fb, fb, mb) = pts[step[1]], pts[step[1] + 1]
+            out[e] = {"F_below": Fa, "F_above": Fb, "f_below": fa, "f_above": fb,
+                      "ratio": step[0], "mode_below": ma, "mode_above": mb}
     return out
 
 
@@ -224,7 +230,9 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     for e in fits:
         fs = [w["frequency_hz"] for w in sorted(mrows, key=lambda w: w["F"])
               if w["end_to_end"] == e and w["frequency_hz"]]
-        ratios += [b / a_ for a_, b in zip(fs[:-1], fs[1:])]
+        step = largest_step(fs)
+        if step is not None:
+            ratios.append(step[0])
     morr_jump = max(ratios) if ratios else None
 
     # Stokes second critical limit on the dedicated scan
@@ -232,9 +240,9 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     for e in jn["loads"]:
         pts = sorted((w for w in jrows if w["end_to_end"] == e and w["modes"]["frequency_hz"]),
                      key=lambda w: w["F"])
-        if len(pts) >= 2:
-            q, i = max((pts[i + 1]["modes"]["frequency_hz"] / pts[i]["modes"]["frequency_hz"], i)
-                       for i in range(len(pts) - 1))
+        step = largest_step([w["modes"]["frequency_hz"] for w in pts])
+        if step is not None:
+            q, i = step
             lo, hi = pts[i], pts[i + 1]
             jumps[e] = {"ratio": q, "F_below": lo["F"], "F_above": hi["F"],
                         "f_below": lo["modes"]["frequency_hz"],
