@@ -39,48 +39,49 @@ def _write_outputs(out: Path, name: str, traj, summary: dict, scene: Scene) -> l
 
 
 def cmd_simulate(args) -> dict:
+    from .accuracy import checked_simulate, default_dt
     from .analysis import summary
-    from .sim import RecordSpec, simulate
-    scene = with_numerics(load_scene(args.scene), t_end=args.t_end, dt=args.dt, nodes=args.nodes)
+    from .sim import RecordSpec
+    scene = with_numerics(load_scene(args.scene), t_end=args.t_end, dt=args.dt, nodes=args.nodes,
+                          rtol=args.rtol)
     num = scene.numerics
     n_shapes = 10
     # ten shapes over the last ~second of the run (one beat at the paper's frequencies)
     span = min(num.t_end, 1.0)
     shapes = tuple(num.t_end - span + span * k / n_shapes for k in range(1, n_shapes + 1))
     # sample at 200 Hz or every step: the shear force carries harmonics far above the beat
-    every = max(1, int(round(0.005 / num.dt)))
+    dt = num.dt or default_dt(scene)
+    every = max(1, int(round(0.005 / dt)))
     spec = RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,), shapes_at=shapes)
     name = Path(args.scene).stem
     checkpoint = None
     if args.checkpoint_every is not None:
         checkpoint = Path(args.out or ".") / f"{name}.checkpoint.npz"
+    options = dict(progress=not args.json and sys.stderr.isatty(), contact=args.contact,
+                   checkpoint_every=args.checkpoint_every, checkpoint_path=checkpoint,
+                   resume_from=args.resume)
     try:
-        traj = simulate(scene, record=spec, progress=not args.json and sys.stderr.isatty(),
-                        contact=args.contact, checkpoint_every=args.checkpoint_every,
-                        checkpoint_path=checkpoint, resume_from=args.resume)
+        run = checked_simulate(scene, spec, **options)
     except ConvergenceError as exc:
         if args.out and exc.partial is not None:
             _write_outputs(Path(args.out), name + "_partial", exc.partial, summary(exc.partial), scene)
         raise
-    result = summary(traj)
+    result = run.summary
     if args.out:
-        result["outputs"] = _write_outputs(Path(args.out), name, traj, result, scene)
+        result["outputs"] = _write_outputs(Path(args.out), name, run.trajectory, result, scene)
     return result
 
 
 def cmd_static(args) -> dict:
-    from .sim import static_state
-    scene = with_numerics(load_scene(args.scene), nodes=args.nodes)
-    st = static_state(scene)
-    result = {"compression": st.compression, "max_deflection": st.max_deflection,
-              "runtime_s": st.runtime_s, "newton_iterations": st.iterations,
-              "residual": st.residual, "nodes": scene.numerics.nodes}
+    from .accuracy import rest_state
+    scene = with_numerics(load_scene(args.scene), nodes=args.nodes, rtol=args.rtol)
+    st = rest_state(scene)
+    result = st.to_json()
     if args.out:
         from . import plots
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(out / "static.npz", s=st.s, f=st.f, kappa=st.kappa, theta=st.theta,
-                            x=st.x, z=st.z)
+        np.savez_compressed(out / "static.npz", s=st.s, x=st.x, z=st.z, theta=st.theta, f3=st.f3)
         result["outputs"] = [str(out / "static.npz"),
                              str(plots.plot_static(st, out / "static.png", Path(args.scene).stem))]
     return result
@@ -91,22 +92,16 @@ def cmd_critical(args) -> dict:
         from .stability import critical_load
     except ImportError as exc:  # pragma: no cover - depends on the installed modules
         raise RodstabError(f"critical: the spectral module is not available ({exc})") from None
-    scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points)
+    scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points,
+                          rtol=args.rtol)
+    from .stability.outofplane import critical_load_3d, critical_load_out_of_plane
     if args.family == "in-plane":
-        cp = critical_load(scene, args.param)
-        d = {k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
-                                          "error_estimate", "runtime_s", "N")}
-        d["family"] = "in-plane"
+        d = {**critical_load(scene, args.param).to_json(), "family": "in-plane",
+             "state": "planar"}
+    elif args.family == "out-of-plane":
+        d = critical_load_out_of_plane(scene, args.param).to_json()
     else:
-        from .stability.outofplane import critical_load_3d, critical_load_out_of_plane
-        if args.family == "out-of-plane":
-            cp = critical_load_out_of_plane(scene, args.param)
-            d = cp.to_json() if hasattr(cp, "to_json") else {
-                k: getattr(cp, k) for k in ("param", "value", "units", "kind", "frequency",
-                                            "error_estimate", "runtime_s", "N")}
-            d["family"] = "out-of-plane"
-        else:
-            d = critical_load_3d(scene, args.param).to_json()
+        d = critical_load_3d(scene, args.param).to_json()
     return json.loads(json.dumps(d, default=_plain))
 
 
@@ -131,6 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--t-end", type=float, dest="t_end")
     s.add_argument("--dt", type=float)
     s.add_argument("--nodes", type=int)
+    s.add_argument("--rtol", type=float, help="relative tolerance of the summary numbers "
+                                              "(default 1e-2)")
     s.add_argument("--out", help="folder for NPZ, JSON and PNG outputs")
     s.add_argument("--contact", choices=["stop", "ignore"], default="stop",
                    help="stop when the rod reaches itself (default), or let it pass through")
@@ -141,13 +138,18 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_simulate)
 
     s = common(sub.add_parser("static", help="planar rest state of a scene"))
-    s.add_argument("--nodes", type=int)
+    s.add_argument("--nodes", type=int, help="the simulator's grid state at this many nodes "
+                                             "(default: the Chebyshev equilibrium)")
+    s.add_argument("--rtol", type=float, help="relative tolerance on the compression "
+                                              "(default 1e-6)")
     s.add_argument("--out")
     s.set_defaults(func=cmd_static)
 
     s = common(sub.add_parser("critical", help="critical follower load from the spectrum"))
     s.add_argument("--param", choices=["follower_density", "tip_follower"])
     s.add_argument("--chebyshev-points", type=int, dest="chebyshev_points")
+    s.add_argument("--rtol", type=float, help="relative tolerance on the critical load "
+                                              "(default 1e-8)")
     s.add_argument("--family", choices=["both", "in-plane", "out-of-plane"], default="both",
                    help="perturbation family: the first loss over both (default), or one")
     s.set_defaults(func=cmd_critical)

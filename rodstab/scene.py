@@ -241,34 +241,70 @@ class Perturbation:
         _choice("perturbation.plane", self.plane, PLANES)
 
 
+#: Resolutions used where a scene leaves them to rodstab and the command has no accuracy
+#: control of its own (the starting point of the commands that do).
+DEFAULT_NODES = 64
+DEFAULT_DT = 0.01
+DEFAULT_CHEBYSHEV = 32
+
+
 @dataclass(frozen=True)
 class Numerics:
-    """How a scene is solved (not what): grids, time step, dissipation, Newton tolerances."""
+    """How a scene is solved (not what): accuracy, grids, time step, dissipation, Newton tolerances.
 
-    nodes: int = 64
-    dt: float = 0.01
+    ``nodes``, ``dt`` and ``chebyshev_points`` are ``None`` unless the scene (or the command line)
+    gives them: rodstab then chooses the resolution to meet ``rtol`` (each command has its own
+    default tolerance).  Given, they fix the numerics and the result says whether its own error
+    check passed.  `grid_nodes`, `time_step` and `chebyshev_degree` are the values used where no
+    accuracy control applies.
+    """
+
+    nodes: int | None = None
+    dt: float | None = None
     rho_inf: float = 0.5
     t_end: float = 60.0
-    chebyshev_points: int = 32
+    chebyshev_points: int | None = None
+    rtol: float | None = None
     newton_tol: float = 1e-10
     newton_max_iter: int = 25
 
     def __post_init__(self):
-        _integer("numerics.nodes", self.nodes, 4, MAX_NODES)
-        _number("numerics.dt", self.dt, low=0.0, low_open=True)
+        if self.nodes is not None:
+            _integer("numerics.nodes", self.nodes, 4, MAX_NODES)
+        if self.dt is not None:
+            _number("numerics.dt", self.dt, low=0.0, low_open=True)
         _number("numerics.rho_inf", self.rho_inf, low=0.0, high=1.0)
         _number("numerics.t_end", self.t_end, low=0.0)
-        _integer("numerics.chebyshev_points", self.chebyshev_points, 8, MAX_CHEBYSHEV)
+        if self.chebyshev_points is not None:
+            _integer("numerics.chebyshev_points", self.chebyshev_points, 8, MAX_CHEBYSHEV)
+        if self.rtol is not None:
+            _number("numerics.rtol", self.rtol, low=1e-13, high=0.5)
         _number("numerics.newton_tol", self.newton_tol, low=0.0, low_open=True)
         _integer("numerics.newton_max_iter", self.newton_max_iter, 1, MAX_NEWTON_ITER)
         # impossible combinations: a run that could never end, or one with no step at all
-        if self.t_end / self.dt > MAX_STEPS:
-            raise SceneError("numerics.dt", f"gives t_end / dt = {self.t_end / self.dt:.3g} steps; "
+        dt = self.time_step
+        if self.t_end / dt > MAX_STEPS:
+            raise SceneError("numerics.dt", f"gives t_end / dt = {self.t_end / dt:.3g} steps; "
                                             f"allowed at most {MAX_STEPS:.0e} (raise dt or lower "
                                             f"numerics.t_end)")
-        if 0.0 < self.t_end < self.dt:
+        if self.dt is not None and 0.0 < self.t_end < self.dt:
             raise SceneError("numerics.dt", f"must be <= numerics.t_end = {self.t_end:g} (or set "
                                             f"t_end = 0 for no time run), got {self.dt:g}")
+
+    @property
+    def grid_nodes(self) -> int:
+        """Simulator grid: ``nodes`` if given, else `DEFAULT_NODES`."""
+        return DEFAULT_NODES if self.nodes is None else self.nodes
+
+    @property
+    def time_step(self) -> float:
+        """Time step: ``dt`` if given, else `DEFAULT_DT`."""
+        return DEFAULT_DT if self.dt is None else self.dt
+
+    @property
+    def chebyshev_degree(self) -> int:
+        """Chebyshev degree: ``chebyshev_points`` if given, else `DEFAULT_CHEBYSHEV`."""
+        return DEFAULT_CHEBYSHEV if self.chebyshev_points is None else self.chebyshev_points
 
 
 @dataclass(frozen=True)

@@ -230,7 +230,7 @@ def test_cli_subprocess_one_line_errors(tmp_path):
 @pytest.mark.parametrize("argv, key", [
     (["static", "--nodes", "2"], "numerics.nodes"),
     (["simulate", "--dt", "-0.1"], "numerics.dt"),
-    (["simulate", "--t-end", "0.001"], "numerics.dt"),
+    (["simulate", "--t-end", "0.001", "--dt", "0.01"], "numerics.dt"),
     (["simulate", "--nodes", "10000000"], "numerics.nodes"),
 ])
 def test_cli_overrides_are_validated(argv, key):

@@ -284,8 +284,8 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
     param = default_param(scene) if param is None else param
     load_key(param)
     num = scene.numerics
-    nodes = nodes or num.nodes
-    dt = num.dt if dt is None else dt
+    nodes = nodes or num.grid_nodes
+    dt = num.time_step if dt is None else dt
     rho_inf = num.rho_inf if rho_inf is None else rho_inf
     T = _time_scale(scene)
     ramp_time = max(1.0 * T, 5.0 if scene.rod.mass_per_length > 0 else 0.0) if ramp_time is None \

@@ -36,14 +36,14 @@ def plot_trajectory(traj, path: str | Path, title: str = "") -> Path:
 
 
 def plot_static(state, path: str | Path, title: str = "") -> Path:
-    """Static shape and the tangential internal force f3 along s."""
+    """Static shape and the tangential internal force f3 along s (a `rodstab.accuracy.RestState`)."""
     plt = _plt()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
     ax1.plot(state.z, state.x)
     ax1.set_aspect("equal")
     ax1.set_xlabel("$R_3$ (m)")
     ax1.set_ylabel("$R_1$ (m)")
-    ax2.plot(state.s, state.f[:, 2])
+    ax2.plot(state.s, state.f3)
     ax2.set_xlabel("s (m)")
     ax2.set_ylabel("$f_3$ (N)")
     fig.suptitle(title)

@@ -29,7 +29,7 @@ from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_component
 from .closure import PlanarClamp, SpatialClamp
 from .contact import closest_approach
 from .kinematics import reconstruct, reconstruct_planar, rotation_exp
-from .static import StaticState, static_state
+from .static import StaticState, check_determinate_rest, static_state
 
 CONTACT_EVERY = 5          # steps between self-contact checks
 REFACTOR_RATE = 0.25
@@ -550,8 +550,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     """
     num = scene.numerics
     t_end = num.t_end if t_end is None else t_end
-    dt = num.dt if dt is None else dt
-    nodes = nodes or num.nodes
+    dt = num.time_step if dt is None else dt
+    nodes = nodes or num.grid_nodes
     rho_inf = num.rho_inf if rho_inf is None else rho_inf
     if planar is None:
         planar = scene.is_planar
@@ -583,6 +583,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     elif initial is None:
         base_scene = scene
         if base is None:
+            check_determinate_rest(scene)
             try:
                 base = static_state(scene, nodes, space_weight=space_weight)
                 start = "static state under the scene's loads"

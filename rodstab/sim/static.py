@@ -237,6 +237,17 @@ def _march(solver, u, values, make_args, tol, max_iter, label):
     return u, total, res
 
 
+def check_determinate_rest(scene: Scene) -> None:
+    """Refuse a straight rod held at both ends at full length: it cannot move sideways and its
+    tension is indeterminate (inextensible: any uniform axial force is a rest state)."""
+    held = "free" not in (scene.ends.left, scene.ends.right)
+    if held and scene.prestress.end_to_end >= 1.0:
+        raise SceneError("prestress.end_to_end",
+                         "= 1 with both ends held: the straight inextensible rod can neither move "
+                         "sideways nor have a determinate axial force (any uniform tension is a "
+                         "rest state); use end_to_end < 1 (pre-buckled) or free one end")
+
+
 def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
                  space_weight: float = 0.5) -> StaticState:
     """The planar rest state of a scene on the simulator grid.
@@ -257,7 +268,7 @@ def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
     StaticState
     """
     t0 = time.perf_counter()
-    nodes = nodes or scene.numerics.nodes
+    nodes = nodes or scene.numerics.grid_nodes
     solver = _PlanarStatics(scene, nodes, space_weight)
     tol, max_iter = scene.numerics.newton_tol, scene.numerics.newton_max_iter
     F_target, P_target = scene.loads.follower_density, scene.loads.tip_follower

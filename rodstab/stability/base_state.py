@@ -595,7 +595,7 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     -------
     BaseState
     """
-    N = scene.numerics.chebyshev_points if N is None else N
+    N = scene.numerics.chebyshev_degree if N is None else N
     disc = Discretization(scene, N)
     pars = _params_of(scene)
     q, P, e = disc.dimensionless(pars)

@@ -100,6 +100,12 @@ class CriticalPoint:
         Max-norm residual of the defining system at N.
     mode : ndarray, shape (5 (N+1),)
         Critical mode at N (complex for hopf).
+    rtol : float or None
+        Relative accuracy asked of ``value`` (None: none asked, a fixed resolution).
+    stable_at_zero : bool
+        False when the equilibrium is already unstable with the load at zero: ``value`` is then
+        0, ``kind`` that of the unstable eigenvalue (``divergence`` for a real one, ``hopf`` for
+        a complex pair) and ``frequency`` its imaginary part.
     """
 
     param: str
@@ -116,10 +122,27 @@ class CriticalPoint:
     newton_iterations: int
     residual: float
     mode: np.ndarray
+    rtol: float | None = None
+    stable_at_zero: bool = True
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
+
+    @property
+    def converged(self) -> bool:
+        """Whether ``error_estimate`` meets ``rtol`` (True when no tolerance was asked)."""
+        if self.rtol is None:
+            return True
+        return bool(self.error_estimate <= self.rtol * max(abs(self.value), 1e-300))
+
+    def to_json(self) -> dict:
+        """The `rodstab critical` JSON keys."""
+        return {"param": self.param, "value": self.value, "units": self.units,
+                "kind": self.kind, "frequency": self.frequency,
+                "error_estimate": self.error_estimate, "rtol": self.rtol,
+                "converged": self.converged, "stable_at_zero": self.stable_at_zero,
+                "runtime_s": self.runtime_s, "N": self.N}
 
 
 class _Branch:
@@ -171,16 +194,31 @@ class _Branch:
         return disc.param_derivative(st.u, self.param, *disc.dimensionless(st.params))
 
 
+#: relative Newton step below which a step that no longer shrinks is rounding (the defining
+#: systems' load derivatives are central differences, accurate to ~1e-10 of the step)
+ROUNDING_STEP = 1e-8
+
+
 def _newton(fun, z0: np.ndarray, *, tol: float = 1e-12, max_iter: int = 30):
-    """Plain Newton on fun(z) -> (F, J); returns (z, iterations, max|F|)."""
+    """Plain Newton on fun(z) -> (F, J); returns (z, iterations, max|F|).
+
+    Converged when the step is below ``tol`` relative to z, or when it is below `ROUNDING_STEP`
+    and has stopped shrinking (the rounding floor of the residual reached)."""
     z = z0.copy()
+    prev = np.inf
     for it in range(1, max_iter + 1):
         F, J = fun(z)
-        dz = np.linalg.solve(J, -F)
+        try:
+            dz = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            raise ConvergenceError("defining-system Jacobian is singular", time=None,
+                                   iteration=it, residual=float(np.max(np.abs(F)))) from None
         z = z + dz
-        if np.max(np.abs(dz)) < tol * max(1.0, np.max(np.abs(z))):
+        step = np.max(np.abs(dz)) / max(1.0, np.max(np.abs(z)))
+        if step < tol or (step < ROUNDING_STEP and step > 0.5 * prev):
             F, _ = fun(z)
             return z, it, float(np.max(np.abs(F)))
+        prev = step
     F, _ = fun(z)
     raise ConvergenceError("defining-system Newton did not converge", time=None,
                            iteration=max_iter, residual=float(np.max(np.abs(F))))
@@ -408,7 +446,10 @@ class _Tracker:
         lam, _ = self.spectrum(p, vectors=False)
         lam = _without_neutral(lam, self.neutral, self.rate)
         if lam.size == 0:
-            raise UnresolvedSpectrum("no trusted eigenvalue; raise numerics.chebyshev_points",
+            raise UnresolvedSpectrum(f"no eigenvalue agrees between N = {self.lo.N} and "
+                                     f"{self.hi.N} at {self.lo.param} = "
+                                     f"{p * self.lo.scale:.6g} {UNITS[self.lo.param]} "
+                                     f"(unresolved at this N)",
                                      time=None, iteration=0, residual=np.inf)
         k = int(np.argmax(lam.real + 1e-12 * np.abs(lam.imag) * self.rate))
         # the mode of that one eigenvalue only (all vectors cost as much as the spectrum)
@@ -555,7 +596,74 @@ TAIL_TOL = 1e-9
 
 
 class NoInstability(ConvergenceError):
-    """Stable up to the largest load searched (no resolution change can alter that)."""
+    """A search that ended with a physical answer other than a critical point (stable up to the
+    largest load searched, the branch ends first): no resolution change can alter that.  Its
+    message is that answer alone (no Newton iteration or residual: none failed)."""
+
+    def __init__(self, message: str, *, time=None, iteration: int = 0, residual: float = 0.0):
+        super().__init__(message, time=time, iteration=iteration, residual=residual)
+        self.args = (message,)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+class UnstableAtRest(NoInstability):
+    """The equilibrium is unstable before any follower load: no critical load exists.
+
+    Attributes ``eigenvalue`` (rad/s, the least stable trusted one) and ``N`` (the resolution
+    at which both it and its refinement show the instability), beside those of
+    `ConvergenceError`.
+    """
+
+    def __init__(self, message: str, eigenvalue: complex, N: int):
+        self.eigenvalue = complex(eigenvalue)
+        self.N = N
+        super().__init__(message, time=None, iteration=0, residual=float(self.eigenvalue.real))
+
+
+#: relative accuracy `critical_load` aims at when neither N nor ``numerics.rtol`` is given
+CRITICAL_RTOL = 1e-8
+
+
+def spectral_numerics(scene: Scene, N: int | None, rtol: float | None) -> tuple[int | None, float]:
+    """(N, rtol) of a spectral search: an explicit N, else the scene's ``chebyshev_points`` (None:
+    chosen automatically); an explicit rtol, else ``numerics.rtol``, else `CRITICAL_RTOL`."""
+    N = scene.numerics.chebyshev_points if N is None else N
+    rtol = (scene.numerics.rtol or CRITICAL_RTOL) if rtol is None else rtol
+    return N, rtol
+
+
+def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
+    """``attempt(N) -> (CriticalPoint, extra)`` at a resolution that meets ``rtol``.
+
+    With N given, one attempt at N.  Otherwise from `resolution` (scene0) up through `AUTO_N`
+    while an attempt fails for lack of resolution (any `ConvergenceError` that is not a physical
+    outcome, `NoInstability`) or its ``error_estimate`` exceeds ``rtol`` times its value; the
+    finest successful attempt is returned when none meets ``rtol`` (its ``converged`` says so).
+    """
+    if N is not None:
+        return attempt(N)
+    N = resolution(scene0)
+    last_error: Exception | None = None
+    best = None
+    while N is not None:
+        try:
+            best = attempt(N)
+        except (NoInstability, SceneError):
+            raise
+        except (ConvergenceError, np.linalg.LinAlgError) as exc:
+            last_error = exc
+        else:
+            if best[0].error_estimate <= rtol * abs(best[0].value):
+                return best
+        N = _next_N(N)
+    if best is not None:
+        return best
+    if isinstance(last_error, np.linalg.LinAlgError):
+        raise ConvergenceError(f"the stability operators stay singular up to N = {AUTO_N[-1]}",
+                               time=None, iteration=0, residual=np.inf) from None
+    raise last_error
 
 
 def _check_determinate(scene: Scene) -> None:
@@ -579,7 +687,7 @@ def coefficient_tail(state: BaseState, count: int = 4) -> float:
 def resolution(scene: Scene, N0: int | None = None, tail_tol: float = TAIL_TOL) -> int:
     """Smallest degree of `AUTO_N` that is >= N0 (default ``numerics.chebyshev_points``) at which
     the scene's equilibrium has a `coefficient_tail` below ``tail_tol``."""
-    N0 = scene.numerics.chebyshev_points if N0 is None else N0
+    N0 = scene.numerics.chebyshev_degree if N0 is None else N0
     candidates = [n for n in AUTO_N if n >= N0] or [N0]
     if candidates[0] != N0:
         candidates.insert(0, N0)
@@ -595,7 +703,7 @@ def _next_N(N: int) -> int | None:
 
 
 def critical_load(scene: Scene, param: str | None = None, *, N: int | None = None,
-                  N_refine: int | None = None, rtol: float = 1e-8, step: float = 1.0,
+                  N_refine: int | None = None, rtol: float | None = None, step: float = 1.0,
                   max_step: float = 8.0, load_max: float = 2000.0,
                   drift_tol: float = 1e-6) -> CriticalPoint:
     """First loss of stability of the scene's planar equilibrium as a follower load grows from 0.
@@ -616,8 +724,9 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
     N_refine : int, optional
         Degree of the refinement that gives ``value`` and ``error_estimate`` (default
         ``N + 16``).
-    rtol : float
-        Relative accuracy the automatic resolution aims at.
+    rtol : float, optional
+        Relative accuracy the automatic resolution aims at (default ``numerics.rtol``, else
+        `CRITICAL_RTOL`).
     step, max_step : float
         Initial and largest sweep steps in dimensionless load (L^3/EI or L^2/EI units); the
         step grows by 1.25 while stable.  An instability window narrower than the step can be
@@ -644,6 +753,7 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
     if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
     _check_determinate(scene)
+    N, rtol = spectral_numerics(scene, N, rtol)
     opts = dict(step=step, max_step=max_step, load_max=load_max, drift_tol=drift_tol)
     return _critical_auto(scene, param, N, N_refine, rtol, t0, opts)[0]
 
@@ -652,25 +762,9 @@ def _critical_auto(scene: Scene, param: str, N: int | None, N_refine: int | None
                    t0: float, opts: dict):
     """(CriticalPoint, coarse solution) with the automatic choice of N when N is None."""
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
-    if N is not None:
-        return _critical(scene0, param, N, N_refine, t0, **opts)
-    N = resolution(scene0)
-    last_error: Exception | None = None
-    best = None
-    while N is not None:
-        try:
-            best = _critical(scene0, param, N, N_refine, t0, **opts)
-        except (NoInstability, SceneError):
-            raise
-        except (ConvergenceError, np.linalg.LinAlgError) as exc:
-            last_error = exc
-        else:
-            if best[0].error_estimate <= rtol * abs(best[0].value):
-                return best
-        N = _next_N(N)
-    if best is not None:
-        return best  # the finest attempt; its error_estimate says how far it is from rtol
-    raise last_error
+    cp, found = at_resolution(scene0, N, rtol,
+                              lambda n: _critical(scene0, param, n, N_refine, t0, **opts))
+    return dataclasses.replace(cp, rtol=None if N is not None else rtol), found
 
 
 def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float, *, step: float,
@@ -679,10 +773,10 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
     N_refine = N + 16 if N_refine is None else N_refine
     tracker = _Tracker(scene0, param, N, default_refinement(N), drift_tol)
     p, h = 0.0, step
-    g, _, _ = tracker.growth(p)
+    g, lam0, _ = tracker.growth(p)
     if _unstable(g):
-        raise NoInstability(f"the equilibrium is already unstable at {param} = 0", time=None,
-                            iteration=0, residual=g)
+        raise UnstableAtRest(f"the equilibrium is already unstable (in its plane) at {param} = 0: "
+                             f"eigenvalue {lam0:.4g} rad/s", lam0, N)
     while True:
         p_new = p + h
         if p_new > load_max:
@@ -773,7 +867,7 @@ class Boundary:
 
 def boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
              values: Sequence[float] = (), *, N: int | None = None,
-             N_refine: int | None = None, check: bool = True, rtol: float = 1e-8,
+             N_refine: int | None = None, check: bool = True, rtol: float | None = None,
              drift_tol: float = 1e-6, **kwargs) -> Boundary:
     """Critical load along a second parameter, by continuation of the critical point.
 
@@ -810,6 +904,7 @@ def boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
     if second not in SECOND_KEYS or second == param:
         allowed = " | ".join(k for k in SECOND_KEYS if k != param)
         raise SceneError("second", f"must be one of {allowed}, got {second!r}")
+    N, rtol = spectral_numerics(scene, N, rtol)
     auto = N is None
     points, methods, checked = [], [], []
     prev = None     # (CriticalPoint, coarse solution dict, N) of the last point

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene, load_scene
 from .base_state import equilibrium
-from .bifurcation import SECOND_KEYS, UNITS, boundary, default_param, resolution
+from .bifurcation import AUTO_N, SECOND_KEYS, UNITS, boundary, default_param, resolution
 from .eigen import spectrum
 from .paths import eigen_paths
 
@@ -55,10 +55,36 @@ def _base(scene: Scene, N: int | None):
                                iteration=exc.iteration, residual=exc.residual) from None
 
 
+def _resolved_spectrum(scene: Scene, N: int | None):
+    """(base state, Spectrum): at N if given, else from `resolution` up through `AUTO_N` until
+    some eigenvalues are trusted (they agree between N and 1.5 N to the drift tolerance)."""
+    if N is not None:
+        base = _base(scene, N)
+        return base, spectrum(scene, base)
+    n = resolution(scene)
+    while True:
+        base = _base(scene, n)
+        sp = spectrum(scene, base)
+        bigger = [m for m in AUTO_N if m > n]
+        if sp.trusted.any() or not bigger:
+            return base, sp
+        n = bigger[0]
+
+
+def _errors(sp) -> list[float]:
+    """Absolute error estimate of each trusted eigenvalue (1/s): its distance to the nearest
+    eigenvalue at the finer resolution N2."""
+    lam = sp.eigenvalues[sp.trusted]
+    return [float(e) for e in sp.drift[sp.trusted] * np.maximum(np.abs(lam), sp.rate)]
+
+
 def cmd_spectrum(args) -> dict:
     t0 = time.perf_counter()
     scene = _scene(args)
-    sp = spectrum(scene, _base(scene, args.chebyshev_points))
+    _, sp = _resolved_spectrum(scene, args.chebyshev_points)
+    if not sp.trusted.any():
+        raise ConvergenceError(f"no eigenvalue agrees between N = {sp.N} and {sp.N2}, the finest "
+                               f"resolutions tried", time=None, iteration=0, residual=np.inf)
     lam = sp.trusted_eigenvalues
     least, _ = sp.least_stable()
     outputs = []
@@ -72,15 +98,14 @@ def cmd_spectrum(args) -> dict:
         outputs += [str(out / "spectrum.json"),
                     str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
     return {"N": sp.N, "N2": sp.N2, "count": int(lam.size), "trusted": [_pair(z) for z in lam],
-            "least_stable": _pair(least), "stable": bool(least.real <= 1e-7 * sp.rate),
+            "errors": _errors(sp), "least_stable": _pair(least), "stable": bool(least.real <= 1e-7 * sp.rate),
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
 
 
 def cmd_modes(args) -> dict:
     t0 = time.perf_counter()
     scene = _scene(args)
-    base = _base(scene, args.chebyshev_points)
-    sp = spectrum(scene, base)
+    base, sp = _resolved_spectrum(scene, args.chebyshev_points)
     idx = np.flatnonzero(sp.trusted)
     # one member of each conjugate pair (Im >= 0); least stable first, and among equally stable
     # ones (an undamped spectrum is all neutral) the lowest frequency first
@@ -95,8 +120,9 @@ def cmd_modes(args) -> dict:
         from ..plots.stability import plot_modes
         outputs.append(str(plot_modes(base, lam, sp.modes[:, idx], out / "modes.png",
                                       title=Path(args.scene).stem)))
+    err = sp.drift[idx] * np.maximum(np.abs(lam), sp.rate)
     return {"N": sp.N, "eigenvalues": [_pair(z) for z in lam],
-            "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+            "errors": [float(e) for e in err], "runtime_s": time.perf_counter() - t0, "outputs": outputs}
 
 
 def cmd_paths(args) -> dict:
@@ -160,7 +186,7 @@ def _out_of_plane_of(curve: dict, second: str, values: np.ndarray, N) -> list:
     out = []
     for v, ip in zip(values, curve["points"]):
         sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
-        cp, reason = out_of_plane_before(sc, ip, N=N or ip.N_coarse)
+        cp, reason = out_of_plane_before(sc, ip, N=N)
         out.append({"value": cp.value, "kind": cp.kind, "frequency": cp.frequency,
                     "error_estimate": cp.error_estimate, "reason": ""} if cp is not None else
                    {"value": None, "kind": None, "frequency": None, "error_estimate": None,

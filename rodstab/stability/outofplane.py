@@ -48,6 +48,7 @@ is solvable, and a steady rotation about the chord sets in (kind ``drift``).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
@@ -443,10 +444,8 @@ class CriticalPoint3D(bifurcation.CriticalPoint):
 
     def to_json(self) -> dict:
         """The `rodstab critical` JSON keys, with ``family`` and the other family's result."""
-        return {"param": self.param, "value": self.value, "units": self.units, "kind": self.kind,
-                "family": self.family, "frequency": self.frequency,
-                "error_estimate": self.error_estimate, "runtime_s": self.runtime_s,
-                "N": self.N, "other_family": dict(self.other)}
+        return {**super().to_json(), "family": self.family, "state": "planar",
+                "other_family": dict(self.other)}
 
 
 class _OutBranch:
@@ -534,8 +533,9 @@ class _OutTracker:
         """
         lam, V, near = self.spectrum(p, with_fine=True)
         if lam.size == 0:
-            raise ConvergenceError("no trusted out-of-plane eigenvalue; raise N", time=None,
-                                   iteration=0, residual=np.inf)
+            raise ConvergenceError(f"no out-of-plane eigenvalue agrees between N = "
+                                   f"{self.lo.N} and {self.hi.N} (unresolved at this N)",
+                                   time=None, iteration=0, residual=np.inf)
         g = (np.minimum(lam.real, near.real) - ROUNDING_GUARD * np.abs(lam)) / self.rate
         k = int(np.argmax(g))
         return g[k], lam[k], V[:, k]
@@ -643,8 +643,8 @@ def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
 def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int | None = None,
                                N_refine: int | None = None, step: float = 1.0,
                                max_step: float = 8.0, load_max: float = 2000.0,
-                               drift_tol: float = 1e-6,
-                               fold_at: float | None = None) -> CriticalPoint3D:
+                               drift_tol: float = 1e-6, fold_at: float | None = None,
+                               rtol: float | None = None) -> CriticalPoint3D:
     """First out-of-plane loss of stability of the planar branch as a follower load grows.
 
     The sweep follows the least stable trusted out-of-plane eigenvalue (neutral mode deflated)
@@ -667,12 +667,28 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
     if param not in bifurcation.UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
     bifurcation._check_determinate(scene)
-    N = scene.numerics.chebyshev_points if N is None else N
-    N_refine = N + 16 if N_refine is None else N_refine
+    N, rtol = bifurcation.spectral_numerics(scene, N, rtol)
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
+    opts = dict(step=step, max_step=max_step, load_max=load_max, drift_tol=drift_tol)
+    cp, _ = bifurcation.at_resolution(
+        scene0, N, rtol,
+        lambda n: (_out_of_plane_at(scene, scene0, param, n, N_refine, fold_at, t0, **opts), None))
+    return dataclasses.replace(cp, rtol=None if N is not None else rtol)
+
+
+def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: int | None,
+                     fold_at: float | None, t0: float, *, step: float, max_step: float,
+                     load_max: float, drift_tol: float) -> CriticalPoint3D:
+    """`critical_load_out_of_plane` at the fixed resolution N."""
+    N_refine = N + 16 if N_refine is None else N_refine
     tracker = _OutTracker(scene0, param, N, default_refinement(N), drift_tol)
     p_a, p_b, reason, at_fold = _sweep(tracker, 0.0, step, max_step, load_max)
     scale = tracker.lo.scale
+    if p_a is None:
+        _, lam0, _ = tracker.growth(0.0)
+        raise bifurcation.UnstableAtRest(
+            f"the planar equilibrium is already unstable out of its plane at {param} = 0: "
+            f"eigenvalue {lam0:.4g} rad/s", lam0, N)
     if at_fold and fold_at is None:
         ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine)
         fold_at = ip.value if ip.kind == "fold" else None
@@ -685,8 +701,9 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
             if fine is not None:
                 return _point(param, near, fine, N, N_refine, scale, t0)
         reason += f"; stable out of plane up to {NEAR_FOLD_GAPS[-1]:g} below the fold"
-    if p_b is None or p_a is None:
-        raise ConvergenceError(reason, time=None, iteration=0, residual=0.0)
+    if p_b is None:
+        # a physical outcome (stable up to load_max, or the planar branch ends first)
+        raise bifurcation.NoInstability(reason, time=None, iteration=0, residual=0.0)
     found = _locate_out(tracker, p_a, p_b)
     # refinement: the same search at N_refine in the sweep's bracket, whose ends the planar
     # branch is known to reach (a bracket widened upwards can pass an in-plane fold)
@@ -730,14 +747,31 @@ def out_of_plane_before(scene: Scene, inplane: bifurcation.CriticalPoint, *,
     Returns (`CriticalPoint3D`, "") or (None, the reason no out-of-plane loss was found).
     ``kwargs`` as in `critical_load_out_of_plane`.
     """
+    t0 = time.perf_counter()
     try:
         cp = critical_load_out_of_plane(
             scene, inplane.param, N=N, N_refine=N_refine,
             load_max=min(load_max, 1.001 * inplane.dimensionless),
             fold_at=inplane.value if inplane.kind == "fold" else None, **kwargs)
         return cp, ""
+    except bifurcation.UnstableAtRest as exc:
+        return at_rest_point(inplane.param, exc, "out-of-plane", t0), str(exc)
     except ConvergenceError as exc:
         return None, str(exc)
+
+
+def at_rest_point(param: str, exc: "bifurcation.UnstableAtRest", family: str,
+                  t0: float) -> CriticalPoint3D:
+    """The answer for an equilibrium already unstable at zero load: value 0, the kind of the
+    unstable eigenvalue (``divergence`` real, ``hopf`` complex), ``stable_at_zero`` False."""
+    lam = exc.eigenvalue
+    real = abs(lam.imag) < 1e-6 * max(abs(lam), 1e-300)
+    return CriticalPoint3D(param=param, value=0.0, units=bifurcation.UNITS[param],
+                           kind="divergence" if real else "hopf", family=family,
+                           frequency=0.0 if real else abs(lam.imag), error_estimate=0.0,
+                           runtime_s=time.perf_counter() - t0, N=exc.N, N_coarse=exc.N,
+                           value_coarse=0.0, dimensionless=0.0, newton_iterations=0,
+                           residual=0.0, mode=np.zeros(0), stable_at_zero=False)
 
 
 def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = None,
@@ -764,24 +798,21 @@ def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = 
     """
     t0 = time.perf_counter()
     param = bifurcation.default_param(scene) if param is None else param
-    N = scene.numerics.chebyshev_points if N is None else N
-    ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine, **kwargs)
+    try:
+        ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine, **kwargs)
+    except bifurcation.UnstableAtRest as exc:
+        return at_rest_point(param, exc, "in-plane", t0)
     oop, reason = out_of_plane_before(scene, ip, N=N, N_refine=N_refine, **kwargs)
     ip_json = {"family": "in-plane", "value": ip.value, "kind": ip.kind,
-               "frequency": ip.frequency}
-    if oop is not None and oop.value < ip.value:
-        fields_ = dict(oop.__dict__)
-        fields_.update(other=ip_json, runtime_s=time.perf_counter() - t0)
-        return CriticalPoint3D(**fields_)
+               "frequency": ip.frequency, "error_estimate": ip.error_estimate}
+    # first only beyond both error bars: a straight isotropic rod loses both families at once
+    if oop is not None and oop.value < ip.value - (oop.error_estimate + ip.error_estimate):
+        return dataclasses.replace(oop, other=ip_json, runtime_s=time.perf_counter() - t0)
     other = ({"family": "out-of-plane", "value": oop.value, "kind": oop.kind,
-              "frequency": oop.frequency} if oop is not None
-             else {"family": "out-of-plane", "value": None, "reason": reason})
-    return CriticalPoint3D(param=ip.param, value=ip.value, units=ip.units, kind=ip.kind,
-                           family="in-plane", frequency=ip.frequency,
-                           error_estimate=ip.error_estimate, runtime_s=time.perf_counter() - t0,
-                           N=ip.N, N_coarse=ip.N_coarse, value_coarse=ip.value_coarse,
-                           dimensionless=ip.dimensionless, newton_iterations=ip.newton_iterations,
-                           residual=ip.residual, mode=ip.mode, other=other)
+              "frequency": oop.frequency, "error_estimate": oop.error_estimate}
+             if oop is not None else {"family": "out-of-plane", "value": None, "reason": reason})
+    fields_ = {f.name: getattr(ip, f.name) for f in dataclasses.fields(ip)}
+    return CriticalPoint3D(**fields_, family="in-plane", other=other)
 
 
 # -- the load-free question ---------------------------------------------------------------------

@@ -108,7 +108,7 @@ def jsonable(value: Any) -> Any:
 def summary_record(scene: Scene):
     """The record selection of ``rodstab simulate`` (mid-span position, shear; ~50 Hz)."""
     from ..sim import RecordSpec
-    dt = scene.numerics.dt
+    dt = scene.numerics.time_step
     every = max(1, int(round(0.02 / dt))) if dt < 0.02 else 1
     return RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,))
 
@@ -144,7 +144,7 @@ def _resolve_critical(scene: Scene, options: dict) -> dict:
     if param not in ("follower_density", "tip_follower"):
         raise SceneError("spec.options.param", f"must be follower_density | tip_follower, "
                                                f"got {param!r}")
-    out = {"param": param, "N": opts.get("N", scene.numerics.chebyshev_points)}
+    out = {"param": param, "N": opts.get("N", scene.numerics.chebyshev_degree)}
     out["N_refine"] = opts.get("N_refine", out["N"] + 16)
     for k in ("N", "N_refine"):
         v = out[k]

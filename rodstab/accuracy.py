@@ -1,0 +1,334 @@
+"""Answers converged to a stated tolerance, with their error estimates (the "right by default" layer).
+
+A command given no resolution asks this module for its answer: the resolution is chosen here to
+meet the tolerance (``numerics.rtol``, else the command's default) and the answer carries an
+absolute ``error_estimate`` from a refinement.  A resolution the scene gives explicitly is used
+as it is; the estimate then comes from one refinement of it, and ``converged`` says whether it
+meets the tolerance.
+
+Rest states (`rest_state`)
+    Default: the Chebyshev equilibrium of `rodstab.stability` (spectrally accurate) at the degree
+    `rodstab.stability.resolution` picks and at the next degree of `AUTO_N`; the difference is
+    the estimate.  With ``numerics.nodes`` given: the simulator's own rest state on that grid
+    (`rodstab.sim.static_state`), whose error is estimated by Richardson against twice the
+    nodes (the box scheme is second order: error(n) ~ 4/3 |f(n) - f(2n)|).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .scene import Scene
+from .sim.static import check_determinate_rest
+
+__all__ = ["RestState", "rest_state", "STATIC_RTOL", "check_determinate_rest"]
+
+#: relative accuracy of `rest_state` when the scene gives no ``numerics.rtol``
+STATIC_RTOL = 1e-6
+
+#: relative rounding level of a converged Chebyshev equilibrium (the estimate never goes below)
+ROUNDING = 1e-13
+
+
+@dataclass(frozen=True)
+class RestState:
+    """A planar rest state and how accurately it is known.
+
+    Attributes
+    ----------
+    compression : float
+        N, magnitude of the internal force along the chord at s = 0.
+    max_deflection : float
+        m, largest distance of the rod from its chord.
+    error_estimate : float
+        Absolute error estimate of ``compression`` (N).
+    deflection_error : float
+        Absolute error estimate of ``max_deflection`` (m).
+    rtol : float
+        The relative tolerance asked.
+    method : str
+        ``chebyshev`` (degrees ``resolution``) or ``grid`` (simulator nodes ``resolution``).
+    resolution : tuple of int
+        The two resolutions compared: the value is that of the second.
+    s, x, z, theta, f3 : ndarray
+        Arc length (m), shape (m), tangent angle and tension f3 (N) on the finer resolution's
+        points (equally spaced).
+    planar : bool
+        The rest state lies in the (e1, e3) plane (every rest state rodstab computes today).
+    runtime_s : float
+    """
+
+    compression: float
+    max_deflection: float
+    error_estimate: float
+    deflection_error: float
+    rtol: float
+    method: str
+    resolution: tuple
+    s: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    z: np.ndarray = field(repr=False)
+    theta: np.ndarray = field(repr=False)
+    f3: np.ndarray = field(repr=False)
+    planar: bool = True
+    runtime_s: float = 0.0
+
+    @property
+    def converged(self) -> bool:
+        """Whether ``error_estimate`` meets ``rtol`` relative to ``compression`` (absolute
+        1e-12 N for a rod under no axial force)."""
+        return bool(self.error_estimate <= self.rtol * max(abs(self.compression), 1e-12))
+
+    def to_json(self) -> dict:
+        """The `rodstab static` JSON keys."""
+        return {"compression": self.compression, "max_deflection": self.max_deflection,
+                "error_estimate": self.error_estimate, "deflection_error": self.deflection_error,
+                "rtol": self.rtol, "converged": self.converged, "planar": self.planar,
+                "method": self.method, "resolution": list(self.resolution),
+                "runtime_s": self.runtime_s}
+
+
+def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
+    """The scene's planar rest state, converged to ``rtol`` with its error estimate.
+
+    Parameters
+    ----------
+    scene : Scene
+        ``numerics.nodes`` given: the simulator's grid state at that many nodes (Richardson
+        estimate against twice as many); otherwise the Chebyshev equilibrium.
+    rtol : float, optional
+        Relative tolerance on the compression; default ``numerics.rtol``, else `STATIC_RTOL`.
+
+    Returns
+    -------
+    RestState
+
+    Raises
+    ------
+    SceneError
+        A straight rod held at both ends at full length (`check_determinate_rest`).
+    ConvergenceError
+        No rest state (past a fold of the static branch, a net moment about a pin), or
+        self-contact in it.
+    """
+    t0 = time.perf_counter()
+    rtol = (scene.numerics.rtol or STATIC_RTOL) if rtol is None else rtol
+    check_determinate_rest(scene)
+    if scene.numerics.nodes is not None:
+        out = _grid_rest(scene, scene.numerics.nodes, rtol)
+    else:
+        out = _chebyshev_rest(scene, rtol)
+    return _with_runtime(out, time.perf_counter() - t0)
+
+
+def _with_runtime(rs: RestState, runtime: float) -> RestState:
+    import dataclasses
+    return dataclasses.replace(rs, runtime_s=runtime)
+
+
+def _grid_rest(scene: Scene, nodes: int, rtol: float) -> RestState:
+    from .sim import static_state
+    fine = static_state(scene, 2 * nodes)
+    st = static_state(scene, nodes)
+    # box scheme, error ~ C h^2: f(n) - f(2n) = 3/4 of the error of f(n)
+    err = 4.0 / 3.0 * abs(st.compression - fine.compression)
+    err_d = 4.0 / 3.0 * abs(st.max_deflection - fine.max_deflection)
+    return RestState(compression=st.compression, max_deflection=st.max_deflection,
+                     error_estimate=err, deflection_error=err_d, rtol=rtol, method="grid",
+                     resolution=(2 * nodes, nodes), s=st.s, x=st.x, z=st.z, theta=st.theta,
+                     f3=st.f[:, 2])
+
+
+def _chebyshev_rest(scene: Scene, rtol: float) -> RestState:
+    from .sim.contact import closest_approach
+    from .stability.base_state import equilibrium, solve_at
+    from .stability.bifurcation import AUTO_N
+    # one continuation at the lowest degree, then Newton from the resampled state at each next
+    # degree until two agree to rtol
+    coarse = equilibrium(scene, N=AUTO_N[0])
+    for N2 in AUTO_N[1:]:
+        fine = solve_at(scene, {}, coarse, N=N2)
+        err = abs(fine.compression - coarse.compression)
+        if err <= rtol * max(abs(fine.compression), 1e-12):
+            break
+        coarse = fine
+    L = scene.rod.length
+    err = max(err, ROUNDING * abs(fine.compression))
+    err_d = max(abs(fine.max_deflection - coarse.max_deflection), ROUNDING * L)
+    # self-contact in the rest state, checked on a uniform resampling of the shape
+    s, (x, z, theta, f3) = _uniform(fine, L, 4 * fine.N)
+    positions = np.stack([x, np.zeros_like(x), z], axis=1)
+    dist, i, j = closest_approach(positions, scene.rod.diameter, s[1] - s[0])
+    if dist < scene.rod.diameter:
+        from .errors import SelfContactError
+        h = s[1] - s[0]
+        raise SelfContactError(time=None, distance=dist, diameter=scene.rod.diameter,
+                               s_pair=((i + 0.5) * h, (j + 0.5) * h))
+    return RestState(compression=fine.compression, max_deflection=fine.max_deflection,
+                     error_estimate=err, deflection_error=err_d, rtol=rtol, method="chebyshev",
+                     resolution=(coarse.N, fine.N), s=s, x=x, z=z, theta=theta, f3=f3)
+
+
+def _uniform(state, L: float, m: int):
+    """s and (x, z, theta, f3) of a Chebyshev base state (dimensional) at m + 1 equally spaced
+    points."""
+    from .stability import cheb
+    s = np.linspace(0.0, L, m + 1)
+    return s, [cheb.evaluate(v, L, s) for v in (state.x, state.z, state.theta, state.f3)]
+
+
+# -- time runs ----------------------------------------------------------------------------------
+
+#: relative tolerance of a time run's summary numbers when the scene gives no ``numerics.rtol``
+SIM_RTOL = 1e-2
+
+#: simulator grid when the scene gives no ``numerics.nodes``: at L_ee/L = 0.9 and 15 N/m with
+#: Stokes drag, 64 nodes or fewer carry the rod onto a slow beating branch that the converged
+#: equations do not have; from 96 nodes on the frequency is converged to 1e-3
+AUTO_NODES = 128
+
+#: the coarse run of the error estimate has 3/4 of the nodes and 4/3 of the time step: both
+#: errors are second order, so the fine run's error is |fine - coarse| / (REFINE**2 - 1)
+REFINE = 4.0 / 3.0
+
+#: relative difference of frequency (or amplitude) beyond which two resolutions are taken to end
+#: on different attractors (another cycle, rest against motion) rather than the same one
+ATTRACTOR_GAP = 0.05
+
+
+def default_dt(scene: Scene) -> float:
+    """Time step when the scene gives none: the natural time scale / 1000, rounded down to
+    1, 2 or 5 times a power of ten (0.005 s for the paper's rod)."""
+    from .stability.linear import time_scale
+    raw = time_scale(scene) / 1000.0
+    decade = 10.0 ** np.floor(np.log10(raw))
+    return float(max(m for m in (1.0, 2.0, 5.0) if m * decade <= raw * (1 + 1e-12)) * decade)
+
+
+@dataclass(frozen=True)
+class CheckedRun:
+    """A time run and its error check against a coarser one (`checked_simulate`).
+
+    Attributes
+    ----------
+    trajectory : Trajectory
+        The run whose numbers are reported (the finer one).
+    summary : dict
+        `rodstab.analysis.summary` of it, with ``errors`` (absolute estimates of
+        ``frequency_hz`` and ``amplitude``), ``steady``, ``motion``, ``converged``, ``rtol``,
+        ``same_attractor`` and ``numerics`` (both runs' nodes and dt).
+    coarse : Trajectory
+        The run of the estimate.
+    """
+
+    trajectory: object
+    summary: dict
+    coarse: object
+
+
+def checked_simulate(scene: Scene, record, *, rtol: float | None = None, **options) -> CheckedRun:
+    """Run a scene and estimate the error of its summary numbers from a coarser run.
+
+    The run uses ``numerics.nodes`` and ``numerics.dt`` when given, else `AUTO_NODES` and
+    `default_dt`.  A second run with 1/`REFINE` of the nodes and `REFINE` times the step gives
+    the estimate (Richardson, both errors second order).  When the two end on different
+    attractors and rodstab chose the numerics, both are refined once by `REFINE` and compared
+    again; a difference that remains is reported (``same_attractor`` False), not extrapolated.
+
+    Parameters
+    ----------
+    scene : Scene
+    record : RecordSpec
+    rtol : float, optional
+        Relative tolerance of ``frequency_hz`` and ``amplitude`` (default ``numerics.rtol``,
+        else `SIM_RTOL`); also the steadiness test of the run's last half.
+    **options
+        Passed to `rodstab.sim.simulate` (``progress``, ``contact``, checkpoints).
+    """
+    from .analysis import summary as summarise
+    from .sim import simulate
+    rtol = (scene.numerics.rtol or SIM_RTOL) if rtol is None else rtol
+    auto = scene.numerics.nodes is None and scene.numerics.dt is None
+    nodes = scene.numerics.nodes or AUTO_NODES
+    t_end = scene.numerics.t_end
+    dt = scene.numerics.dt or (min(default_dt(scene), t_end) if t_end > 0 else default_dt(scene))
+
+    def fit(step: float) -> float:
+        # a whole number of steps, so that both runs end at t_end
+        return t_end / max(1, round(t_end / step)) if t_end > 0 else step
+
+    fine = simulate(scene, record=record, nodes=nodes, dt=dt, **options)
+    quiet = {k: v for k, v in options.items() if k in ("contact",)}
+    coarse_nodes = max(8, int(round(nodes / REFINE)))
+    coarse = simulate(scene, record=record, nodes=coarse_nodes,
+                      dt=fit(dt * nodes / coarse_nodes), **quiet)
+    same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
+    if not same and auto:
+        finer_nodes = int(round(nodes * REFINE))
+        coarse, coarse_nodes = fine, nodes
+        nodes, dt = finer_nodes, fit(dt * nodes / finer_nodes)
+        fine = simulate(scene, record=record, nodes=nodes, dt=dt, **options)
+        same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
+    sf, sc = summarise(fine), summarise(coarse)
+    r = nodes / coarse_nodes
+    errors = {}
+    for key in ("frequency_hz", "amplitude"):
+        if sf[key] is not None and sc[key] is not None:
+            errors[key] = abs(sf[key] - sc[key]) / (r ** 2 - 1)
+    steady, motion = _steadiness(fine, scene, rtol)
+    converged = same and all(e <= rtol * max(abs(sf[k]), 1e-12 * scene.rod.length)
+                             for k, e in errors.items())
+    sf.update(errors=errors, steady=steady, motion=motion, same_attractor=same,
+              converged=bool(converged), rtol=rtol,
+              numerics={"nodes": nodes, "dt": dt, "coarse_nodes": coarse_nodes,
+                        "coarse_dt": float(coarse.settings["dt"]), "chosen_by": "rodstab"
+                        if auto else "scene"},
+              runtime_s=float(fine.runtime_s + coarse.runtime_s))
+    return CheckedRun(trajectory=fine, summary=sf, coarse=coarse)
+
+
+def _same_attractor(a: dict, b: dict, L: float) -> bool:
+    """Whether two runs' summaries describe the same motion (both at rest, or frequencies and
+    amplitudes within `ATTRACTOR_GAP`)."""
+    moving = [s["frequency_hz"] is not None and s["amplitude"] > 1e-6 * L for s in (a, b)]
+    if moving[0] != moving[1]:
+        return False
+    if not moving[0]:
+        return True
+    return all(abs(a[k] - b[k]) <= ATTRACTOR_GAP * max(abs(a[k]), abs(b[k]))
+               for k in ("frequency_hz", "amplitude"))
+
+
+def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str]:
+    """(steady, motion) of a run from its last half: the frequency and amplitude of its third
+    and fourth quarters agree to ``rtol`` (steady); motion ``rest`` when the mid-span hardly
+    moves, ``planar-beating`` for steady motion in the plane, else ``irregular``."""
+    from .analysis import dominant_frequency
+    t, rec = traj.t, traj.records
+    L = scene.rod.length
+    n = t.size
+    if "positions" not in rec or n < 16:
+        return False, "irregular"
+    mid = rec["positions"][:, 0, :]
+    q3, q4 = slice(n // 2, 3 * n // 4), slice(3 * n // 4, None)
+    amp = [0.5 * float(np.ptp(mid[q, 0])) for q in (q3, q4)]
+    if max(amp) < 1e-6 * L:
+        return amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L, "rest"
+    freq = [dominant_frequency(t[q], rec["shear_midspan"][q]) if "shear_midspan" in rec else None
+            for q in (q3, q4)]
+    steady = (None not in freq and abs(freq[1] - freq[0]) <= rtol * freq[1]
+              and abs(amp[1] - amp[0]) <= rtol * amp[1])
+    planar = float(np.max(np.abs(mid[n // 2:, 1]))) < 1e-6 * L
+    if not steady:
+        return False, "irregular"
+    if planar:
+        return True, "planar-beating"
+    # steady out of the plane: a steady turn of the mid-span about the chord is swirling; the
+    # finer 3D classes (whirling, swirl-flip) are not told apart here
+    ang = np.unwrap(np.arctan2(mid[n // 2:, 1], mid[n // 2:, 0]))
+    radius = np.hypot(mid[n // 2:, 0], mid[n // 2:, 1])
+    if abs(ang[-1] - ang[0]) > np.pi and np.std(radius) < 0.2 * np.mean(radius):
+        return True, "swirling"
+    return True, "non-planar"
