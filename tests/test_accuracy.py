@@ -139,3 +139,26 @@ def test_checked_run_error_bar_covers_the_cantilever_frequency():
     actual = abs(s["frequency_hz"] - exact)
     assert actual <= 3 * s["errors"]["frequency_hz"] + 2e-3 * exact
     assert s["errors"]["frequency_hz"] <= 1e-2 * exact
+
+
+def _calibration(quick):
+    from rodstab.calibration import calibrate, summary
+    rows = calibrate(quick=quick)
+    for r in rows:
+        print(f"{r.command:9s} {r.name:50s} err {r.error:.2e} est {r.estimate:.2e} "
+              f"ratio {r.ratio:.2g}")
+    return rows, summary(rows)
+
+
+def test_error_estimates_are_calibrated_quick_set():
+    # every default answer against mpmath, a closed form, the other solver or a refined run:
+    # the estimate bounds the error in >= 90 % of the cases, never 3x too small
+    rows, s = _calibration(quick=True)
+    assert s["cases"] >= 12
+    assert s["bounded_fraction"] >= 0.9 and s["worst_ratio"] <= 3.0
+
+
+@pytest.mark.slow
+def test_error_estimates_are_calibrated_full_set():
+    rows, s = _calibration(quick=False)
+    assert s["bounded_fraction"] >= 0.9 and s["worst_ratio"] <= 3.0

@@ -221,3 +221,24 @@ def plot_work_precision(rows: list, path) -> Path:
     a.set_ylabel("relative error")
     a.legend(fontsize=6)
     return _save(fig, path)
+
+
+def plot_calibration(rows: list, path) -> Path:
+    """Actual error against the reported estimate, one marker per calibration case (by
+    command); below the diagonal the estimate bounds the error, above the 3x line it fails."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.2, 4.4))
+    floor = 1e-16
+    est = np.array([max(r.estimate, floor) for r in rows])
+    err = np.array([max(r.error, floor) for r in rows])
+    lo, hi = min(est.min(), err.min()) / 3, max(est.max(), err.max()) * 3
+    ax.loglog([lo, hi], [lo, hi], "k-", lw=0.8, label="error = estimate")
+    ax.loglog([lo, hi], [3 * lo, 3 * hi], "k:", lw=0.8, label="error = 3 x estimate")
+    for command, marker in (("critical", "o"), ("static", "s"), ("simulate", "^")):
+        sel = [i for i, r in enumerate(rows) if r.command == command]
+        if sel:
+            ax.loglog(est[sel], err[sel], marker, ls="none", label=command)
+    ax.set_xlabel("reported error estimate")
+    ax.set_ylabel("actual error (independent reference)")
+    ax.legend(fontsize=8)
+    return _save(fig, path)

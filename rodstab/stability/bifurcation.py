@@ -589,6 +589,17 @@ def _refine(scene, param, N_fine, found, start: BaseState):
     return out
 
 
+#: relative rounding level of a located critical point: its defining system is solved to a
+#: relative Newton step of 1e-12 with load derivatives by central differences
+ROUNDING = 1e-11
+
+
+def error_bar(p_fine: float, p_coarse: float, scale: float) -> float:
+    """Absolute error estimate of a critical load located at two resolutions (dimensionless
+    p_fine, p_coarse; ``scale`` per unit): their difference, never below `ROUNDING`."""
+    return float(max(abs(p_fine - p_coarse), ROUNDING * abs(p_fine)) * scale)
+
+
 #: Chebyshev degrees tried, in order, when the resolution is chosen automatically
 AUTO_N = (24, 32, 40, 48, 56, 64, 80, 96)
 #: largest trailing Chebyshev coefficient (relative) of the base state's theta for a chosen N
@@ -807,7 +818,7 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
 def _point(param, scale, found, fine, N, N_refine, t0) -> CriticalPoint:
     return CriticalPoint(param=param, value=float(fine["p"] * scale), units=UNITS[param],
                          kind=fine["kind"], frequency=float(fine["frequency"]),
-                         error_estimate=float(abs(fine["p"] - found["p"]) * scale),
+                         error_estimate=error_bar(fine["p"], found["p"], scale),
                          runtime_s=time.perf_counter() - t0, N=N_refine, N_coarse=N,
                          value_coarse=float(found["p"] * scale), dimensionless=float(fine["p"]),
                          newton_iterations=int(found["iterations"]),

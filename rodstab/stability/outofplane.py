@@ -564,6 +564,13 @@ def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
 def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 6):
     """Narrow [p_a stable, p_b unstable], classify and solve the defining system."""
     p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b, bisections)
+    found = _solve_bracketed(tracker, p_a, p_b)
+    found["bracket"] = (p_a, p_b)
+    return found
+
+
+def _solve_bracketed(tracker: _OutTracker, p_a: float, p_b: float):
+    """Classify the crossing in [p_a stable, p_b unstable] and solve its defining system."""
     g_a, lam_a, _ = tracker.growth(p_a)
     g_b, lam_b, x_b = tracker.growth(p_b)
     p0 = p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300)
@@ -709,6 +716,14 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
     # branch is known to reach (a bracket widened upwards can pass an in-plane fold)
     fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine), drift_tol,
                           start=tracker.lo.state(p_a))
+    # the coarse location's narrowed bracket, widened by its width on each side, seeds the
+    # fine one (two bisections instead of six); the sweep's bracket if the fine crossing is not
+    # in it
+    na, nb = found["bracket"]
+    lo, hi = max(na - (nb - na), p_a), min(nb + (nb - na), p_b)
+    if not _unstable(fine_tr.growth(lo)[0]) and _unstable(fine_tr.growth(hi)[0]):
+        fine = _locate_out(fine_tr, lo, hi, bisections=2)
+        return _point(param, found, fine, N, N_refine, scale, t0)
     lo = p_a
     for _ in range(8):
         if not _unstable(fine_tr.growth(lo)[0]):
@@ -730,7 +745,7 @@ def _point(param, found, fine, N, N_refine, scale, t0) -> CriticalPoint3D:
     return CriticalPoint3D(param=param, value=float(fine["p"] * scale),
                            units=bifurcation.UNITS[param], kind=found["kind"],
                            family="out-of-plane", frequency=float(fine["frequency"]),
-                           error_estimate=float(abs(fine["p"] - found["p"]) * scale),
+                           error_estimate=bifurcation.error_bar(fine["p"], found["p"], scale),
                            runtime_s=time.perf_counter() - t0, N=N_refine, N_coarse=N,
                            value_coarse=float(found["p"] * scale),
                            dimensionless=float(fine["p"]),

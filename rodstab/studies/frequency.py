@@ -133,8 +133,8 @@ def jump_numerics(quick: bool) -> dict:
     every 0.02 s (`common._beating_run`), >= 9 samples per fundamental period.
     """
     if quick:
-        return {"nodes": 32, "dt": 0.005, "t_end": 40.0,
-                "loads": {0.9: (28.0, 32.0, 33.0, 34.0, 36.0),
+        return {"nodes": 96, "dt": 0.005, "t_end": 40.0,
+                "loads": {0.9: (28.0, 30.0, 32.0, 34.0),
                           0.95: (20.0, 26.0, 29.0)}}
     return {"nodes": 128, "dt": 0.0025, "t_end": 60.0,
             "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
@@ -180,10 +180,13 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     jn = jump_numerics(quick)
     mn = morrison_numerics(quick)
     slacks = (0.9, 0.7) if quick else (0.95, 0.9, 0.8, 0.7)
-    loads = (13.0, 15.0, 18.0, 25.0, 35.0) if quick else \
+    loads = (13.0, 15.0, 18.0, 25.0) if quick else \
         (12.0, 13.0, 14.0, 15.0, 16.0, 18.0, 20.0, 22.0, 25.0, 28.0, 32.0, 36.0, 40.0, 50.0)
+    # quick: Morrison on the shared grid only at the shapes' 15 N/m (its exponent comes from
+    # the dense Morrison grid)
+    drag_loads = {"stokes": loads, "morrison": (15.0,) if quick else loads}
     cases = [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
-             for e in slacks for F in loads if F > F_CR[e]]
+             for e in slacks for F in drag_loads[d] if F > F_CR[e]]
     jcases = [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
               for e, Fs in jn["loads"].items() for F in Fs]
     mcases = [(e, round(k * F_CR[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
@@ -394,8 +397,6 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             + "".join(f"; at {e} both beating states coexist on both sides of the jump (bistable "
                       "window): there the limit is where the cold start changes basin, not a sharp "
                       "critical load" for e, j in jumps.items() if j.get("bistable"))
-            + ("; the load of the jump moves with the grid: a separate check at 64 nodes, "
-               "dt 0.005 s, L_ee/L = 0.9 put it between 36 and 38 N/m" if quick else "")
             ).as_dict())
     discarded = sum(1 for w in rows + jrows + mrows if w["frequency_hz"] is None)
 

@@ -82,11 +82,11 @@ def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> 
              f"Mode: {'quick (reduced resolution)' if quick else 'full'}; total run time "
              f"{runtime:.0f} s.", ""]
     if quick:
-        lines += ["Quick numbers are not converged: the beating runs use 32 nodes and dt = 0.01 s, "
-                  "on which the slow Stokes beating branch born at the fold reaches further in "
-                  "load (at L_ee/L = 0.9 it still holds at 15 N/m, 1.10 Hz, where from 96 nodes "
-                  "at dt = 0.005 s up the rod beats at 1.37 Hz); the full run "
-                  "(`rodstab reproduce`) uses 128 nodes and dt = 0.005 s.", ""]
+        lines += ["Quick mode: fewer and shorter runs than the full one (`rodstab reproduce`), "
+                  "never coarser numerics than the converged beating branch needs (96 nodes, "
+                  "dt = 0.005 s for every Stokes beating run; the full run: 128 nodes); the "
+                  "Morrison dense grid and the time-domain onsets use 32-64 nodes, where their "
+                  "numbers agree with the full run within the error bars shown.", ""]
     lines += ["| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
               "|---|---|---|---|---|---|---|"]
     esc = lambda s: str(s).replace("|", "/").replace("\n", " ")

@@ -22,11 +22,12 @@ NAME = "shapes"
 
 def numerics(quick: bool) -> dict:
     """Grid, step and length of the beating runs shared by shapes, harmonics and frequency."""
-    # full: 128 nodes, dt 0.005 s.  At L_ee/L = 0.9, 15 N/m (Stokes) two beating cycles
-    # coexist (1.37 and 1.10 Hz) and a cold start's choice depends on the numerics: from 96
+    # At L_ee/L = 0.9, 15 N/m (Stokes) a cold start's cycle depends on the numerics: from 96
     # nodes at dt 0.005 (128 at dt 0.0025-0.01) up it reaches 1.37 Hz, converged to 1e-3 in
-    # nodes (96 / 128 / 256) and dt; 64 nodes or fewer reach 1.10 Hz (quick)
-    return {"nodes": 32, "dt": 0.01, "t_end": 40.0} if quick else \
+    # nodes (96 / 128 / 256) and dt; 64 nodes or fewer carry it onto a slow branch (1.10 Hz)
+    # that the converged equations do not have there.  Quick runs are shorter, never coarser
+    # than that.
+    return {"nodes": 96, "dt": 0.005, "t_end": 40.0} if quick else \
         {"nodes": 128, "dt": 0.005, "t_end": 60.0}
 
 
