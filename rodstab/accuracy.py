@@ -332,3 +332,41 @@ def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str]:
     if abs(ang[-1] - ang[0]) > np.pi and np.std(radius) < 0.2 * np.mean(radius):
         return True, "swirling"
     return True, "non-planar"
+
+
+# -- time-domain onsets --------------------------------------------------------------------------
+
+#: grid of an onset when the scene gives no ``numerics.nodes`` (its check: half of it)
+ONSET_NODES = 64
+
+
+def checked_onset(scene: Scene, param: str | None = None, **options) -> dict:
+    """`rodstab.onset.find_onset` with an error estimate: the `rodstab onset` JSON.
+
+    The onset is located on ``numerics.nodes`` (or the ``nodes`` option; default
+    `ONSET_NODES`) and again on half the nodes with twice the time step.  ``value`` is the finer
+    location; ``error_estimate`` = |v(n) - v(n/2)| + its half bracket.  That bounds the error for
+    any convergence order >= 1: the box scheme is second order in h, but the onsets converge
+    more slowly on coarse grids (the overdamped filament's Hopf: 78.28, 76.82, 76.27 on 16, 32,
+    64 nodes against 76.10, order 1.4), so a second-order Richardson step would understate it.
+    The time step is ``numerics.dt``, else `default_dt`.
+    """
+    from .onset.detect import find_onset
+    nodes = options.pop("nodes", None) or scene.numerics.nodes or ONSET_NODES
+    if options.get("dt") is None:
+        options["dt"] = scene.numerics.dt or default_dt(scene)
+    pair = (max(8, nodes // 2), nodes)
+    # the check halves the grid and doubles the step (both errors shrink with them)
+    coarse = find_onset(scene, param, nodes=pair[0],
+                        **{**options, "dt": 2 * options["dt"], "hysteresis": False})
+    fine = find_onset(scene, param, nodes=pair[1], **options)
+    diff = fine.value - coarse.value
+    half = 0.5 * (fine.bracket[1] - fine.bracket[0])
+    out = fine.to_json()
+    out.update(error_estimate=abs(diff) + half,
+               values_by_nodes={str(pair[0]): coarse.value, str(pair[1]): fine.value},
+               runtime_s=coarse.runtime_s + fine.runtime_s)
+    if coarse.kind != fine.kind:
+        out["warning"] = (f"the two grids disagree on the kind ({coarse.kind} at {pair[0]} "
+                          f"nodes, {fine.kind} at {pair[1]})")
+    return out

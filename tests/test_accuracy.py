@@ -162,3 +162,19 @@ def test_error_estimates_are_calibrated_quick_set():
 def test_error_estimates_are_calibrated_full_set():
     rows, s = _calibration(quick=False)
     assert s["bounded_fraction"] >= 0.9 and s["worst_ratio"] <= 3.0
+
+
+def test_onset_error_bar_covers_the_overdamped_filament():
+    # the time-domain Hopf of the overdamped clamped-free filament on 32 nodes, its estimate
+    # from a second location on 16: against beta_cr = 76.1021... (mpmath)
+    from rodstab.accuracy import checked_onset
+    sc = scene_from_dict({"rod": {"length": 1.0, "mass_per_length": 0.0,
+                                  "bending_stiffness": 1.0, "diameter": 1e-3},
+                          "ends": {"left": "clamped", "right": "free"},
+                          "loads": {"follower_density": 1.0}, "drag": {"law": "stokes"},
+                          "numerics": {"nodes": 32}})
+    exact = float(reference.overdamped_follower_filament()[0])
+    out = checked_onset(sc, guess=76.0)
+    assert out["kind"] == "hopf"
+    actual = abs(out["value"] - exact)
+    assert actual <= out["error_estimate"] <= 10 * actual + 2e-3 * exact

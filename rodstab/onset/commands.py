@@ -6,12 +6,11 @@ from ..scene import load_scene
 
 
 def cmd_onset(args) -> dict:
-    from .detect import find_onset
+    from ..accuracy import checked_onset
     scene = load_scene(args.scene)
-    onset = find_onset(scene, args.param, guess=args.guess, rel_tol=args.rel_tol,
-                       nodes=args.nodes, dt=args.dt, rho_inf=args.rho_inf,
-                       hysteresis=args.hysteresis, workers=args.workers)
-    return onset.to_json()
+    return checked_onset(scene, args.param, guess=args.guess, rel_tol=args.rel_tol,
+                         nodes=args.nodes, dt=args.dt, rho_inf=args.rho_inf,
+                         hysteresis=args.hysteresis, workers=args.workers)
 
 
 def register(subparsers, common) -> None:
