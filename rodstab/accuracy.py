@@ -7,14 +7,26 @@ as it is; the estimate then comes from one refinement of it, and ``converged`` s
 meets the tolerance.
 
 Rest states (`rest_state`)
-    Default: the Chebyshev equilibrium of `rodstab.stability` (spectrally accurate) at the degree
-    `rodstab.stability.resolution` picks and at the next degree of `AUTO_N`; the difference is
-    the estimate.  With ``numerics.nodes`` given: the simulator's own rest state on that grid
-    (`rodstab.sim.static_state`), whose error is estimated by Richardson against twice the
-    nodes (the box scheme is second order: error(n) ~ 4/3 |f(n) - f(2n)|).
+    Default: the Chebyshev equilibrium of `rodstab.stability` (spectrally accurate), its degree
+    raised through `AUTO_N` until two successive degrees agree to the tolerance; their
+    difference is the estimate.  With ``numerics.nodes`` given: the simulator's own rest state
+    on that grid (`rodstab.sim.static_state`), whose error is estimated by Richardson against
+    twice the nodes (the box scheme is second order: error(n) ~ 4/3 |f(n) - f(2n)|).
+
+Time runs (`checked_simulate`)
+    A run and a second one on 3/4 of the nodes with 4/3 of the step; their difference gives the
+    errors of the summary numbers, and a disagreement on the motion itself (another cycle, rest
+    against beating) is refined once and then reported, never extrapolated.
+
+Onsets (`checked_onset`)
+    A time-domain onset located again on half the nodes with twice the step.
+
+The spectral critical loads choose their resolution in `rodstab.stability.bifurcation`
+(`at_resolution`); `rodstab.calibration` checks every estimate against independent references.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -23,7 +35,8 @@ import numpy as np
 from .scene import Scene
 from .sim.static import check_determinate_rest
 
-__all__ = ["RestState", "rest_state", "STATIC_RTOL", "check_determinate_rest"]
+__all__ = ["RestState", "rest_state", "STATIC_RTOL", "CheckedRun", "checked_simulate",
+           "checked_onset", "default_dt", "SIM_RTOL", "check_determinate_rest"]
 
 #: relative accuracy of `rest_state` when the scene gives no ``numerics.rtol``
 STATIC_RTOL = 1e-6
@@ -120,12 +133,7 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
         out = _grid_rest(scene, scene.numerics.nodes, rtol)
     else:
         out = _chebyshev_rest(scene, rtol)
-    return _with_runtime(out, time.perf_counter() - t0)
-
-
-def _with_runtime(rs: RestState, runtime: float) -> RestState:
-    import dataclasses
-    return dataclasses.replace(rs, runtime_s=runtime)
+    return dataclasses.replace(out, runtime_s=time.perf_counter() - t0)
 
 
 def _grid_rest(scene: Scene, nodes: int, rtol: float) -> RestState:

@@ -178,3 +178,17 @@ def test_onset_error_bar_covers_the_overdamped_filament():
     assert out["kind"] == "hopf"
     actual = abs(out["value"] - exact)
     assert actual <= out["error_estimate"] <= 10 * actual + 2e-3 * exact
+
+
+def test_straight_pinned_free_rod_loses_both_families_at_once():
+    # straight and isotropic: bending out of the plane is bending in it, so the out-of-plane
+    # drift (a second symmetry mode, the rigid turn about the pin, is left after the deflation)
+    # is the in-plane one, within the two error bars
+    sc = scene_from_dict({"rod": {"mass_per_length": 0.0},
+                          "ends": {"left": "pinned", "right": "free"},
+                          "loads": {"follower_density": 1.0}, "drag": {"law": "stokes"}})
+    cp = critical_load_3d(sc)
+    other = cp.other
+    assert cp.kind == other["kind"] == "drift" and other["value"] is not None
+    assert abs(other["value"] - cp.value) <= cp.error_estimate + other["error_estimate"]
+    assert other["error_estimate"] < 1e-4 * cp.value

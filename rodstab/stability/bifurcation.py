@@ -650,24 +650,36 @@ def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
 
     With N given, one attempt at N.  Otherwise from `resolution` (scene0) up through `AUTO_N`
     while an attempt fails for lack of resolution (any `ConvergenceError` that is not a physical
-    outcome, `NoInstability`) or its ``error_estimate`` exceeds ``rtol`` times its value; the
-    finest successful attempt is returned when none meets ``rtol`` (its ``converged`` says so).
+    outcome, `NoInstability`) or its ``error_estimate`` exceeds ``rtol`` times its value.  When
+    none meets ``rtol`` the attempt with the smallest estimate is returned (its ``converged``
+    says so); the search stops early when the estimate stops shrinking (not halved from one
+    successful degree to the next) or two finer degrees fail after a success.
     """
     if N is not None:
         return attempt(N)
     N = resolution(scene0)
     last_error: Exception | None = None
     best = None
+    failures = 0           # failed attempts since the best one
     while N is not None:
         try:
-            best = attempt(N)
+            current = attempt(N)
         except (NoInstability, SceneError):
             raise
         except (ConvergenceError, np.linalg.LinAlgError) as exc:
             last_error = exc
+            failures += 1
+            if best is not None and failures >= 2:
+                break      # two finer degrees fail where a coarser one succeeded
         else:
-            if best[0].error_estimate <= rtol * abs(best[0].value):
-                return best
+            err = current[0].error_estimate
+            if err <= rtol * abs(current[0].value):
+                return current
+            if best is not None and err > 0.5 * best[0].error_estimate:
+                # the estimate no longer shrinks with N (spectral convergence would cut it by
+                # orders of magnitude): the error is not the resolution's, more N cannot help
+                break
+            best, failures = current, 0
         N = _next_N(N)
     if best is not None:
         return best

@@ -508,9 +508,19 @@ class _OutTracker:
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
         self.scene = scene
+        # a second symmetry mode left after the deflation (the rigid out-of-plane turn about
+        # a pin of a straight rod): exactly neutral at every load, no loss of stability; a
+        # real eigenvalue meeting it is a drift (`bifurcation._drift`)
+        lam0, _ = eigenvalues(self.lo.ops(next(iter(self.lo.cache))), vectors=False)
+        self.neutral = int(np.sum(np.abs(lam0) < 1e-8 * self.rate))
 
     def spectrum(self, p, with_fine: bool = False):
         lam, V = eigenvalues(self.lo.ops(p))
+        if self.neutral:
+            keep = np.ones(lam.size, bool)
+            keep[np.argsort(np.abs(lam))[:self.neutral]] = False
+            keep |= np.abs(lam) >= 1e-6 * self.rate
+            lam, V = lam[keep], V[:, keep]
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
         d = drift(lam, lam2, self.rate)
         # slow modes (|lambda| below the rate) are kept up to an absolute drift of
@@ -577,6 +587,8 @@ def _solve_bracketed(tracker: _OutTracker, p_a: float, p_b: float):
     branch = tracker.lo
     o = branch.ops(p_b)
     if abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate):
+        if tracker.neutral:
+            return bifurcation._drift(branch, tracker.neutral, tracker.rate, p_a, p_b)
         return _real_system(branch, _real_vector(x_b), p0)
     if o.damped or not o.inertial:
         out = bifurcation._hopf(branch, x_b, abs(lam_b.imag), p0)

@@ -6,6 +6,8 @@
 * Simulator grid and time step: the beating frequency (fundamental of the shape cycle) at
   |F| = 15 N/m, L_ee/L = 0.9, Stokes, against the finest run of each sweep (grid at
   dt = 0.005 s; time step at 32 nodes).
+* Error estimates: `rodstab.calibration` (its quick set when quick), each default answer's
+  reported estimate against its actual error from an independent reference, and run time.
 """
 from __future__ import annotations
 
@@ -85,6 +87,30 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     claims = [Claim("Box scheme second order in space (fold location)", "second order",
                     f"observed order {-order:.2f}", f"reference N=64: {ref:.6f} N/m",
                     "confirmed" if abs(-order - 2) < 0.3 else "partly").as_dict()]
+    cal, cal_outputs = calibration(quick, out)
+    claims.append(cal)
     return {"name": NAME, "claims": claims, "numbers": {"rows": rows, "spectral_ref": ref},
-            "outputs": [str(out / "work_precision.csv"), str(png)],
+            "outputs": [str(out / "work_precision.csv"), str(png)] + cal_outputs,
             "runtime_s": time.perf_counter() - t_all}
+
+
+def calibration(quick: bool, out: Path):
+    """The calibration table (calibration.csv, calibration.png) and its claim: the estimates
+    bound the actual errors in at least 90 % of the cases and are never 3x too small."""
+    from ..calibration import as_dicts, calibrate, summary
+    from ..plots.studies import plot_calibration
+    rows = calibrate(quick=quick)
+    s = summary(rows)
+    d = as_dicts(rows)
+    write_csv(out / "calibration.csv", list(d[0]), [list(r.values()) for r in d])
+    png = plot_calibration(rows, out / "calibration.png")
+    worst = max(rows, key=lambda r: r.ratio)
+    claim = Claim("rodstab's error estimates are honest (not a claim of the paper)",
+                  "-", f"{s['cases']} default answers: the estimate bounds the actual error in "
+                  f"{100 * s['bounded_fraction']:.0f} %, worst error / estimate "
+                  f"{s['worst_ratio']:.2g} ({worst.name}, {worst.command})",
+                  "references: mpmath, closed forms, the other solver, refined runs",
+                  "confirmed" if s["honest"] else "refuted",
+                  "criterion: bounded in >= 90 % of the cases, never more than 3x too small; "
+                  "see calibration.csv")
+    return claim.as_dict(), [str(out / "calibration.csv"), str(png)]
