@@ -113,6 +113,17 @@ def _spectral_frequency(scene: Scene, measured: Callable[[], float]):
     return float(f[order[0]]), "spectral module, N = 48"
 
 
+def _in_plane(scene: Scene, **kw):
+    from .stability import critical_load
+    cp = critical_load(scene, **kw)
+    return cp.value, cp.error_estimate
+
+
+def _refined_in_plane(scene: Scene):
+    value, _ = _in_plane(scene, N=96, N_refine=112)
+    return value, "Chebyshev N = 96 / 112 (in-plane)"
+
+
 def _refined_critical(scene: Scene):
     value, _ = _critical(scene, N=96, N_refine=112)
     return value, "Chebyshev N = 96 / 112"
@@ -132,11 +143,17 @@ def cases() -> list[Case]:
     fil = _unit(CANTILEVER, {"follower_density": 1.0}, mass_per_length=0.0)
     out.append(Case("overdamped filament", "critical", lambda: _critical(fil),
                     lambda: (float(reference.overdamped_follower_filament()[0]), "mpmath")))
-    for e in (0.5, 0.7, 0.9, 0.95):
+    # both families where the out-of-plane one comes first (0.5, 0.7); the in-plane fold alone
+    # where it does (0.9, 0.95: the quick set, whose refined references are cheap)
+    for e in (0.5, 0.7):
         sc = _paper(e, 1.0)
-        out.append(Case(f"paper's rod, L_ee/L = {e}, Stokes", "critical",
+        out.append(Case(f"paper's rod, L_ee/L = {e}, Stokes, both families", "critical",
                         lambda sc=sc: _critical(sc), lambda sc=sc: _refined_critical(sc),
-                        quick=e in (0.5, 0.9)))
+                        quick=False))
+    for e in (0.9, 0.95):
+        sc = _paper(e, 1.0)
+        out.append(Case(f"paper's rod, L_ee/L = {e}, Stokes, in-plane", "critical",
+                        lambda sc=sc: _in_plane(sc), lambda sc=sc: _refined_in_plane(sc)))
     mor = _paper(0.9, 1.0, "morrison")
     out.append(Case("paper's rod, L_ee/L = 0.9, Morrison", "critical", lambda: _critical(mor),
                     lambda: _refined_critical(mor), quick=False))
