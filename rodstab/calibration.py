@@ -182,7 +182,7 @@ def cases() -> list[Case]:
     out.append(Case("paper's rod, L_ee/L = 0.9, 5 N/m, small vibration", "simulate",
                     buckled_answer,
                     lambda: _spectral_frequency(buckled.with_values(**{"drag.law": "none"}),
-                                                lambda: buckled_answer()[0])))
+                                                lambda: buckled_answer()[0]), quick=False))
     return out
 
 

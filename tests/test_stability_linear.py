@@ -1,14 +1,13 @@
 """Base states, operators and critical loads of rodstab.stability against independent references.
 
-References: ``rodstab.reference`` (mpmath determinants and elliptic integrals, written separately)
-when importable, else closed forms computed here.  Rotary inertia is switched off where the
+References: ``rodstab.reference`` (mpmath determinants, series and elliptic integrals, written
+separately from the solvers).  Rotary inertia is switched off where the
 reference is an Euler-Bernoulli beam (rod.I1 tiny, so I_m2 = m I1 / A ~ 1e-20).
 """
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # small dense matrices: threads only contend
 
-import mpmath as mp
 import numpy as np
 import pytest
 
@@ -17,10 +16,7 @@ from rodstab.stability import base_state as bs
 from rodstab.stability import bifurcation as bf
 from rodstab.stability import eigen, linear
 
-try:
-    from rodstab import reference as ref
-except ImportError:  # pragma: no cover - reference module written in parallel
-    ref = None
+from rodstab import reference as ref
 
 # rotary inertia m d^2/16 ~ 1e-17: negligible against the Euler-Bernoulli references
 EB_ROD = {"length": 1.0, "mass_per_length": 1.0, "bending_stiffness": 1.0, "diameter": 1e-8}
@@ -29,12 +25,8 @@ CANTILEVER = {"left": "clamped", "right": "free"}
 
 def _elastica(e):
     """Clamped-clamped elastica: P L^2/EI = 16 K(k)^2, L_ee/L = 2 E(k)/K(k) - 1, delta/L = k/K."""
-    if ref is not None:
-        out = ref.elastica_clamped_clamped(e)
-        return out["compression"], out["max_deflection"]
-    m = mp.findroot(lambda m: 2 * mp.ellipe(m) / mp.ellipk(m) - 1 - e, 0.5)
-    K = mp.ellipk(m)
-    return float(16 * K ** 2), float(mp.sqrt(m) / K)
+    out = ref.elastica_clamped_clamped(e)
+    return out["compression"], out["max_deflection"]
 
 
 @pytest.mark.parametrize("e", [0.9, 0.5])
@@ -72,22 +64,13 @@ def test_straight_rod_natural_frequencies(ends, support):
     sp = eigen.spectrum(sc, N=32)
     lam = sp.trusted_eigenvalues
     w = np.sort(lam.imag[lam.imag > 0])[:5]
-    if ref is not None:
-        roots = np.array([float(r) for r in ref.beam_roots(support, 5)])
-    else:
-        f = {"clamped-free": lambda b: mp.cos(b) * mp.cosh(b) + 1,
-             "clamped-clamped": lambda b: mp.cos(b) * mp.cosh(b) - 1}[support]
-        guess = [1.875, 4.694, 7.855, 10.996, 14.137] if support == "clamped-free" else \
-            [4.730, 7.853, 10.996, 14.137, 17.279]
-        roots = np.array([float(mp.findroot(f, g)) for g in guess])
+    roots = np.array([float(r) for r in ref.beam_roots(support, 5)])
     assert np.max(np.abs(w / roots ** 2 - 1)) < 1e-10
     assert np.all(np.abs(lam.real) < 1e-8 * np.abs(lam))  # undamped: neutral
 
 
 def _beck():
-    if ref is not None:
-        return ref.beck_critical_load()
-    pytest.skip("rodstab.reference missing")
+    return ref.beck_critical_load()
 
 
 def test_beck_column_flutter():
@@ -101,8 +84,6 @@ def test_beck_column_flutter():
 
 
 def test_leipholz_column_flutter():
-    if ref is None:
-        pytest.skip("rodstab.reference missing")
     q_ref, w_ref = ref.leipholz_critical_load()
     sc = scene_from_dict({"rod": EB_ROD, "ends": CANTILEVER, "loads": {"follower_density": 1.0}})
     cp = bf.critical_load(sc, N=24)
@@ -115,8 +96,6 @@ def test_overdamped_filament_hopf():
     """m = 0, Stokes drag with the paper's Cn = 0.1, Ct = 0.01: about the straight rod only the
     transverse coefficient zeta_n = rho_f d Cn / 2 enters (the axial motion decouples), so
     beta_cr = F L^3/EI is drag-free and the onset frequency is Omega_cr EI / (zeta_n L^4)."""
-    if ref is None:
-        pytest.skip("rodstab.reference missing")
     b_ref, w_ref = ref.overdamped_follower_filament()
     sc = scene_from_dict({"rod": {"length": 1.0, "mass_per_length": 0.0, "bending_stiffness": 1.0},
                           "ends": CANTILEVER, "loads": {"follower_density": 1.0},

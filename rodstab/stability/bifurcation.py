@@ -456,13 +456,19 @@ class _Tracker:
         return lam[k].real / self.rate, lam[k], _LazyMode(self.lo, p, lam[k])
 
 
+def not_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:
+    """Mask of lam without the ``neutral`` eigenvalues nearest 0 (those below 1e-6 rate): the
+    symmetry modes, exactly neutral at every load."""
+    keep = np.ones(lam.size, bool)
+    if neutral and lam.size:
+        near = np.argsort(np.abs(lam))[:neutral]
+        keep[near[np.abs(lam[near]) < 1e-6 * rate]] = False
+    return keep
+
+
 def _without_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:
-    """lam without the ``neutral`` eigenvalues nearest 0 (when they are below 1e-6 rate)."""
-    if neutral == 0 or lam.size == 0:
-        return lam
-    near = np.argsort(np.abs(lam))[:neutral]
-    near = near[np.abs(lam[near]) < 1e-6 * rate]
-    return np.delete(lam, near)
+    """lam without the ``neutral`` eigenvalues nearest 0 (`not_neutral`)."""
+    return lam[not_neutral(lam, neutral, rate)]
 
 
 def _drift(branch: "_Branch", neutral: int, rate: float, p_a: float, p_b: float,

@@ -517,9 +517,7 @@ class _OutTracker:
     def spectrum(self, p, with_fine: bool = False):
         lam, V = eigenvalues(self.lo.ops(p))
         if self.neutral:
-            keep = np.ones(lam.size, bool)
-            keep[np.argsort(np.abs(lam))[:self.neutral]] = False
-            keep |= np.abs(lam) >= 1e-6 * self.rate
+            keep = bifurcation.not_neutral(lam, self.neutral, self.rate)
             lam, V = lam[keep], V[:, keep]
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
         d = drift(lam, lam2, self.rate)

@@ -48,7 +48,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     from ..stability import stability_boundary
-    curve_x = np.array([0.98, 0.9, 0.8, 0.7, 0.6, 0.5]) if quick else \
+    curve_x = np.array([0.98, 0.9, 0.7, 0.5]) if quick else \
         np.array([0.98, 0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5])
     N = 40
     curves, spec_time = {}, {}

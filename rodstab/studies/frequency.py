@@ -145,7 +145,7 @@ def morrison_numerics(quick: bool) -> dict:
     """Dense Morrison grid for alpha: F = k F_cr, k = 2 ... 6."""
     ks = (2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0)
     if quick:
-        return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9, 0.7), "k": ks}
+        return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9,), "k": ks}
     return {"nodes": 128, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
 
 

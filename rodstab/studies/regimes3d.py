@@ -58,7 +58,7 @@ def numerics(quick: bool) -> dict:
     if quick:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
-                "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 6,
+                "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
                 "animation_every": 3, "pinned_end_to_end": (0.5, 0.9),
                 "pinned_t_end": 20.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
