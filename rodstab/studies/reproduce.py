@@ -85,8 +85,9 @@ def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> 
         lines += ["Quick mode: fewer and shorter runs than the full one (`rodstab reproduce`), "
                   "never coarser numerics than the converged beating branch needs (96 nodes, "
                   "dt = 0.005 s for every Stokes beating run; the full run: 128 nodes); the "
-                  "Morrison dense grid and the time-domain onsets use 32-64 nodes, where their "
-                  "numbers agree with the full run within the error bars shown.", ""]
+                  "Morrison dense grid (32 nodes, one slack) and the time-domain onsets (32 and "
+                  "64 nodes) are coarser: the README's 'Numerics of the studies' lists their quick "
+                  "and full values side by side.", ""]
     lines += ["| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
               "|---|---|---|---|---|---|---|"]
     esc = lambda s: str(s).replace("|", "/").replace("\n", " ")
