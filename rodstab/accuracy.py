@@ -236,7 +236,8 @@ class CheckedRun:
     coarse: object
 
 
-def checked_simulate(scene: Scene, record, *, rtol: float | None = None, **options) -> CheckedRun:
+def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_steady: int = 0,
+                     **options) -> CheckedRun:
     """Run a scene and estimate the error of its summary numbers from a coarser run.
 
     The run uses ``numerics.nodes`` and ``numerics.dt`` when given, else `AUTO_NODES` and
@@ -252,40 +253,64 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, **optio
     rtol : float, optional
         Relative tolerance of ``frequency_hz`` and ``amplitude`` (default ``numerics.rtol``,
         else `SIM_RTOL`); also the steadiness test of the run's last half.
+    until_steady : int
+        While the motion is not steady, continue both runs (exactly, from checkpoints) to twice
+        their length, at most this many times; ``t_end`` in the summary is the final length.
     **options
-        Passed to `rodstab.sim.simulate` (``progress``, ``contact``, checkpoints).
+        Passed to `rodstab.sim.simulate` (``progress``, ``contact``, checkpoints; checkpoints
+        cannot be combined with ``until_steady``).
     """
     from .analysis import summary as summarise
+    from .errors import SceneError
     from .sim import simulate
     rtol = (scene.numerics.rtol or SIM_RTOL) if rtol is None else rtol
     auto = scene.numerics.nodes is None and scene.numerics.dt is None
     nodes = scene.numerics.nodes or AUTO_NODES
     t_end = scene.numerics.t_end
     dt = scene.numerics.dt or (min(default_dt(scene), t_end) if t_end > 0 else default_dt(scene))
+    if isinstance(until_steady, bool) or not isinstance(until_steady, int) or until_steady < 0:
+        raise SceneError("until_steady", f"must be an integer >= 0, got {until_steady!r}")
+    if until_steady and (options.get("checkpoint_every") or options.get("resume_from")):
+        raise SceneError("until_steady", "cannot be combined with checkpoints or a resume")
+    workdir = _Checkpoints(until_steady > 0 and t_end > 0, t_end)
 
     def fit(step: float) -> float:
         # a whole number of steps, so that both runs end at t_end
         return t_end / max(1, round(t_end / step)) if t_end > 0 else step
 
-    fine = simulate(scene, record=record, nodes=nodes, dt=dt, **options)
+    def run(n, step, opts, length=t_end):
+        return simulate(scene, record=record, nodes=n, dt=step, t_end=length,
+                        **{**opts, **workdir.options(n, length)})
+
     quiet = {k: v for k, v in options.items() if k in ("contact",)}
+    fine = run(nodes, dt, options)
     coarse_nodes = max(8, int(round(nodes / REFINE)))
-    coarse = simulate(scene, record=record, nodes=coarse_nodes,
-                      dt=fit(dt * nodes / coarse_nodes), **quiet)
+    coarse_dt = fit(dt * nodes / coarse_nodes)
+    coarse = run(coarse_nodes, coarse_dt, quiet)
     same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
     if not same and auto:
         finer_nodes = int(round(nodes * REFINE))
-        coarse, coarse_nodes = fine, nodes
+        coarse, coarse_nodes, coarse_dt = fine, nodes, dt
         nodes, dt = finer_nodes, fit(dt * nodes / finer_nodes)
-        fine = simulate(scene, record=record, nodes=nodes, dt=dt, **options)
+        fine = run(nodes, dt, options)
         same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
+    steady, motion = _steadiness(fine, scene, rtol)
+    length, runtime = t_end, fine.runtime_s + coarse.runtime_s
+    for _ in range(until_steady if workdir.active else 0):
+        if steady:
+            break
+        length *= 2
+        fine, coarse = run(nodes, dt, options, length), run(coarse_nodes, coarse_dt, quiet, length)
+        runtime += fine.runtime_s + coarse.runtime_s
+        same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
+        steady, motion = _steadiness(fine, scene, rtol)
+    workdir.close()
     sf, sc = summarise(fine), summarise(coarse)
     r = nodes / coarse_nodes
     errors = {}
     for key in ("frequency_hz", "amplitude"):
         if sf[key] is not None and sc[key] is not None:
             errors[key] = abs(sf[key] - sc[key]) / (r ** 2 - 1)
-    steady, motion = _steadiness(fine, scene, rtol)
     converged = same and all(e <= rtol * max(abs(sf[k]), 1e-12 * scene.rod.length)
                              for k, e in errors.items())
     sf.update(errors=errors, steady=steady, motion=motion, same_attractor=same,
@@ -293,8 +318,35 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, **optio
               numerics={"nodes": nodes, "dt": dt, "coarse_nodes": coarse_nodes,
                         "coarse_dt": float(coarse.settings["dt"]), "chosen_by": "rodstab"
                         if auto else "scene"},
-              runtime_s=float(fine.runtime_s + coarse.runtime_s))
+              runtime_s=float(runtime))
     return CheckedRun(trajectory=fine, summary=sf, coarse=coarse)
+
+
+class _Checkpoints:
+    """Checkpoint files of the runs of `checked_simulate` that may be continued (one per grid,
+    in a temporary folder): each run writes one at every multiple of the first length, and a
+    longer run of the same grid resumes from it, bit for bit the uninterrupted run."""
+
+    def __init__(self, active: bool, every: float):
+        import tempfile
+        self.active, self.every = active, every
+        self._dir = tempfile.TemporaryDirectory(prefix="rodstab-") if active else None
+        self._written: set[int] = set()
+
+    def options(self, nodes: int, length: float) -> dict:
+        if not self.active:
+            return {}
+        from pathlib import Path
+        path = Path(self._dir.name) / f"run_{nodes}.npz"
+        out = {"checkpoint_every": self.every, "checkpoint_path": path}
+        if nodes in self._written and length > self.every:
+            out["resume_from"] = path
+        self._written.add(nodes)
+        return out
+
+    def close(self) -> None:
+        if self._dir is not None:
+            self._dir.cleanup()
 
 
 def _same_attractor(a: dict, b: dict, L: float) -> bool:

@@ -61,7 +61,7 @@ def cmd_simulate(args) -> dict:
                    checkpoint_every=args.checkpoint_every, checkpoint_path=checkpoint,
                    resume_from=args.resume)
     try:
-        run = checked_simulate(scene, spec, **options)
+        run = checked_simulate(scene, spec, until_steady=args.until_steady, **options)
     except ConvergenceError as exc:
         if args.out and exc.partial is not None:
             _write_outputs(Path(args.out), name + "_partial", exc.partial, summary(exc.partial), scene)
@@ -128,6 +128,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--nodes", type=int)
     s.add_argument("--rtol", type=float, help="relative tolerance of the summary numbers "
                                               "(default 1e-2)")
+    s.add_argument("--until-steady", type=int, default=0, dest="until_steady", metavar="K",
+                   help="while the motion is not steady, double the run's length, at most K "
+                        "times (default 0)")
     s.add_argument("--out", help="folder for NPZ, JSON and PNG outputs")
     s.add_argument("--contact", choices=["stop", "ignore"], default="stop",
                    help="stop when the rod reaches itself (default), or let it pass through")

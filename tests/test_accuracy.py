@@ -192,3 +192,24 @@ def test_straight_pinned_free_rod_loses_both_families_at_once():
     assert cp.kind == other["kind"] == "drift" and other["value"] is not None
     assert abs(other["value"] - cp.value) <= cp.error_estimate + other["error_estimate"]
     assert other["error_estimate"] < 1e-4 * cp.value
+
+
+def test_until_steady_stops_where_the_closed_form_decay_reaches_rest():
+    # a unit cantilever under Stokes drag: every bending mode decays as exp(-zeta_n t / 2m).
+    # The run doubles from 10 s until its last half is at rest (mid-span amplitude < 1e-6 L),
+    # so it must stop at the first length 10 * 2^k whose third quarter starts below that
+    from rodstab.stability.linear import drag_coefficients
+    sc = scene_from_dict({"rod": {"length": 1.0, "mass_per_length": 1.0, "bending_stiffness": 1.0,
+                                  "diameter": 0.01},
+                          "ends": {"left": "clamped", "right": "free"},
+                          "drag": {"law": "stokes", "fluid_density": 100.0, "Cn": 1.0, "Ct": 0.1},
+                          "perturbation": {"amplitude": 1e-3},
+                          "numerics": {"nodes": 16, "dt": 0.01, "t_end": 10.0}})
+    rate = drag_coefficients(sc)[0] / 2.0                      # 1/s, zeta_n / 2m
+    run = checked_simulate(sc, RecordSpec(positions_at=(0.5,)), until_steady=5)
+    x = run.trajectory.records["positions"][:, 0, 0]
+    a0 = np.max(np.abs(x[run.trajectory.t < 2.0]))             # initial mid-span amplitude
+    lengths = [10.0 * 2 ** k for k in range(6)]
+    expected = next(T for T in lengths if a0 * np.exp(-rate * T / 2) < 1e-6)
+    assert run.summary["motion"] == "rest" and run.summary["steady"]
+    assert run.summary["t_end"] == pytest.approx(expected)
