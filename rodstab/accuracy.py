@@ -1,4 +1,4 @@
-"""Answers converged to a stated tolerance, with their error estimates (the "right by default" layer).
+"""Answers converged to a stated tolerance, with their error estimates ("right by default").
 
 A command given no resolution asks this module for its answer: the resolution is chosen here to
 meet the tolerance (``numerics.rtol``, else the command's default) and the answer carries an

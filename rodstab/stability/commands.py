@@ -71,11 +71,11 @@ def _resolved_spectrum(scene: Scene, N: int | None):
         n = bigger[0]
 
 
-def _errors(sp) -> list[float]:
-    """Absolute error estimate of each trusted eigenvalue (1/s): its distance to the nearest
-    eigenvalue at the finer resolution N2."""
-    lam = sp.eigenvalues[sp.trusted]
-    return [float(e) for e in sp.drift[sp.trusted] * np.maximum(np.abs(lam), sp.rate)]
+def _errors(sp, which) -> list[float]:
+    """Absolute error estimate (1/s) of the eigenvalues ``sp.eigenvalues[which]``: the distance
+    of each to the nearest eigenvalue at the finer resolution N2."""
+    lam = sp.eigenvalues[which]
+    return [float(e) for e in sp.drift[which] * np.maximum(np.abs(lam), sp.rate)]
 
 
 def cmd_spectrum(args) -> dict:
@@ -98,7 +98,8 @@ def cmd_spectrum(args) -> dict:
         outputs += [str(out / "spectrum.json"),
                     str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
     return {"N": sp.N, "N2": sp.N2, "count": int(lam.size), "trusted": [_pair(z) for z in lam],
-            "errors": _errors(sp), "least_stable": _pair(least), "stable": bool(least.real <= 1e-7 * sp.rate),
+            "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
+            "stable": bool(least.real <= 1e-7 * sp.rate),
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
 
 
@@ -120,9 +121,8 @@ def cmd_modes(args) -> dict:
         from ..plots.stability import plot_modes
         outputs.append(str(plot_modes(base, lam, sp.modes[:, idx], out / "modes.png",
                                       title=Path(args.scene).stem)))
-    err = sp.drift[idx] * np.maximum(np.abs(lam), sp.rate)
-    return {"N": sp.N, "eigenvalues": [_pair(z) for z in lam],
-            "errors": [float(e) for e in err], "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+    return {"N": sp.N, "eigenvalues": [_pair(z) for z in lam], "errors": _errors(sp, idx),
+            "runtime_s": time.perf_counter() - t0, "outputs": outputs}
 
 
 def cmd_paths(args) -> dict:
