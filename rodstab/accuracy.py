@@ -255,7 +255,8 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         else `SIM_RTOL`); also the steadiness test of the run's last half.
     until_steady : int
         While the motion is not steady, continue both runs (exactly, from checkpoints) to twice
-        their length, at most this many times; ``t_end`` in the summary is the final length.
+        their length, at most this many times; ``t_end`` in the summary is the final length (one
+        step more than a multiple of ``numerics.t_end`` when this is not 0).
     **options
         Passed to `rodstab.sim.simulate` (``progress``, ``contact``, checkpoints; checkpoints
         cannot be combined with ``until_steady``).
@@ -279,7 +280,10 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         return t_end / max(1, round(t_end / step)) if t_end > 0 else step
 
     def run(n, step, opts, length=t_end):
-        return simulate(scene, record=record, nodes=n, dt=step, t_end=length,
+        # a continued run goes one step past each length: the checkpoint every `t_end` is
+        # written only before a run's last step, and it is the state a longer run resumes from
+        extra = step if workdir.active else 0.0
+        return simulate(scene, record=record, nodes=n, dt=step, t_end=length + extra,
                         **{**opts, **workdir.options(n, length)})
 
     quiet = {k: v for k, v in options.items() if k in ("contact",)}
@@ -324,8 +328,9 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
 
 class _Checkpoints:
     """Checkpoint files of the runs of `checked_simulate` that may be continued (one per grid,
-    in a temporary folder): each run writes one at every multiple of the first length, and a
-    longer run of the same grid resumes from it, bit for bit the uninterrupted run."""
+    in a temporary folder): each run writes one at every multiple of the first length (and runs
+    one step past it), and a longer run of the same grid resumes from the last, bit for bit the
+    uninterrupted run."""
 
     def __init__(self, active: bool, every: float):
         import tempfile

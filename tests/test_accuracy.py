@@ -212,4 +212,4 @@ def test_until_steady_stops_where_the_closed_form_decay_reaches_rest():
     lengths = [10.0 * 2 ** k for k in range(6)]
     expected = next(T for T in lengths if a0 * np.exp(-rate * T / 2) < 1e-6)
     assert run.summary["motion"] == "rest" and run.summary["steady"]
-    assert run.summary["t_end"] == pytest.approx(expected)
+    assert run.summary["t_end"] == pytest.approx(expected, abs=0.011)   # (one step past)

@@ -633,9 +633,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
                                             dict(nodes=nodes, dt=dt, rho_inf=rho_inf,
                                                  t_end=(n + 1) * dt)))
         recorder.add(n + 1, (n + 1) * dt, y)
-        if ck_steps and ((n + 1) % ck_steps == 0 or n + 1 == n_steps):
-            # --- checkpoint (rodstab.sim.checkpoint); also at the end, from which a finished
-            # run can be continued ---
+        if ck_steps and (n + 1) % ck_steps == 0 and n + 1 < n_steps:
+            # --- checkpoint (rodstab.sim.checkpoint) ---
             _ck.save_checkpoint(checkpoint_path, _ck.capture(stepper, recorder, n + 1,
                                                              (n + 1) * dt, y, yd, start,
                                                              fingerprint))
