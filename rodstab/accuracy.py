@@ -287,17 +287,18 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
                         **{**opts, **workdir.options(n, length)})
 
     quiet = {k: v for k, v in options.items() if k in ("contact",)}
+    L = scene.rod.length
     fine = run(nodes, dt, options)
     coarse_nodes = max(8, int(round(nodes / REFINE)))
     coarse_dt = fit(dt * nodes / coarse_nodes)
     coarse = run(coarse_nodes, coarse_dt, quiet)
-    same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
-    if not same and auto:
+    sf, sc = summarise(fine), summarise(coarse)
+    if not _same_attractor(sf, sc, L) and auto:
         finer_nodes = int(round(nodes * REFINE))
-        coarse, coarse_nodes, coarse_dt = fine, nodes, dt
+        coarse, coarse_nodes, coarse_dt, sc = fine, nodes, dt, sf
         nodes, dt = finer_nodes, fit(dt * nodes / finer_nodes)
         fine = run(nodes, dt, options)
-        same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
+        sf = summarise(fine)
     steady, motion = _steadiness(fine, scene, rtol)
     length, runtime = t_end, fine.runtime_s + coarse.runtime_s
     for _ in range(until_steady if workdir.active else 0):
@@ -305,17 +306,17 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
             break
         length *= 2
         fine, coarse = run(nodes, dt, options, length), run(coarse_nodes, coarse_dt, quiet, length)
+        sf, sc = summarise(fine), summarise(coarse)
         runtime += fine.runtime_s + coarse.runtime_s
-        same = _same_attractor(summarise(fine), summarise(coarse), scene.rod.length)
         steady, motion = _steadiness(fine, scene, rtol)
     workdir.close()
-    sf, sc = summarise(fine), summarise(coarse)
+    same = _same_attractor(sf, sc, L)
     r = nodes / coarse_nodes
     errors = {}
     for key in ("frequency_hz", "amplitude"):
         if sf[key] is not None and sc[key] is not None:
             errors[key] = abs(sf[key] - sc[key]) / (r ** 2 - 1)
-    converged = same and all(e <= rtol * max(abs(sf[k]), 1e-12 * scene.rod.length)
+    converged = same and all(e <= rtol * max(abs(sf[k]), 1e-12 * L)
                              for k, e in errors.items())
     sf.update(errors=errors, steady=steady, motion=motion, same_attractor=same,
               converged=bool(converged), rtol=rtol,

@@ -434,6 +434,18 @@ def load_scene(path: str | Path) -> Scene:
     return scene_from_dict(read_table(path, "scene"))
 
 
+def require_determinate(scene: Scene, consequence: str) -> None:
+    """Refuse a straight rod held at both ends at full length: inextensible, its axial force is
+    indeterminate there (any uniform tension is an equilibrium).  ``consequence`` says what
+    that leaves undefined for the caller."""
+    held = "free" not in (scene.ends.left, scene.ends.right)
+    if held and scene.prestress.end_to_end >= 1.0:
+        raise SceneError("prestress.end_to_end",
+                         "= 1 with both ends held: the axial force of the straight inextensible "
+                         "rod is indeterminate (any uniform tension is an equilibrium)"
+                         f"{consequence}; use end_to_end < 1 (pre-buckled) or free one end")
+
+
 def with_numerics(scene: Scene, **overrides: Any) -> Scene:
     """A copy of ``scene`` whose numerics take the given non-None overrides (CLI options)."""
     given = {k: v for k, v in overrides.items() if v is not None}

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError, SelfContactError
-from ..scene import Scene
+from ..scene import Scene, require_determinate
 from .banded import BandedSystem, SingularJacobian
 from .contact import closest_approach
 
@@ -239,13 +239,8 @@ def _march(solver, u, values, make_args, tol, max_iter, label):
 
 def check_determinate_rest(scene: Scene) -> None:
     """Refuse a straight rod held at both ends at full length: it cannot move sideways and its
-    tension is indeterminate (inextensible: any uniform axial force is a rest state)."""
-    held = "free" not in (scene.ends.left, scene.ends.right)
-    if held and scene.prestress.end_to_end >= 1.0:
-        raise SceneError("prestress.end_to_end",
-                         "= 1 with both ends held: the straight inextensible rod can neither move "
-                         "sideways nor have a determinate axial force (any uniform tension is a "
-                         "rest state); use end_to_end < 1 (pre-buckled) or free one end")
+    tension is indeterminate (`rodstab.scene.require_determinate`)."""
+    require_determinate(scene, ", and it cannot move sideways")
 
 
 def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,

@@ -41,7 +41,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
-from ..scene import Scene
+from ..scene import Scene, require_determinate
 from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
 from .eigen import default_refinement, drift, eigenvalues
@@ -696,13 +696,7 @@ def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
 
 
 def _check_determinate(scene: Scene) -> None:
-    both_held = scene.ends.left != "free" and scene.ends.right != "free"
-    if both_held and scene.prestress.end_to_end >= 1.0:
-        raise SceneError("prestress.end_to_end",
-                         "= 1 with both ends held: the axial force of the straight inextensible "
-                         "rod is indeterminate (any uniform tension is an equilibrium), so a critical "
-                         "follower load is not defined; use end_to_end < 1 (pre-buckled) or free "
-                         "one end")
+    require_determinate(scene, ", so a critical follower load is not defined")
 
 
 def coefficient_tail(state: BaseState, count: int = 4) -> float:
