@@ -24,7 +24,8 @@ DEFAULT_SCENE = Path(__file__).parent / "scenes" / "prestressed_stokes.toml"
 # adds the SCENE argument and --json, and sets ``func`` on its parsers; ``func(args)`` returns
 # the JSON-ready dict and raises rodstab errors on bad input or failure.
 COMMAND_MODULES = ("rodstab.stability.commands", "rodstab.sweep.commands",
-                   "rodstab.studies.commands", "rodstab.onset.commands")
+                   "rodstab.studies.commands", "rodstab.onset.commands",
+                   "rodstab.orbit.commands")
 
 
 def _write_outputs(out: Path, name: str, traj, summary: dict, scene: Scene) -> list[str]:

@@ -1,0 +1,322 @@
+"""The beating cycle of a scene as a periodic orbit: shooting, multipliers, error estimate.
+
+`periodic_orbit` settles a time run, converges the cycle it reaches by shooting (`shooting`),
+computes the leading Floquet multipliers of both families (`floquet`), and repeats the orbit on
+a coarser discretisation (3/4 of the nodes, 4/3 of the step) started from the fine one, so that
+every number carries the estimate |fine - coarse| / ((4/3)^2 - 1) of `rodstab.accuracy` (both
+discretisation errors are second order).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConvergenceError, RodstabError
+from ..scene import Scene
+from ..sim.kinematics import reconstruct_planar
+from . import floquet
+from .period_map import PeriodMap, require_orbit_scene
+from .shooting import ShootingResult, return_time, shoot
+
+#: a multiplier is trusted when its two resolutions agree to this (absolute)
+MULTIPLIER_TRUST = 1e-2
+
+
+class NoCycle(RodstabError):
+    """The time run that seeds the shooting does not reach an oscillation."""
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """One converged orbit at one discretisation.
+
+    Attributes
+    ----------
+    nodes, steps : int
+        Grid points and steps per period.
+    shooting : ShootingResult
+    path : list of ndarray
+        Nodal states y (N + 1, 12) at the N + 1 steps of one period.
+    shapes : ndarray, shape (steps + 1, N + 1, 3)
+        Centrelines over the period (m).
+    multipliers : list of `floquet.Multipliers`
+        In-plane first, then out-of-plane (when computed).
+    """
+
+    nodes: int
+    steps: int
+    shooting: ShootingResult
+    path: list = field(repr=False)
+    shapes: np.ndarray = field(repr=False)
+    multipliers: list = field(repr=False)
+
+    @property
+    def period(self) -> float:
+        return self.shooting.period
+
+    @property
+    def amplitude(self) -> float:
+        """Half the peak-to-peak e1 excursion of the node nearest mid-span (m)."""
+        mid = self.shapes.shape[1] // 2
+        return 0.5 * float(np.ptp(self.shapes[:, mid, 0]))
+
+    def all_multipliers(self):
+        """(value, family) pairs, largest modulus first."""
+        pairs = [(v, m.family) for m in self.multipliers for v in m.values]
+        return sorted(pairs, key=lambda p: -abs(p[0]))
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A beating cycle with its stability and error estimates (`periodic_orbit`).
+
+    Attributes
+    ----------
+    scene : Scene
+    fine, coarse : Cycle
+        The reported orbit and the one of the error estimate (None when not checked).
+    multipliers : list of (complex, str)
+        Leading multipliers and their family, largest modulus first.
+    trivial : list of int
+        Indices into ``multipliers`` of the symmetry multipliers (the phase; the rotation
+        about the chord in the out-of-plane family).
+    errors : dict
+        Absolute estimates of ``period``, ``frequency_hz``, ``amplitude`` and of each multiplier
+        (``multipliers``, same order).
+    rtol : float
+        Relative tolerance the frequency is checked against.
+    runtime_s : float
+    """
+
+    scene: Scene
+    fine: Cycle
+    coarse: Cycle | None
+    multipliers: list
+    trivial: list
+    errors: dict
+    rtol: float
+    runtime_s: float
+    settle: dict = field(default_factory=dict)
+
+    @property
+    def period(self) -> float:
+        return self.fine.period
+
+    @property
+    def frequency_hz(self) -> float:
+        return 1.0 / self.fine.period
+
+    @property
+    def amplitude(self) -> float:
+        return self.fine.amplitude
+
+    @property
+    def converged(self) -> bool:
+        err = self.errors.get("frequency_hz")
+        return err is not None and err <= self.rtol * self.frequency_hz
+
+    def trusted(self) -> list[bool]:
+        errs = self.errors.get("multipliers")
+        if errs is None:
+            return [False] * len(self.multipliers)
+        return [e <= MULTIPLIER_TRUST for e in errs]
+
+    def _leading_nontrivial(self) -> tuple[float, float]:
+        """(modulus, its error) of the largest non-trivial multiplier."""
+        errs = self.errors.get("multipliers") or [float("nan")] * len(self.multipliers)
+        rest = [(abs(v), e) for i, ((v, _), e) in enumerate(zip(self.multipliers, errs))
+                if i not in self.trivial]
+        return max(rest) if rest else (0.0, 0.0)
+
+    @property
+    def stable(self) -> bool:
+        """Every non-trivial multiplier inside the unit circle."""
+        return self._leading_nontrivial()[0] < 1.0
+
+    @property
+    def stability_settled(self) -> bool:
+        """The largest non-trivial modulus is farther from 1 than its error estimate."""
+        mod, err = self._leading_nontrivial()
+        return bool(abs(mod - 1.0) > err)
+
+    def to_json(self) -> dict:
+        """The `orbit` command's JSON (keys of shared/design.md)."""
+        trusted = self.trusted()
+        return {
+            "period": self.period,
+            "frequency_hz": self.frequency_hz,
+            "amplitude": self.amplitude,
+            "multipliers": [[float(v.real), float(v.imag), fam] for v, fam in self.multipliers],
+            "multiplier_modulus": [float(abs(v)) for v, _ in self.multipliers],
+            "multiplier_trusted": trusted,
+            "trivial": list(self.trivial),
+            "trivial_deviation": [float(abs(self.multipliers[i][0] - 1.0)) for i in self.trivial],
+            "stable": bool(self.stable),
+            "stability_settled": self.stability_settled,
+            "leading_nontrivial_modulus": self._leading_nontrivial()[0],
+            "error_estimate": self.errors.get("frequency_hz"),
+            "errors": self.errors,
+            "converged": bool(self.converged),
+            "rtol": self.rtol,
+            "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
+                         "dt": self.period / self.fine.steps,
+                         "coarse": None if self.coarse is None else
+                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps}},
+            "shooting": {"residual": self.fine.shooting.residual,
+                         "newton_iterations": self.fine.shooting.newton_iterations,
+                         "krylov_iterations": self.fine.shooting.krylov_iterations},
+            "settle": self.settle,
+            "runtime_s": self.runtime_s,
+        }
+
+
+def converge_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray, period0: float, *,
+                   families=("in-plane", "out-of-plane"), relax: int = 2,
+                   progress=None) -> Cycle:
+    """Shoot from a guess (scaled state of a `PeriodMap` with these nodes) and analyse."""
+    pmap = PeriodMap(scene, nodes, steps, planar=True)
+    x = np.asarray(x0, float)
+    for _ in range(relax):       # a few periods pull the guess onto the attracting cycle
+        x = pmap.advance(x, period0)
+    period0 = return_time(pmap, x, period0) or period0
+    result = shoot(pmap, x, period0, progress=progress)
+    pmap.advance(result.state, result.period, linearise=True, keep_path=True)
+    path = list(pmap.path)
+    mults = []
+    if "in-plane" in families:
+        mults.append(floquet.in_plane(pmap))
+    if "out-of-plane" in families:
+        spatial = PeriodMap(scene, nodes, steps, planar=False)
+        mults.append(floquet.out_of_plane(spatial, path, result.period))
+    return Cycle(nodes, steps, result, path, _shapes(pmap, path), mults)
+
+
+def _shapes(pmap: PeriodMap, path) -> np.ndarray:
+    op, st = pmap.stepper.op, pmap.stepper
+    out = []
+    for y in path:
+        kb = op.averages(y)[0][:, 10]
+        out.append(reconstruct_planar(kb, op.h, st.theta0, st.r0, op.space_weight)[1])
+    return np.asarray(out)
+
+
+def resample(pmap_from: PeriodMap, x: np.ndarray, pmap_to: PeriodMap) -> np.ndarray:
+    """A state of one grid interpolated (linearly, component by component) onto another."""
+    y, yd = pmap_from.unpack(x)
+    s_from = pmap_from.stepper.op.s
+    s_to = pmap_to.stepper.op.s
+    interp = lambda a: np.stack([np.interp(s_to, s_from, a[:, j]) for j in range(12)], 1)
+    return pmap_to.pack(interp(y), interp(yd))
+
+
+def _trivial(cycle: Cycle) -> list[int]:
+    """Indices (in `all_multipliers` order) of the multiplier nearest 1 in each family."""
+    pairs = cycle.all_multipliers()
+    out = []
+    for fam in ("in-plane", "out-of-plane"):
+        idx = [i for i, (_, f) in enumerate(pairs) if f == fam]
+        if idx:
+            out.append(min(idx, key=lambda i: abs(pairs[i][0] - 1.0)))
+    return sorted(out)
+
+
+def _multiplier_errors(fine: Cycle, coarse: Cycle, gain: float) -> list[float]:
+    """For each fine multiplier, |fine - nearest coarse of its family| / gain."""
+    c_pairs = coarse.all_multipliers()
+    errs = []
+    for v, fam in fine.all_multipliers():
+        cands = [c for c, f in c_pairs if f == fam]
+        errs.append(float(min(abs(v - c) for c in cands) / gain) if cands else float("inf"))
+    return errs
+
+
+def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None = None,
+                   rtol: float | None = None, check: bool = True, guess=None,
+                   families=("in-plane", "out-of-plane"), progress=None) -> PeriodicOrbit:
+    """Converge the cycle a scene's time run settles on, with multipliers and error bars.
+
+    Parameters
+    ----------
+    scene : Scene
+        A scene whose run beats (its perturbation starts the motion); its numerics' nodes and
+        dt are used when given, else 128 nodes and the default step of `simulate`.
+    nodes, dt : optional
+        Override the resolution.
+    rtol : float, optional
+        Relative tolerance the frequency is checked against (default 1e-2, as `simulate`).
+    check : bool
+        Repeat the orbit at 3/4 of the nodes and 4/3 of the step for the error estimates.
+    guess : (PeriodMap, x, period), optional
+        Start from this orbit guess instead of a settling run (continuation).
+    families : tuple of str
+        Which multipliers to compute.
+    progress : callable, optional
+        Receives one line per stage.
+
+    Raises
+    ------
+    NoCycle
+        When the settling run ends at rest.
+    ConvergenceError
+        When shooting fails (with the Newton residual history in the message).
+    """
+    from ..accuracy import AUTO_NODES, REFINE, SIM_RTOL, default_dt
+    t_wall = time.perf_counter()
+    require_orbit_scene(scene)
+    num = scene.numerics
+    nodes = nodes or num.nodes or AUTO_NODES
+    dt = dt or num.dt or default_dt(scene)
+    rtol = rtol or num.rtol or SIM_RTOL
+    settle = {}
+    if guess is None:
+        pmap, x0, period0, settle = _settle(scene, nodes, dt, progress)
+    else:
+        pmap, x0, period0 = guess
+    steps = int(round(period0 / dt))
+    if pmap.nodes != nodes or pmap.steps != steps:
+        target = PeriodMap(scene, nodes, steps)
+        x0 = resample(pmap, x0, target)
+    fine = converge_cycle(scene, nodes, steps, x0, period0, families=families, progress=progress)
+    coarse = None
+    errors: dict = {}
+    if check:
+        c_nodes = int(round(nodes / REFINE))
+        c_steps = int(round(steps / REFINE))
+        src = PeriodMap(scene, nodes, steps)
+        xc = resample(src, fine.shooting.state, PeriodMap(scene, c_nodes, c_steps))
+        if progress:
+            progress(f"orbit: error check at {c_nodes} nodes, {c_steps} steps per period")
+        coarse = converge_cycle(scene, c_nodes, c_steps, xc, fine.period, families=families,
+                                progress=progress)
+        gain = REFINE ** 2 - 1.0
+        errors = {"period": abs(fine.period - coarse.period) / gain,
+                  "frequency_hz": abs(1 / fine.period - 1 / coarse.period) / gain,
+                  "amplitude": abs(fine.amplitude - coarse.amplitude) / gain,
+                  "multipliers": _multiplier_errors(fine, coarse, gain)}
+    return PeriodicOrbit(scene, fine, coarse, fine.all_multipliers(), _trivial(fine), errors,
+                         rtol, time.perf_counter() - t_wall, settle)
+
+
+def _settle(scene: Scene, nodes: int, dt: float, progress):
+    """Run the scene at the orbit's numerics; the final state and the last half's period."""
+    from ..analysis import dominant_frequency
+    from ..sim.integrator import simulate
+    t_end = scene.numerics.t_end
+    if progress:
+        progress(f"orbit: settling run of {t_end:g} s at {nodes} nodes, dt {dt:g} s")
+    try:
+        traj = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=True)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"orbit: the settling run failed ({exc})", time=exc.time,
+                               iteration=exc.iteration, residual=exc.residual) from None
+    half = traj.t.size // 2
+    freq = dominant_frequency(traj.t[half:], traj.records["shear_midspan"][half:])
+    if freq is None:
+        raise NoCycle(f"orbit: the run of {t_end:g} s comes to rest; there is no cycle to "
+                      "converge (raise the load, or numerics.t_end if it is still growing)")
+    period = 1.0 / freq
+    pmap = PeriodMap(scene, nodes, int(round(period / dt)))
+    info = {"t_end": t_end, "frequency_hz": freq, "runtime_s": traj.runtime_s}
+    return pmap, pmap.start(traj.state, period), period, info

@@ -1,0 +1,251 @@
+"""The simulator's step map over one period, and its exact tangent.
+
+A periodic orbit of the discrete rod is a fixed point of P(x, T): the generalized-alpha step of
+`rodstab.sim.integrator` applied N times with the step dt = T / N.  Its state x is the nodal
+unknowns y and the rates ydot of the differential unknowns (v, w, k): the method carries both, so
+both belong to the map.  Every component is scaled by the solver's own unknown scales (rates
+times the scene's time scale), so that x is O(1).
+
+The tangent of one step follows from differentiating the step's residual
+R(y1; y0, yd0, dt) = 0 (`_Stepper.residual`)::
+
+    yd1 = (y1 - y0) / (gamma dt) - (1 - gamma) / gamma yd0
+    R   = r(avg(yd0 + alpha_m (yd1 - yd0)), avg and diff of y0 + alpha_f (y1 - y0))
+
+so that, with A the Newton matrix at the converged y1 (factored afresh: the simplified Newton of a
+time run keeps an older one),
+
+    A dy1 = -(dR/dy0 dy0 + dR/dyd0 dyd0 + dR/ddt ddt).
+
+The interval Jacobians are linear in the two weights the step gives them: ``node_blocks(yb, c_d,
+c_y) = c_d B_d + c_y B_y(yb)``, so B_d (constant) and B_y (per step) give every derivative above.
+The boundary rows and the held end's closure rows depend on y1 only, since the orbit's left end is
+clamped (a turning left end would add its frame to the state).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..scene import Scene
+from ..sim.discrete import PLANAR
+from ..sim.integrator import DIFFERENTIAL, _Stepper
+
+#: components of the out-of-plane family at a planar state (v2, w1, w3, f2, k1, k3)
+OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
+
+
+def require_orbit_scene(scene: Scene) -> None:
+    """Reject scenes whose period map this module does not build, naming the key."""
+    if scene.ends.left != "clamped":
+        raise SceneError("ends.left", f"= {scene.ends.left!r}: periodic orbits need a clamped "
+                                      "left end (a turning end's frame is not part of their "
+                                      "state yet); allowed: clamped")
+    if scene.loads.follower_density == 0.0 and scene.loads.tip_follower == 0.0:
+        raise SceneError("loads", "no follower load: a rod without one has no beating cycle")
+
+
+@dataclass
+class _StepLinearisation:
+    """What the tangent of one step needs: the factored Newton matrix at the converged state,
+    B_y at the alpha_f point and the increment y1 - y0 (for the derivative in dt)."""
+
+    factors: tuple
+    blocks_y: np.ndarray
+    increment: np.ndarray
+
+
+def _apply_blocks(blocks: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Interval rows of a block-bidiagonal operator applied to nodal vectors.
+
+    blocks (N, nc, 2 nc); d (k, N + 1, nc) -> (k, N, nc).
+    """
+    pairs = np.concatenate([d[:, :-1], d[:, 1:]], axis=2)
+    return np.einsum("nij,knj->kni", blocks, pairs)
+
+
+class PeriodMap:
+    """N generalized-alpha steps of one scene's rod, the state they act on, and their tangent.
+
+    Parameters
+    ----------
+    scene : Scene
+        The rod; its loads are held constant (an autonomous system).
+    nodes : int
+        Grid points of the simulator.
+    steps : int
+        Steps per period N (the step is T / N).
+    planar : bool
+        Solve the in-plane unknowns only.
+    """
+
+    def __init__(self, scene: Scene, nodes: int, steps: int, planar: bool = True):
+        require_orbit_scene(scene)
+        num = scene.numerics
+        self.scene, self.nodes, self.steps = scene, nodes, int(steps)
+        self.stepper = _Stepper(scene, nodes, 1.0, num.rho_inf, planar, 0.5, None, None, None)
+        st = self.stepper
+        self.comps = st.comps
+        self.nc = st.nc
+        col = st.col_scale[:self.nc]
+        self.rate_pos = np.flatnonzero(np.isin(self.comps, DIFFERENTIAL))
+        self.y_scale = col
+        self.rate_scale = col[self.rate_pos] / st.T
+        self.size = nodes * (self.nc + self.rate_pos.size)
+        self.tol, self.max_iter = num.newton_tol, num.newton_max_iter
+        ga = st.ga
+        self._blocks_d = None      # B_d: the rates' blocks, the same at every state
+        self._ga = ga
+        self.linearisation: list[_StepLinearisation] = []
+        self.path: list[np.ndarray] = []
+
+    # -- state vectors -----------------------------------------------------------------------
+    def pack(self, y: np.ndarray, yd: np.ndarray) -> np.ndarray:
+        """Scaled state vector from nodal y and ydot of shape (N + 1, 12)."""
+        ys = y[:, self.comps] / self.y_scale
+        rs = yd[:, self.comps[self.rate_pos]] / self.rate_scale
+        return np.concatenate([ys.ravel(), rs.ravel()])
+
+    def unpack(self, x: np.ndarray):
+        """Nodal y and ydot (N + 1, 12) of a scaled state vector."""
+        n, nc = self.nodes, self.nc
+        y = np.zeros((n, 12))
+        yd = np.zeros((n, 12))
+        y[:, self.comps] = x[:n * nc].reshape(n, nc) * self.y_scale
+        yd[:, self.comps[self.rate_pos]] = x[n * nc:].reshape(n, -1) * self.rate_scale
+        return y, yd
+
+    def _split(self, X: np.ndarray):
+        """Columns (k, size) of scaled tangent vectors -> (k, N + 1, nc) dy and drates."""
+        n, nc = self.nodes, self.nc
+        k = X.shape[0]
+        dy = X[:, :n * nc].reshape(k, n, nc) * self.y_scale
+        dyd = np.zeros((k, n, nc))
+        dyd[:, :, self.rate_pos] = X[:, n * nc:].reshape(k, n, -1) * self.rate_scale
+        return dy, dyd
+
+    def _join(self, dy: np.ndarray, dyd: np.ndarray) -> np.ndarray:
+        k = dy.shape[0]
+        return np.concatenate([(dy / self.y_scale).reshape(k, -1),
+                               (dyd[:, :, self.rate_pos] / self.rate_scale).reshape(k, -1)], 1)
+
+    # -- the map -----------------------------------------------------------------------------
+    def _set_step(self, period: float) -> float:
+        dt = period / self.steps
+        if dt != self.stepper.dt:
+            self.stepper.dt = dt
+            self.stepper.factors = None
+        return dt
+
+    def start(self, y: np.ndarray, period: float) -> np.ndarray:
+        """Scaled state from nodal unknowns y alone: rates and f made consistent by the
+        simulator's self-starting sub-step at the step of this period."""
+        self._set_step(period)
+        y, yd = self.stepper.start(np.asarray(y, float), self.tol, self.max_iter)
+        return self.pack(y, yd)
+
+    def advance(self, x: np.ndarray, period: float, *, linearise: bool = False,
+                keep_path: bool = False) -> np.ndarray:
+        """P(x, T): the state after one period.  ``linearise`` keeps what `tangent` needs;
+        ``keep_path`` keeps the nodal y of each step (for shapes and records)."""
+        dt = self._set_step(period)
+        st = self.stepper
+        y, yd = self.unpack(x)
+        if linearise:
+            self.linearisation = []
+        if keep_path:
+            self.path = [y.copy()]
+        for n in range(self.steps):
+            t0 = n * dt
+            try:
+                y1, yd1 = st.step(y, yd, t0, self.tol, self.max_iter)
+            except ConvergenceError as exc:
+                what = str(exc).rsplit(" (", 1)[0]
+                raise ConvergenceError(f"orbit: the period map failed at step {n + 1} of "
+                                       f"{self.steps} ({what})", time=t0 + dt,
+                                       iteration=exc.iteration, residual=exc.residual) from None
+            if linearise:
+                self.linearisation.append(self.linearise_step(y, y1, dt))
+            y, yd = y1, yd1
+            if keep_path:
+                self.path.append(y.copy())
+        return self.pack(y, yd)
+
+    def walk(self, x: np.ndarray, dt: float, steps: int) -> list[np.ndarray]:
+        """Scaled states after each of ``steps`` steps of length dt from x (x itself first)."""
+        self._set_step(dt * self.steps)
+        y, yd = self.unpack(x)
+        out = [np.asarray(x, float)]
+        for n in range(steps):
+            y, yd = self.stepper.step(y, yd, n * dt, self.tol, self.max_iter)
+            out.append(self.pack(y, yd))
+        return out
+
+    def linearise_along(self, path: list, period: float) -> None:
+        """Linearise along given nodal states y_0 .. y_N (e.g. a planar orbit's, for the 3D
+        tangent of its out-of-plane family) instead of along a run of this map."""
+        if len(path) != self.steps + 1:
+            raise ValueError(f"path has {len(path)} states, the map needs {self.steps + 1}")
+        dt = self._set_step(period)
+        self.linearisation = [self.linearise_step(path[n], path[n + 1], dt)
+                              for n in range(self.steps)]
+
+    def subspace(self, components) -> np.ndarray:
+        """Indices of the scaled state vector that hold the given 3D components (0-11)."""
+        n, nc = self.nodes, self.nc
+        in_y = np.flatnonzero(np.isin(self.comps, components))
+        in_rate = np.flatnonzero(np.isin(self.comps[self.rate_pos], components))
+        idx_y = (np.arange(n)[:, None] * nc + in_y[None]).ravel()
+        idx_r = n * nc + (np.arange(n)[:, None] * self.rate_pos.size + in_rate[None]).ravel()
+        return np.concatenate([idx_y, idx_r])
+
+    def linearise_step(self, y0: np.ndarray, y1: np.ndarray, dt: float) -> _StepLinearisation:
+        """Factor the Newton matrix at a converged step y0 -> y1 (also used by the next
+        step's simplified Newton)."""
+        st, ga = self.stepper, self._ga
+        yb = st.op.averages(y0 + ga.alpha_f * (y1 - y0))[0]
+        st.refactor(yb, y1, y0, ga, dt)
+        blocks_y = st.op.node_blocks(yb, 0.0, 1.0, self.comps)
+        if self._blocks_d is None:
+            self._blocks_d = st.op.node_blocks(yb, 1.0, 0.0, self.comps)
+        return _StepLinearisation(st.factors, blocks_y, (y1 - y0)[:, self.comps])
+
+    def tangent(self, X: np.ndarray, dperiod: np.ndarray | None = None) -> np.ndarray:
+        """dP/dx X + dP/dT dT along the last `advance(..., linearise=True)`.
+
+        Parameters
+        ----------
+        X : ndarray, shape (k, size) or (size,)
+            Scaled state perturbations.
+        dperiod : ndarray, shape (k,), optional
+            Period perturbations (s).
+        """
+        if not self.linearisation:
+            raise RuntimeError("tangent needs advance(..., linearise=True) first")
+        single = X.ndim == 1
+        X = np.atleast_2d(X)
+        k = X.shape[0]
+        ddt = np.zeros(k) if dperiod is None else np.asarray(dperiod, float) / self.steps
+        st, ga = self.stepper, self._ga
+        dt = st.dt
+        a1 = ga.alpha_m / (ga.gamma * dt)
+        c_rate = 1.0 - ga.alpha_m / ga.gamma
+        nb = self.nc // 2
+        dy, dyd = self._split(X)
+        for lin in self.linearisation:
+            dinc = lin.increment[None] * ddt[:, None, None] / dt ** 2    # -(d yd1/d dt) gamma
+            through_rates = -a1 * dy + c_rate * dyd - (ga.alpha_m / ga.gamma) * dinc
+            rows = (_apply_blocks(self._blocks_d, through_rates)
+                    + _apply_blocks(lin.blocks_y, (1.0 - ga.alpha_f) * dy))
+            rhs = np.zeros((k, st.system.n))
+            rhs[:, nb:st.system.n - nb] = rows.reshape(k, -1)
+            rhs *= st.row_scale
+            st.factors = lin.factors
+            sol = st.solve(-rhs.T).T
+            dy1 = sol.reshape(k, self.nodes, self.nc) * self.y_scale
+            dyd = (dy1 - dy) / (ga.gamma * dt) - (1 - ga.gamma) / ga.gamma * dyd - dinc / ga.gamma
+            dy = dy1
+        out = self._join(dy, dyd)
+        return out[0] if single else out

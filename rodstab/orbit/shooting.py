@@ -1,0 +1,175 @@
+"""Periodic orbits of the discrete rod by Newton-Krylov shooting on the period map.
+
+Unknowns are the state x on the orbit and the period T; the equations are
+
+    P(x, T) - x = 0,          c . (x - x_k) = 0,
+
+the second a phase condition: the correction is orthogonal to the flow c = dx/dt at the current
+iterate x_k (it fixes where on the orbit x lies).  Each Newton correction solves the bordered
+system
+
+    [ M - I   dP/dT ] [dx]     [P(x, T) - x]
+    [  c^T      0   ] [dT] = - [     0     ]
+
+by GMRES, with M v applied by the exact tangent of `PeriodMap` (N banded solves with the step's
+own factors; no extra period integration).  The beating cycles of a damped rod have few
+multipliers away from 0, so M - I has its eigenvalues clustered at -1 and GMRES needs about as
+many iterations as there are slow multipliers.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.linalg import LinearOperator, gmres
+
+from ..errors import ConvergenceError
+from .period_map import PeriodMap
+
+#: Newton stops when max |P(x) - x| is below this fraction of max |x| (the scaled state is O(1);
+#: the step solves are converged to 1e-10 in the same scaling, so 1e-9 is above their noise)
+SHOOTING_RTOL = 1e-9
+MAX_NEWTON = 12
+DAMPING_HALVINGS = 4
+
+
+@dataclass(frozen=True)
+class ShootingResult:
+    """A converged fixed point of the period map.
+
+    Attributes
+    ----------
+    state : ndarray, shape (size,)
+        Scaled state x on the orbit (`PeriodMap.pack`).
+    period : float
+        T (s).
+    residual : float
+        max |P(x, T) - x| / max |x| at the end.
+    newton_iterations, krylov_iterations, periods_integrated : int
+        Work done.
+    history : list of float
+        The relative residual before each Newton correction.
+    runtime_s : float
+    """
+
+    state: np.ndarray
+    period: float
+    residual: float
+    newton_iterations: int
+    krylov_iterations: int
+    periods_integrated: int
+    history: list
+    runtime_s: float
+
+
+def flow_direction(pmap: PeriodMap, x: np.ndarray) -> np.ndarray:
+    """Unit vector along dx/dt of the nodal unknowns at x (the rates' own rates are unknown,
+    and left out of the phase condition)."""
+    y, yd = pmap.unpack(x)
+    c = np.zeros_like(x)
+    n = pmap.nodes * pmap.nc
+    c[:n] = (yd[:, pmap.comps] / pmap.y_scale).ravel() * pmap.stepper.T
+    return c / max(np.linalg.norm(c), 1e-300)
+
+
+def return_time(pmap: PeriodMap, x0: np.ndarray, period0: float, *, reach: float = 1.6):
+    """First return of the flow from x0 to the hyperplane through x0 normal to the flow there.
+
+    Integrates up to ``reach`` periods at the step period0 / N and returns the crossing (in the
+    direction of the flow, interpolated linearly between steps) nearest to x0 in state space, or
+    None.  It turns a frequency estimate from a time series into a period accurate to the
+    distance of x0 from the cycle, which Newton needs.
+    """
+    dt = period0 / pmap.steps
+    c = flow_direction(pmap, x0)
+    states = pmap.walk(x0, dt, int(np.ceil(reach * pmap.steps)))
+    g = np.array([c @ (x - x0) for x in states])
+    best = None
+    for n in range(pmap.steps // 2, len(states) - 1):
+        if g[n] < 0.0 <= g[n + 1]:
+            frac = -g[n] / (g[n + 1] - g[n])
+            gap = np.linalg.norm((1 - frac) * states[n] + frac * states[n + 1] - x0)
+            if best is None or gap < best[1]:
+                best = ((n + frac) * dt, gap)
+    return None if best is None else best[0]
+
+
+def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOOTING_RTOL,
+          max_newton: int = MAX_NEWTON, progress=None) -> ShootingResult:
+    """Converge a periodic orbit from a guess (x0, period0) near it.
+
+    Raises
+    ------
+    ConvergenceError
+        When the residual does not fall below ``rtol`` in ``max_newton`` corrections; it says
+        at which correction and with which residual.
+    """
+    t_wall = time.perf_counter()
+    x, T = np.array(x0, float), float(period0)
+    history, krylov, periods = [], 0, 0
+    r, rel = _residual(pmap, x, T)
+    for it in range(max_newton + 1):
+        periods += 1
+        history.append(rel)
+        if progress:
+            progress(f"orbit: Newton {it}, residual {rel:.2e}, period {T:.8g} s")
+        if rel < rtol:
+            return ShootingResult(x, T, rel, it, krylov, periods, history,
+                                  time.perf_counter() - t_wall)
+        if it == max_newton:
+            break
+        dx, dT, k_it = _correction(pmap, x, T, r)
+        krylov += k_it
+        # damped Newton: halve the correction while the map fails on it or the residual grows
+        for damping in range(DAMPING_HALVINGS + 1):
+            lam = 0.5 ** damping
+            try:
+                r_new, rel_new = _residual(pmap, x + lam * dx, T + lam * dT)
+            except ConvergenceError:
+                periods += 1
+                continue
+            if rel_new < 2.0 * rel or damping == DAMPING_HALVINGS:
+                break
+            periods += 1
+        else:
+            raise ConvergenceError(f"orbit: every damped Newton correction {it + 1} leaves the "
+                                   "period map unsolvable", time=None, iteration=it + 1,
+                                   residual=rel)
+        x, T, r, rel = x + lam * dx, T + lam * dT, r_new, rel_new
+    raise ConvergenceError(f"orbit: shooting did not converge in {max_newton} Newton corrections "
+                           f"(period {T:.6g} s)", time=None, iteration=max_newton, residual=history[-1])
+
+
+def _residual(pmap: PeriodMap, x: np.ndarray, T: float):
+    """P(x, T) - x (the map is left linearised at x) and its size relative to x."""
+    r = pmap.advance(x, T, linearise=True) - x
+    return r, float(np.max(np.abs(r)) / max(np.max(np.abs(x)), 1e-300))
+
+
+def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray):
+    """One bordered Newton correction (dx, dT) by GMRES; the period unknown is scaled by T."""
+    n = x.size
+    c = flow_direction(pmap, x)
+    b = pmap.tangent(np.zeros(n), np.array([T]))        # dP/dT times T
+
+    def matvec(z):
+        z = np.asarray(z).ravel()
+        out = np.empty(n + 1)
+        out[:n] = pmap.tangent(z[:n]) - z[:n] + b * z[n]
+        out[n] = c @ z[:n]
+        return out
+
+    count = [0]
+
+    def counted(z):
+        count[0] += 1
+        return matvec(z)
+
+    op = LinearOperator((n + 1, n + 1), matvec=counted, dtype=float)
+    rhs = np.concatenate([-r, [0.0]])
+    sol, info = gmres(op, rhs, rtol=1e-10, atol=0.0, restart=80, maxiter=4)
+    if info < 0:
+        raise ConvergenceError("orbit: the Krylov solve of the Newton correction broke down",
+                               time=None, iteration=0, residual=float(np.max(np.abs(r))))
+    return sol[:n], T * sol[n], count[0]

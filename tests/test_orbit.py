@@ -1,0 +1,139 @@
+"""Periodic orbits: the tangent of the period map, shooting and Floquet multipliers.
+
+References are independent of the code under test: central finite differences of the nonlinear
+period map, a long time run of `simulate` at the orbit's own numerics, and the growth of a small
+perturbation integrated by the nonlinear map.
+"""
+import numpy as np
+import pytest
+
+from rodstab.analysis import dominant_frequency
+from rodstab.orbit import PeriodMap, periodic_orbit
+from rodstab.orbit.period_map import OUT_OF_PLANE
+from rodstab.scene import load_scene
+from rodstab.sim.integrator import simulate
+
+SCENE = "rodstab/scenes/prestressed_stokes.toml"
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_scene(SCENE)
+
+
+@pytest.fixture(scope="module")
+def near_orbit(scene):
+    """A state on the 24-node rod's beating motion and a period guess."""
+    traj = simulate(scene, nodes=24, dt=0.02, t_end=6.0)
+    pmap = PeriodMap(scene, 24, 20)
+    return pmap, pmap.start(traj.state, 0.8)
+
+
+@pytest.fixture(scope="module")
+def orbit(scene):
+    """The 64-node cycle without the error check (both families); a stable one."""
+    return periodic_orbit(scene, nodes=64, dt=0.01, check=False)
+
+
+def test_tangent_matches_finite_differences(near_orbit):
+    pmap, x0 = near_orbit
+    T = 0.8
+    pmap.advance(x0, T, linearise=True)
+    v = np.random.default_rng(1).standard_normal(x0.size)
+    exact = pmap.tangent(v)
+    eps = 1e-6
+    fd = (pmap.advance(x0 + eps * v, T) - pmap.advance(x0 - eps * v, T)) / (2 * eps)
+    assert np.max(np.abs(fd - exact)) < 1e-6 * np.max(np.abs(exact))
+    pmap.advance(x0, T, linearise=True)
+    exact_T = pmap.tangent(np.zeros_like(v), np.array([1.0]))
+    fd_T = (pmap.advance(x0, T + eps) - pmap.advance(x0, T - eps)) / (2 * eps)
+    assert np.max(np.abs(fd_T - exact_T)) < 1e-6 * np.max(np.abs(exact_T))
+
+
+def test_spatial_tangent_at_a_planar_state_splits_into_the_two_families(scene, near_orbit):
+    pmap, x0 = near_orbit
+    T = 0.8
+    pmap.advance(x0, T, linearise=True, keep_path=True)
+    spatial = PeriodMap(scene, 24, 20, planar=False)
+    spatial.linearise_along(pmap.path, T)
+    out, inn = spatial.subspace(OUT_OF_PLANE), spatial.subspace([0, 2, 4, 6, 8, 10])
+    rng = np.random.default_rng(2)
+    X = np.zeros(spatial.size)
+    X[out] = rng.standard_normal(out.size)
+    image = spatial.tangent(X)
+    assert np.max(np.abs(image[inn])) <= 1e-12 * np.max(np.abs(image[out]))
+    X[:] = 0.0
+    X[inn] = v = rng.standard_normal(inn.size)
+    in_plane = spatial.tangent(X)[inn]
+    assert np.max(np.abs(in_plane - pmap.tangent(v))) < 1e-10 * np.max(np.abs(in_plane))
+
+
+def test_orbit_frequency_equals_the_time_run_at_the_same_numerics(scene, orbit):
+    dt = orbit.period / orbit.fine.steps
+    traj = simulate(scene, nodes=64, dt=dt, t_end=40.0, planar=True)
+    half = traj.t.size // 2
+    f_run = dominant_frequency(traj.t[half:], traj.records["shear_midspan"][half:])
+    assert abs(f_run - orbit.frequency_hz) < 1e-4 * orbit.frequency_hz
+
+
+def test_symmetry_multipliers_are_one(orbit):
+    """The rotation about the chord is a symmetry of the discrete equations: its multiplier is 1
+    to rounding.  The phase is a symmetry of the flow only; the step map locks the phase, and
+    its multiplier is 1 to the time discretisation's error (2.2e-5 here, 6e-13 at the default
+    128 nodes and dt = 0.005 s)."""
+    trivial = {orbit.multipliers[i][1]: orbit.multipliers[i][0] for i in orbit.trivial}
+    assert sorted(trivial) == ["in-plane", "out-of-plane"]
+    assert abs(trivial["out-of-plane"] - 1.0) < 1e-9
+    assert abs(trivial["in-plane"] - 1.0) < 1e-4
+    assert orbit.stable
+
+
+def test_leading_multiplier_is_the_growth_of_a_perturbation(scene, orbit):
+    """A small perturbation along the leading non-trivial in-plane Floquet vector, integrated by
+    the nonlinear map, shrinks by |mu| per period and turns by arg mu."""
+    fine = orbit.fine
+    pmap = PeriodMap(scene, fine.nodes, fine.steps)
+    x_star, T = fine.shooting.state, fine.period
+    mults = fine.multipliers[0]
+    k = next(j for j, v in enumerate(mults.values) if abs(v - 1.0) > 1e-6)
+    mu, w = mults.values[k], mults.vectors[:, k]
+    eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
+    periods = 3
+    x, ref = x_star + eps * np.real(w), x_star
+    for _ in range(periods):
+        x, ref = pmap.advance(x, T), pmap.advance(ref, T)
+    predicted = eps * np.real(mu ** periods * w)
+    measured = x - ref
+    assert np.linalg.norm(measured - predicted) < 0.01 * np.linalg.norm(predicted)
+
+
+def test_out_of_plane_multiplier_is_the_growth_of_a_3d_perturbation(scene, orbit):
+    """The leading out-of-plane multiplier against the nonlinear 3D map from the planar orbit
+    pushed off its plane along the multiplier's vector."""
+    fine = orbit.fine
+    planar = PeriodMap(scene, fine.nodes, fine.steps)
+    spatial = PeriodMap(scene, fine.nodes, fine.steps, planar=False)
+    x_star = spatial.pack(*planar.unpack(fine.shooting.state))
+    mults = fine.multipliers[1]
+    assert mults.family == "out-of-plane"
+    k = next(j for j, v in enumerate(mults.values) if abs(v - 1.0) > 1e-6)
+    mu, w = mults.values[k], mults.vectors[:, k]
+    sub = spatial.subspace(OUT_OF_PLANE)
+    eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
+    x = x_star.copy()
+    x[sub] += eps * np.real(w)
+    periods = 2
+    for _ in range(periods):
+        x = spatial.advance(x, fine.period)
+    predicted = eps * np.real(mu ** periods * w)
+    assert np.linalg.norm(x[sub] - predicted) < 0.01 * np.linalg.norm(predicted)
+
+
+def test_orbit_refuses_a_turning_left_end_before_any_work():
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit",
+                           "rodstab/scenes/pinned_free.toml", "--json"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "ends.left" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
