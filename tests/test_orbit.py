@@ -95,7 +95,7 @@ def test_leading_multiplier_is_the_growth_of_a_perturbation(scene, orbit):
     pmap = PeriodMap(scene, fine.nodes, fine.steps)
     x_star, T = fine.shooting.state, fine.period
     mults = fine.multipliers[0]
-    k = next(j for j, v in enumerate(mults.values) if abs(v - 1.0) > 1e-6)
+    k = next(j for j in range(mults.values.size) if j != mults.trivial)
     mu, w = mults.values[k], mults.vectors[:, k]
     eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
     periods = 3
@@ -116,7 +116,7 @@ def test_out_of_plane_multiplier_is_the_growth_of_a_3d_perturbation(scene, orbit
     x_star = spatial.pack(*planar.unpack(fine.shooting.state))
     mults = fine.multipliers[1]
     assert mults.family == "out-of-plane"
-    k = next(j for j, v in enumerate(mults.values) if abs(v - 1.0) > 1e-6)
+    k = next(j for j in range(mults.values.size) if j != mults.trivial)
     mu, w = mults.values[k], mults.vectors[:, k]
     sub = spatial.subspace(OUT_OF_PLANE)
     eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))

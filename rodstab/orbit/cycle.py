@@ -64,8 +64,11 @@ class Cycle:
 
     def all_multipliers(self):
         """(value, family) pairs, largest modulus first."""
-        pairs = [(v, m.family) for m in self.multipliers for v in m.values]
-        return sorted(pairs, key=lambda p: -abs(p[0]))
+        return floquet.combine(self.multipliers)[0]
+
+    def trivial(self) -> list[int]:
+        """Indices in `all_multipliers` of the symmetry multipliers."""
+        return floquet.combine(self.multipliers)[1]
 
 
 @dataclass(frozen=True)
@@ -189,7 +192,8 @@ def converge_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray, period0
         mults.append(floquet.in_plane(pmap))
     if "out-of-plane" in families:
         spatial = PeriodMap(scene, nodes, steps, planar=False)
-        mults.append(floquet.out_of_plane(spatial, path, result.period))
+        rates = pmap.unpack(result.state)[1]
+        mults.append(floquet.out_of_plane(spatial, path, result.period, rates))
     return Cycle(nodes, steps, result, path, _shapes(pmap, path), mults)
 
 
@@ -209,17 +213,6 @@ def resample(pmap_from: PeriodMap, x: np.ndarray, pmap_to: PeriodMap) -> np.ndar
     s_to = pmap_to.stepper.op.s
     interp = lambda a: np.stack([np.interp(s_to, s_from, a[:, j]) for j in range(12)], 1)
     return pmap_to.pack(interp(y), interp(yd))
-
-
-def _trivial(cycle: Cycle) -> list[int]:
-    """Indices (in `all_multipliers` order) of the multiplier nearest 1 in each family."""
-    pairs = cycle.all_multipliers()
-    out = []
-    for fam in ("in-plane", "out-of-plane"):
-        idx = [i for i, (_, f) in enumerate(pairs) if f == fam]
-        if idx:
-            out.append(min(idx, key=lambda i: abs(pairs[i][0] - 1.0)))
-    return sorted(out)
 
 
 def _multiplier_errors(fine: Cycle, coarse: Cycle, gain: float) -> list[float]:
@@ -295,7 +288,7 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
                   "frequency_hz": abs(1 / fine.period - 1 / coarse.period) / gain,
                   "amplitude": abs(fine.amplitude - coarse.amplitude) / gain,
                   "multipliers": _multiplier_errors(fine, coarse, gain)}
-    return PeriodicOrbit(scene, fine, coarse, fine.all_multipliers(), _trivial(fine), errors,
+    return PeriodicOrbit(scene, fine, coarse, fine.all_multipliers(), fine.trivial(), errors,
                          rtol, time.perf_counter() - t_wall, settle)
 
 

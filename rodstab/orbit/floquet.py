@@ -37,10 +37,14 @@ class Multipliers:
     values: np.ndarray
     vectors: np.ndarray
     family: str
+    trivial: int | None = None
 
 
-def leading_multipliers(apply, size: int, family: str, k: int = LEADING) -> Multipliers:
-    """The k multipliers of largest modulus of the operator ``apply`` on R^size."""
+def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
+                        symmetry: np.ndarray | None = None) -> Multipliers:
+    """The k multipliers of largest modulus of the operator ``apply`` on R^size; the one whose
+    eigenvector is most nearly parallel to ``symmetry`` (a neutral direction the equations
+    give) is marked trivial."""
     op = LinearOperator((size, size), matvec=lambda v: apply(np.asarray(v).ravel()), dtype=float)
     k = min(k, size - 2)
     try:
@@ -51,16 +55,46 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING) -> Mult
                                f"not converge ({type(exc).__name__})", time=None, iteration=0,
                                residual=float("nan")) from None
     order = np.argsort(-np.abs(vals))
-    return Multipliers(vals[order], vecs[:, order], family)
+    vals, vecs = vals[order], vecs[:, order]
+    trivial = None
+    if symmetry is not None:
+        m = symmetry.size
+        g = symmetry / max(np.linalg.norm(symmetry), 1e-300)
+        align = [abs(np.vdot(vecs[:m, j], g)) / max(np.linalg.norm(vecs[:m, j]), 1e-300)
+                 for j in range(vals.size)]
+        trivial = int(np.argmax(align))
+    return Multipliers(vals, vecs, family, trivial)
 
 
 def in_plane(pmap: PeriodMap, k: int = LEADING) -> Multipliers:
-    """In-plane multipliers along the last linearised period of a planar map."""
-    return leading_multipliers(pmap.tangent, pmap.size, "in-plane", k)
+    """In-plane multipliers along the last linearised period of a planar map (run with
+    ``keep_path``); the trivial one belongs to the flow direction (a shift in phase), whose
+    nodal part is the central difference of the orbit's states one step either side of its
+    start (the orbit is periodic, so the step before the start is the last but one)."""
+    path = pmap.path
+    if len(path) != pmap.steps + 1:
+        raise RuntimeError("in_plane needs advance(..., linearise=True, keep_path=True)")
+    phase = ((path[1] - path[-2])[:, pmap.comps] / pmap.y_scale).ravel()
+    return leading_multipliers(pmap.tangent, pmap.size, "in-plane", k, phase)
 
 
-def out_of_plane(spatial: PeriodMap, path: list, period: float, k: int = LEADING) -> Multipliers:
-    """Out-of-plane multipliers of a planar orbit (nodal states ``path``) from the 3D map."""
+def rotation_about_chord(spatial: PeriodMap, y: np.ndarray, yd: np.ndarray) -> np.ndarray:
+    """The neutral out-of-plane direction of an isotropic rod with its ends on the e3 axis:
+    the whole rod turned about e3 with its sections turned back about their tangents, which
+    rotates every body-frame triple u (v, w, f, k and their rates) into e3 x u."""
+    def turn(a):
+        out = np.zeros_like(a)
+        for j in (0, 3, 6, 9):
+            out[:, j] = -a[:, j + 1]
+            out[:, j + 1] = a[:, j]
+        return out
+    return spatial.pack(turn(y), turn(yd))
+
+
+def out_of_plane(spatial: PeriodMap, path: list, period: float, start_rates: np.ndarray,
+                 k: int = LEADING) -> Multipliers:
+    """Out-of-plane multipliers of a planar orbit (nodal states ``path``, rates at its start
+    ``start_rates``) from the 3D map."""
     spatial.linearise_along(path, period)
     sub = spatial.subspace(OUT_OF_PLANE)
     full = np.zeros(spatial.size)
@@ -70,4 +104,16 @@ def out_of_plane(spatial: PeriodMap, path: list, period: float, k: int = LEADING
         full[sub] = v
         return spatial.tangent(full)[sub]
 
-    return leading_multipliers(apply, sub.size, "out-of-plane", k)
+    symmetry = None
+    op = spatial.stepper.op
+    if op.stiffness[0] == op.stiffness[1] and op.inertia[0] == op.inertia[1]:
+        symmetry = rotation_about_chord(spatial, path[0], start_rates)[sub]
+    return leading_multipliers(apply, sub.size, "out-of-plane", k, symmetry)
+
+
+def combine(families: list) -> tuple[list, list]:
+    """All families' multipliers as (value, family) pairs, largest modulus first, and the
+    indices of the trivial ones in that list."""
+    tagged = [(v, m.family, j == m.trivial) for m in families for j, v in enumerate(m.values)]
+    tagged.sort(key=lambda q: -abs(q[0]))
+    return [(v, f) for v, f, _ in tagged], [i for i, q in enumerate(tagged) if q[2]]

@@ -100,6 +100,35 @@ class PeriodMap:
         self._ga = ga
         self.linearisation: list[_StepLinearisation] = []
         self.path: list[np.ndarray] = []
+        self.param, self.value = None, None
+
+    # -- the continuation parameter ------------------------------------------------------------
+    def set_param(self, name: str, value: float) -> None:
+        """Hold the load ``name`` (``follower_density`` N/m, or ``tip_follower`` N) at value."""
+        st = self.stepper
+        if name == "follower_density":
+            st.follower_load = lambda t: value
+        elif name == "tip_follower":
+            if self.scene.ends.right != "free":
+                raise SceneError("param", "tip_follower needs a free right end")
+            st.tip_load = lambda t: value
+        else:
+            raise SceneError("param", f"{name!r}: allowed follower_density, tip_follower")
+        self.param, self.value = name, float(value)
+        st.factors = None
+
+    def _param_rows(self) -> np.ndarray:
+        """dR/dp of one step, scaled (the load enters linearly and does not depend on the
+        state: +1 in each interval's E1_3 row, or in the free end's f3 row)."""
+        st = self.stepper
+        out = np.zeros(st.system.n)
+        nb = self.nc // 2
+        if self.param == "follower_density":
+            row = int(np.flatnonzero(self.comps == 2)[0])
+            out[nb + row:st.system.n - nb:self.nc] = 1.0
+        elif self.param == "tip_follower":
+            out[st.system.n - nb + int(np.flatnonzero(st.rcols3 == 8)[0])] = 1.0
+        return out * st.row_scale
 
     # -- state vectors -----------------------------------------------------------------------
     def pack(self, y: np.ndarray, yd: np.ndarray) -> np.ndarray:
@@ -212,8 +241,9 @@ class PeriodMap:
             self._blocks_d = st.op.node_blocks(yb, 1.0, 0.0, self.comps)
         return _StepLinearisation(st.factors, blocks_y, (y1 - y0)[:, self.comps])
 
-    def tangent(self, X: np.ndarray, dperiod: np.ndarray | None = None) -> np.ndarray:
-        """dP/dx X + dP/dT dT along the last `advance(..., linearise=True)`.
+    def tangent(self, X: np.ndarray, dperiod: np.ndarray | None = None,
+                dparam: np.ndarray | None = None) -> np.ndarray:
+        """dP/dx X + dP/dT dT + dP/dp dp along the last `advance(..., linearise=True)`.
 
         Parameters
         ----------
@@ -221,6 +251,8 @@ class PeriodMap:
             Scaled state perturbations.
         dperiod : ndarray, shape (k,), optional
             Period perturbations (s).
+        dparam : ndarray, shape (k,), optional
+            Perturbations of the parameter set by `set_param`.
         """
         if not self.linearisation:
             raise RuntimeError("tangent needs advance(..., linearise=True) first")
@@ -234,6 +266,11 @@ class PeriodMap:
         c_rate = 1.0 - ga.alpha_m / ga.gamma
         nb = self.nc // 2
         dy, dyd = self._split(X)
+        param_rows = None
+        if dparam is not None and np.any(dparam):
+            if self.param is None:
+                raise RuntimeError("tangent in a parameter needs set_param first")
+            param_rows = self._param_rows()[None] * np.asarray(dparam, float)[:, None]
         for lin in self.linearisation:
             dinc = lin.increment[None] * ddt[:, None, None] / dt ** 2    # -(d yd1/d dt) gamma
             through_rates = -a1 * dy + c_rate * dyd - (ga.alpha_m / ga.gamma) * dinc
@@ -242,6 +279,8 @@ class PeriodMap:
             rhs = np.zeros((k, st.system.n))
             rhs[:, nb:st.system.n - nb] = rows.reshape(k, -1)
             rhs *= st.row_scale
+            if param_rows is not None:
+                rhs += param_rows
             st.factors = lin.factors
             sol = st.solve(-rhs.T).T
             dy1 = sol.reshape(k, self.nodes, self.nc) * self.y_scale
