@@ -137,3 +137,54 @@ def test_orbit_refuses_a_turning_left_end_before_any_work():
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "ends.left" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_tangent_in_the_load_matches_finite_differences(near_orbit):
+    pmap, x0 = near_orbit
+    T, p0 = 0.8, 15.0
+    pmap.set_param("follower_density", p0)
+    pmap.advance(x0, T, linearise=True)
+    exact = pmap.tangent(np.zeros_like(x0), None, np.array([1.0]))
+    eps = 1e-4
+    pmap.set_param("follower_density", p0 + eps)
+    up = pmap.advance(x0, T)
+    pmap.set_param("follower_density", p0 - eps)
+    down = pmap.advance(x0, T)
+    pmap.set_param("follower_density", p0)
+    assert np.max(np.abs((up - down) / (2 * eps) - exact)) < 1e-6 * np.max(np.abs(exact))
+
+
+@pytest.fixture(scope="module")
+def branch(scene):
+    from rodstab.orbit.continuation import continue_cycle
+    start = scene.with_values(**{"loads.follower_density": 13.7})
+    return continue_cycle(start, "follower_density", 13.3, nodes=64, dt=0.01, first_step=0.1,
+                          max_points=6)
+
+
+def test_continued_cycle_equals_a_fresh_shooting_at_its_load(scene, branch):
+    """A branch point against shooting at fixed load from the branch's first cycle."""
+    from rodstab.orbit.shooting import shoot
+    last = branch.points[-1]
+    first = branch.points[0]
+    pmap = PeriodMap(scene, branch.nodes, branch.steps)
+    pmap.set_param("follower_density", last.value)
+    n = pmap.size
+    fresh = shoot(pmap, first.state[:n], first.period)
+    # both stop at a state residual of 1e-9; the period is known to about 100 times that
+    assert abs(fresh.period - last.period) < 1e-6 * last.period
+
+
+def test_out_of_plane_pitchfork_of_the_cycle(scene, branch):
+    """Where a real out-of-plane multiplier crosses +1 the planar cycle loses its stability to
+    an off-plane one; the branch's neighbours straddle the located load, and at it the
+    multiplier is 1 (the defining function)."""
+    found = [b for b in branch.bifurcations if b.kind == "out-of-plane"]
+    assert found and found[0].located
+    b = found[0]
+    assert abs(abs(b.multiplier) - 1.0) < 1e-8
+    values = [p.value for p in branch.points]
+    mods = [abs(p.leading("out-of-plane")) for p in branch.points]
+    below = [m for v, m in zip(values, mods) if v < b.value]
+    above = [m for v, m in zip(values, mods) if v > b.value]
+    assert max(above) < 1.0 < min(below)

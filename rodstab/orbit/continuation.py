@@ -65,10 +65,13 @@ class BranchPoint:
     state: np.ndarray = field(repr=False)
     tangent: np.ndarray = field(repr=False)
 
+    def _family(self, family: str) -> list:
+        return [v for i, (v, f) in enumerate(self.multipliers) if f == family
+                and i not in self.trivial]
+
     def leading(self, family: str) -> complex:
         """Largest non-trivial multiplier of a family."""
-        vals = [v for i, (v, f) in enumerate(self.multipliers) if f == family
-                and i not in self.trivial]
+        vals = self._family(family)
         return max(vals, key=abs) if vals else 0.0
 
     @property
@@ -91,7 +94,8 @@ class Bifurcation:
     Attributes
     ----------
     kind : str
-        ``fold``, ``period-doubling``, ``torus`` or ``out-of-plane``.
+        ``fold``, ``period-doubling``, ``torus``, ``out-of-plane`` or ``branch-point`` (an
+        in-plane multiplier through +1 where the load does not turn).
     value : float
         Parameter value.
     frequency_hz : float
@@ -114,7 +118,7 @@ class Bifurcation:
         m = self.multiplier
         return {"kind": self.kind, "value": self.value, "frequency_hz": self.frequency_hz,
                 "multiplier": None if m is None else [float(np.real(m)), float(np.imag(m))],
-                "residual": self.residual, "located": self.located}
+                "residual": float(self.residual), "located": bool(self.located)}
 
 
 @dataclass(frozen=True)
@@ -177,8 +181,13 @@ class _Continuer:
         self._last = (u.copy(), out)
         return out
 
-    def _bordered_solve(self, b_T, b_p, c, last_row, rhs):
+    def _bordered_solve(self, b_T, b_p, c, last_row, rhs, rtol):
         n = self.pmap.size
+        # the arclength row is made unit like the phase row: GMRES stalls on badly scaled rows
+        size = max(np.linalg.norm(last_row), 1e-300)
+        last_row = last_row / size
+        rhs = rhs.copy()
+        rhs[n + 1] /= size
 
         def matvec(z):
             z = np.asarray(z).ravel()
@@ -189,11 +198,15 @@ class _Continuer:
             return out
 
         op = LinearOperator((n + 2, n + 2), matvec=matvec, dtype=float)
-        sol, info = gmres(op, rhs, rtol=1e-10, atol=0.0, restart=100, maxiter=4)
+        sol, info = gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=4)
         if info < 0:
             raise ConvergenceError("orbits: the Krylov solve broke down", time=None,
                                    iteration=0, residual=float(np.max(np.abs(rhs))))
         return sol
+
+    def unit(self, v):
+        """v over its weighted norm."""
+        return v / np.sqrt(np.sum(self.weights * v * v))
 
     def tangent_at(self, u, previous):
         """Unit tangent (weighted norm) at a converged point, oriented along ``previous``."""
@@ -201,7 +214,7 @@ class _Continuer:
         _, b_T, b_p, c = self._linearise(u)
         rhs = np.zeros(n + 2)
         rhs[n + 1] = 1.0
-        t = self._bordered_solve(b_T, b_p, c, self.weights * previous, rhs)
+        t = self._bordered_solve(b_T, b_p, c, self.weights * previous, rhs, 1e-8)
         t /= np.sqrt(np.sum(self.weights * t * t))
         return t if np.sum(self.weights * t * previous) >= 0 else -t
 
@@ -218,7 +231,8 @@ class _Continuer:
             if it == MAX_CORRECTOR:
                 break
             rhs = np.concatenate([-r, [0.0, -arc]])
-            u = u + self._bordered_solve(b_T, b_p, c, self.weights * t, rhs)
+            forcing = min(1e-4, max(1e-10, 0.1 * rel))     # inexact Newton (Eisenstat-Walker)
+            u = u + self._bordered_solve(b_T, b_p, c, self.weights * t, rhs, forcing)
         raise ConvergenceError("orbits: the corrector did not converge", time=None,
                                iteration=MAX_CORRECTOR, residual=float(rel))
 
@@ -292,7 +306,7 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
                 stopped = "step too small"
                 break
             continue
-        t_new = cont.tangent_at(u_new, t)
+        t_new = cont.unit(u_new - u)       # the secant: an exact tangent costs a Krylov solve
         u, t = u_new, t_new
         points.append(cont.point(u, t, its))
         if progress:
@@ -308,15 +322,20 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
                        time.perf_counter() - t_wall, stopped)
 
 
-def _crossings(a: BranchPoint, b: BranchPoint):
-    """(kind, family, defining-function name) of what happens between two branch points."""
+def _multiplier_crossings(a: BranchPoint, b: BranchPoint):
+    """(kind, family, mu_a, mu_b) for each multiplier (one of each conjugate pair) that crosses
+    the unit circle between two consecutive branch points, matched from b to its nearest
+    multiplier at a."""
     out = []
-    if a.dp_ds * b.dp_ds < 0:
-        out.append(("fold", None))
     for fam in ("in-plane", "out-of-plane"):
-        ma, mb = abs(a.leading(fam)), abs(b.leading(fam))
-        if (ma - 1.0) * (mb - 1.0) < 0:
-            mu = b.leading(fam) if mb > 1 else a.leading(fam)
+        va = [v for v in a._family(fam) if np.imag(v) >= -1e-12]
+        for mb in (v for v in b._family(fam) if np.imag(v) >= -1e-12):
+            if not va:
+                break
+            ma = min(va, key=lambda v: abs(v - mb))
+            if (abs(ma) - 1.0) * (abs(mb) - 1.0) >= 0:
+                continue
+            mu = 0.5 * (ma + mb)
             if fam == "out-of-plane":
                 kind = "out-of-plane"
             elif abs(np.imag(mu)) > 1e-6 * abs(mu):
@@ -324,50 +343,80 @@ def _crossings(a: BranchPoint, b: BranchPoint):
             elif np.real(mu) < 0:
                 kind = "period-doubling"
             else:
-                kind = "fold"
-            out.append((kind, fam))
+                kind = "branch-point"     # real +1 without a turn in the load
+            out.append((kind, fam, ma, mb))
     return out
 
 
 def _detect(cont: _Continuer, points: list, progress) -> list:
-    bifs = []
-    for a, b in zip(points[:-1], points[1:]):
-        for kind, fam in _crossings(a, b):
-            if kind == "fold" and fam == "in-plane" and a.dp_ds * b.dp_ds < 0:
-                continue                     # the same fold, found from dp/ds
-            bifs.append(_locate(cont, a, b, kind, fam))
+    """Locate every fold (a sign change of the secant dp/ds: the load is extremal at the middle
+    one of three points) and every multiplier crossing between consecutive points."""
+    bifs, folds = [], set()
+    for k in range(1, len(points) - 1):
+        if points[k].dp_ds * points[k + 1].dp_ds < 0:
+            folds.update((k - 1, k, k + 1))
+            bifs.append(_locate(cont, points[k - 1], points[k + 1], "fold", None, None))
+            if progress:
+                progress(f"orbits: fold at {bifs[-1].value:.8g}")
+    for k, (a, b) in enumerate(zip(points[:-1], points[1:])):
+        for kind, fam, ma, mb in _multiplier_crossings(a, b):
+            if kind == "branch-point" and {k, k + 1} & folds:
+                continue             # the second multiplier at 1 of a fold, located above
+            bifs.append(_locate(cont, a, b, kind, fam, (ma, mb)))
             if progress:
                 progress(f"orbits: {kind} at {bifs[-1].value:.8g}")
-    return bifs
+    return sorted(bifs, key=lambda b: -b.value)
 
 
-def _locate(cont: _Continuer, a: BranchPoint, b: BranchPoint, kind: str, fam) -> Bifurcation:
-    """Secant iterations on the defining function along the branch between a and b."""
-    n = cont.pmap.size
+def _locate(cont: _Continuer, a: BranchPoint, b: BranchPoint, kind: str, fam,
+            ends) -> Bifurcation:
+    """Secant iterations on the defining function along the chord from a to b: each evaluation
+    corrects the point at arclength s on the chord back onto the branch (the hyperplane normal
+    to the chord cuts the arc between a and b once).  A multiplier is followed by continuity:
+    at arclength s it is the one nearest the interpolation of its values ``ends`` at a and b."""
+    chord = b.state - a.state
+    direction = cont.unit(chord)
+    s_b = float(np.sqrt(np.sum(cont.weights * chord * chord)))
 
-    def g(pt: BranchPoint) -> float:
-        return pt.dp_ds if fam is None else abs(pt.leading(fam)) - 1.0
+    def followed(pt, s):
+        guess = ends[0] + (ends[1] - ends[0]) * s / s_b
+        return min(pt._family(fam), key=lambda v: abs(v - guess))
 
-    u_a, u_b = a.state, b.state
-    s_b = float(np.sqrt(np.sum(cont.weights * (u_b - u_a) ** 2)))
-    s0, g0, s1, g1 = 0.0, g(a), s_b, g(b)
-    best = a if abs(g0) < abs(g1) else b
+    def evaluate(u, its, s):
+        if fam is None:
+            pt = _fold_point(cont, u, cont.tangent_at(u, direction), its)
+            return pt, pt.dp_ds
+        pt = cont.point(u, direction, its)
+        return pt, abs(followed(pt, s)) - 1.0
+
+    if fam is None:
+        pa, g0 = evaluate(a.state, 0, 0.0)
+        pb, g1 = evaluate(b.state, 0, s_b)
+    else:
+        pa, g0, pb, g1 = a, abs(ends[0]) - 1.0, b, abs(ends[1]) - 1.0
+    s0, s1 = 0.0, s_b
+    best, g_best, s_best = (pa, g0, 0.0) if abs(g0) < abs(g1) else (pb, g1, s_b)
     for _ in range(LOCATE_ITERATIONS):
         s = s1 - g1 * (s1 - s0) / (g1 - g0) if g1 != g0 else 0.5 * (s0 + s1)
-        if not min(0.0, s_b) - 0.5 * s_b <= s <= 1.5 * s_b:
+        if not -0.25 * s_b <= s <= 1.25 * s_b:
             s = 0.5 * (s0 + s1)
         try:
-            u, its = cont.correct(u_a + s * a.tangent, a.tangent)
+            u, its = cont.correct(a.state + s * direction, direction)
         except ConvergenceError:
             break
-        t = cont.tangent_at(u, a.tangent)
-        pt = cont.point(u, t, its)
-        gs = g(pt)
-        if abs(gs) < abs(g(best)):
-            best = pt
+        pt, gs = evaluate(u, its, s)
+        if abs(gs) < abs(g_best):
+            best, g_best, s_best = pt, gs, s
         if abs(gs) < LOCATE_TOL:
             break
         s0, g0, s1, g1 = s1, g1, s, gs
-    mu = None if fam is None else best.leading(fam)
-    return Bifurcation(kind, best.value, 1.0 / best.period, mu, abs(g(best)),
-                       abs(g(best)) < LOCATE_TOL)
+    mu = None if fam is None else followed(best, s_best)
+    return Bifurcation(kind, best.value, 1.0 / best.period, mu, abs(g_best),
+                       abs(g_best) < LOCATE_TOL)
+
+
+def _fold_point(cont: _Continuer, u, t, its) -> BranchPoint:
+    """A branch point without multipliers (a fold is located on dp/ds alone)."""
+    n = cont.pmap.size
+    return BranchPoint(u[n + 1] * cont.p_ref, u[n] * cont.T_ref, 0.0, [], [],
+                       float(t[n + 1] * cont.p_ref), its, u.copy(), t.copy())

@@ -38,3 +38,51 @@ def plot_orbit(orbit, path: str | Path, title: str = "") -> Path:
     ax2.legend(loc="lower left", fontsize=8)
     fig.suptitle(title)
     return save(fig, path)
+
+
+def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -> Path:
+    """Frequency and amplitude of the cycle against the load (solid: stable, dotted: unstable),
+    the rest state (amplitude 0) with its first loss of stability, and the located bifurcations
+    (a `rodstab.orbit.continuation.CycleBranch`)."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    p = np.array([q.value for q in branch.points])
+    freq = np.array([1.0 / q.period for q in branch.points])
+    amp = np.array([q.amplitude for q in branch.points])
+    stable = np.array([q.stable for q in branch.points])
+    for ax, y in ((ax1, freq), (ax2, amp)):
+        for j in range(len(p) - 1):
+            both = stable[j] and stable[j + 1]
+            ax.plot(p[j:j + 2], y[j:j + 2], color="C0", lw=1.8 if both else 1.0,
+                    ls="-" if both else ":")
+        ax.plot(p[stable], y[stable], "o", color="C0", ms=3, label="stable cycle")
+        ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
+                label="unstable cycle")
+    markers = {"fold": "v", "period-doubling": "D", "torus": "*", "out-of-plane": "s"}
+    for b in branch.bifurcations:
+        k = int(np.argmin(np.abs(p - b.value)))
+        ax1.plot(b.value, b.frequency_hz, markers[b.kind], color="C3", ms=8, label=b.kind)
+        ax2.plot(b.value, amp[k], markers[b.kind], color="C3", ms=8)
+    lo, hi = min(p.min(), p.max()), max(p.min(), p.max())
+    if rest_critical is not None:
+        crit = rest_critical.value
+        lo, hi = min(lo, crit), max(hi, crit)
+        ax2.plot([lo, crit], [0, 0], color="k", lw=1.8, label="rest state, stable")
+        ax2.plot([crit, hi], [0, 0], color="k", lw=1.0, ls=":", label="rest state, unstable")
+        ax2.axvline(crit, color="0.5", lw=0.8)
+        ax2.annotate(f"rest: {rest_critical.kind} {crit:.4g}", (crit, 0), fontsize=8,
+                     xytext=(4, 8), textcoords="offset points")
+    unit = "N/m" if branch.param == "follower_density" else "N"
+    for ax, lab in ((ax1, "frequency (Hz)"), (ax2, "amplitude (m)")):
+        ax.set_xlabel(f"{branch.param} ({unit})")
+        ax.set_ylabel(lab)
+    handles, labels = ax1.get_legend_handles_labels()
+    seen = {}
+    for h, l in zip(handles, labels):
+        seen.setdefault(l, h)
+    ax1.legend(seen.values(), seen.keys(), fontsize=7)
+    ax2.legend(fontsize=7)
+    ax1.set_title("cycle frequency")
+    ax2.set_title("cycle amplitude (mid-span)")
+    fig.suptitle(title)
+    return save(fig, path)
