@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import importlib
 
-REGISTRY = ("beck", "boundary", "shapes", "harmonics", "frequency", "filaments", "extreme",
-            "workprecision", "regimes3d")
+REGISTRY = ("beck", "boundary", "shapes", "harmonics", "frequency", "cycles", "filaments",
+            "extreme", "workprecision", "regimes3d")
 OPTIONAL = {"regimes3d"}
 
 
