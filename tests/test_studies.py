@@ -14,8 +14,8 @@ from rodstab.studies.harmonics import harmonic_content
 
 def test_registry_lists_the_paper_studies():
     names = list(available())
-    assert names[:8] == ["beck", "boundary", "shapes", "harmonics", "frequency", "filaments",
-                         "extreme", "workprecision"]
+    assert names[:9] == ["beck", "boundary", "shapes", "harmonics", "frequency", "cycles",
+                         "filaments", "extreme", "workprecision"]
     assert all(callable(m.run) for m in available().values())
 
 
