@@ -105,6 +105,11 @@ class Bifurcation:
         |defining function| at the located point.
     located : bool
         The secant iteration met `LOCATE_TOL`.
+    bracket : (BranchPoint, BranchPoint)
+        The branch points it was found between.
+    error_estimate : float or None
+        |value - coarse_value| / ((4/3)^2 - 1), the same bifurcation located at 3/4 of the
+        nodes and 4/3 of the step (None when not checked, or not found there).
     """
 
     kind: str
@@ -113,12 +118,17 @@ class Bifurcation:
     multiplier: complex | None
     residual: float
     located: bool
+    bracket: tuple = field(default=(), repr=False, compare=False)
+    error_estimate: float | None = None
+    coarse_value: float | None = None
 
     def to_json(self) -> dict:
         m = self.multiplier
         return {"kind": self.kind, "value": self.value, "frequency_hz": self.frequency_hz,
                 "multiplier": None if m is None else [float(np.real(m)), float(np.imag(m))],
-                "residual": float(self.residual), "located": bool(self.located)}
+                "residual": float(self.residual), "located": bool(self.located),
+                "between": [p.value for p in self.bracket],
+                "error_estimate": self.error_estimate, "coarse_value": self.coarse_value}
 
 
 @dataclass(frozen=True)
@@ -257,7 +267,7 @@ class _Continuer:
 def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = None,
                    dt: float | None = None, first_step: float | None = None,
                    max_points: int = 40, families=("in-plane", "out-of-plane"),
-                   progress=None) -> CycleBranch:
+                   check: bool = True, guess=None, progress=None) -> CycleBranch:
     """Continue the cycle of a scene in a load from the scene's value towards ``to``.
 
     Parameters
@@ -272,6 +282,11 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
         Resolution (default: that of `periodic_orbit`).
     first_step : float, optional
         First parameter step (default 2 % of the distance to ``to``).
+    check : bool
+        Locate every bifurcation again at 3/4 of the nodes and 4/3 of the step (a short branch
+        from the fine one's bracketing point), for its ``error_estimate``.
+    guess : (PeriodMap, x, period), optional
+        Start from this cycle (at the scene's load) instead of a settling run.
     """
     from .cycle import periodic_orbit
     t_wall = time.perf_counter()
@@ -280,46 +295,89 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
     p0 = float(getattr(scene.loads, param))
     if to == p0:
         raise SceneError("to", f"= {to:g} is the scene's own {param}; give another value")
-    orbit = periodic_orbit(scene, nodes=nodes, dt=dt, check=False, families=(),
+    orbit = periodic_orbit(scene, nodes=nodes, dt=dt, check=False, families=(), guess=guess,
                            progress=progress)
     fine = orbit.fine
-    T0 = fine.period
     p_ref = max(abs(p0), abs(to), 1e-300)
-    cont = _Continuer(scene, param, fine.nodes, fine.steps, T0, p_ref, fine.shooting.state,
-                     families)
+    cont = _Continuer(scene, param, fine.nodes, fine.steps, fine.period, p_ref,
+                      fine.shooting.state, families)
+    points, stopped = _follow(cont, fine, p0, to, first_step or 0.02 * abs(to - p0),
+                              max_points, progress)
+    bifs = _detect(cont, points, progress)
+    if check and bifs:
+        bifs = [_with_error(scene, cont, b, families, progress) for b in bifs]
+    return CycleBranch(param, points, bifs, fine.nodes, fine.steps,
+                       time.perf_counter() - t_wall, stopped)
+
+
+def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, max_points: int,
+            progress):
+    """Branch points from a converged `Cycle` at p0 towards ``to``; (points, why it stopped)."""
     n = cont.pmap.size
-    u = np.concatenate([fine.shooting.state, [1.0, p0 / p_ref]])
+    u = np.concatenate([start.shooting.state, [1.0 * start.period / cont.T_ref,
+                                               p0 / cont.p_ref]])
     direction = np.sign(to - p0)
     seed = np.zeros(n + 2)
     seed[n + 1] = direction
     t = cont.tangent_at(u, seed)
-    points = [cont.point(u, t, fine.shooting.newton_iterations)]
-    ds = (first_step or 0.02 * abs(to - p0)) / p_ref / max(abs(t[n + 1]), 1e-3)
+    points = [cont.point(u, t, start.shooting.newton_iterations)]
+    ds = first_step / cont.p_ref / max(abs(t[n + 1]), 1e-3)
     ds_min, ds_max = ds / 64, ds * 8
-    stopped = "max_points"
     while len(points) < max_points:
         try:
             u_new, its = cont.correct(u + ds * t, t)
         except ConvergenceError:
             ds *= 0.5
             if ds < ds_min:
-                stopped = "step too small"
-                break
+                return points, "step too small"
             continue
         t_new = cont.unit(u_new - u)       # the secant: an exact tangent costs a Krylov solve
         u, t = u_new, t_new
         points.append(cont.point(u, t, its))
         if progress:
             pt = points[-1]
-            progress(f"orbits: {param} = {pt.value:.6g}, {1 / pt.period:.6g} Hz, "
+            progress(f"orbits: {cont.param} = {pt.value:.6g}, {1 / pt.period:.6g} Hz, "
                      f"{'stable' if pt.stable else 'unstable'}")
         if (points[-1].value - to) * direction >= 0:
-            stopped = "reached"
-            break
+            return points, "reached"
         ds = min(ds * 1.4, ds_max) if its <= 3 else (ds * 0.7 if its >= 6 else ds)
-    bifs = _detect(cont, points, progress)
-    return CycleBranch(param, points, bifs, fine.nodes, fine.steps,
-                       time.perf_counter() - t_wall, stopped)
+    return points, "max_points"
+
+
+def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", families,
+                progress) -> "Bifurcation":
+    """The bifurcation located again on the coarser discretisation, from the fine branch's
+    point before it; error = |fine - coarse| / ((4/3)^2 - 1)."""
+    from dataclasses import replace
+
+    from ..accuracy import REFINE
+    from .cycle import converge_cycle, resample
+    a, b = bif.bracket
+    pm = fine_cont.pmap
+    c_nodes, c_steps = int(round(pm.nodes / REFINE)), int(round(pm.steps / REFINE))
+    at_a = scene.with_values(**{f"loads.{fine_cont.param}": a.value})
+    if progress:
+        progress(f"orbits: {bif.kind} at {bif.value:.8g} again at {c_nodes} nodes")
+    try:
+        coarse_map = PeriodMap(at_a, c_nodes, c_steps)
+        x = resample(pm, a.state[:pm.size], coarse_map)
+        start = converge_cycle(at_a, c_nodes, c_steps, x, a.period, families=())
+        cont = _Continuer(at_a, fine_cont.param, c_nodes, c_steps, start.period,
+                          fine_cont.p_ref, start.shooting.state, families)
+        reach = b.value + 2.0 * (b.value - a.value) if bif.kind != "fold" else \
+            a.value + 4.0 * (bif.value - a.value)
+        step = 0.5 * max(abs(b.value - a.value), abs(bif.value - a.value), 1e-6 * fine_cont.p_ref)
+        points, _ = _follow(cont, start, a.value, reach, step, 8, None)
+        same = [c for c in _detect(cont, points, None) if c.kind == bif.kind]
+    except ConvergenceError as exc:
+        if progress:
+            progress(f"orbits: the check at {c_nodes} nodes failed ({exc})")
+        same = []
+    if not same:
+        return bif
+    coarse = min(same, key=lambda c: abs(c.value - bif.value))
+    return replace(bif, error_estimate=abs(bif.value - coarse.value) / (REFINE ** 2 - 1),
+                   coarse_value=coarse.value)
 
 
 def _multiplier_crossings(a: BranchPoint, b: BranchPoint):
@@ -412,7 +470,7 @@ def _locate(cont: _Continuer, a: BranchPoint, b: BranchPoint, kind: str, fam,
         s0, g0, s1, g1 = s1, g1, s, gs
     mu = None if fam is None else followed(best, s_best)
     return Bifurcation(kind, best.value, 1.0 / best.period, mu, abs(g_best),
-                       abs(g_best) < LOCATE_TOL)
+                       abs(g_best) < LOCATE_TOL, (a, b))
 
 
 def _fold_point(cont: _Continuer, u, t, its) -> BranchPoint:

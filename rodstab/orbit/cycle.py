@@ -207,10 +207,11 @@ def _shapes(pmap: PeriodMap, path) -> np.ndarray:
 
 
 def resample(pmap_from: PeriodMap, x: np.ndarray, pmap_to: PeriodMap) -> np.ndarray:
-    """A state of one grid interpolated (linearly, component by component) onto another."""
+    """A state of one grid on another, y and rates interpolated linearly in s (a guess for
+    shooting: the first periods pull it onto the cycle; the simulator's self-starting sub-step
+    would need the interpolated v, w, k to satisfy the compatibility equations exactly)."""
     y, yd = pmap_from.unpack(x)
-    s_from = pmap_from.stepper.op.s
-    s_to = pmap_to.stepper.op.s
+    s_from, s_to = pmap_from.stepper.op.s, pmap_to.stepper.op.s
     interp = lambda a: np.stack([np.interp(s_to, s_from, a[:, j]) for j in range(12)], 1)
     return pmap_to.pack(interp(y), interp(yd))
 
