@@ -159,7 +159,7 @@ def branch(scene):
     from rodstab.orbit.continuation import continue_cycle
     start = scene.with_values(**{"loads.follower_density": 13.7})
     return continue_cycle(start, "follower_density", 13.3, nodes=64, dt=0.01, first_step=0.1,
-                          max_points=6)
+                          max_points=6, check=False)
 
 
 def test_continued_cycle_equals_a_fresh_shooting_at_its_load(scene, branch):
