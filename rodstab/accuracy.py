@@ -209,7 +209,7 @@ ATTRACTOR_GAP = 0.05
 def default_dt(scene: Scene) -> float:
     """Time step when the scene gives none: the natural time scale / 1000, rounded down to
     1, 2 or 5 times a power of ten (0.005 s for the paper's rod)."""
-    from .stability.linear import time_scale
+    from .model import time_scale
     raw = time_scale(scene) / 1000.0
     decade = 10.0 ** np.floor(np.log10(raw))
     return float(max(m for m in (1.0, 2.0, 5.0) if m * decade <= raw * (1 + 1e-12)) * decade)

@@ -23,10 +23,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .drag import DRAG_LAWS as _DRAG_REGISTRY
 from .errors import SceneError
 
 END_KINDS = ("clamped", "pinned", "free")
-DRAG_LAWS = ("none", "stokes", "morrison")
+DRAG_LAWS = tuple(_DRAG_REGISTRY)       # the names of `rodstab.drag.DRAG_LAWS`
 PLANES = ("in", "out", "both")
 
 # Upper bounds of the grid sizes and of a time run's length: far beyond any useful value, low

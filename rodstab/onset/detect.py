@@ -42,6 +42,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..model import UNITS, time_scale
 from ..scene import Scene
 from ..sim import RecordSpec, simulate
 from ..stability.base_state import load_scale  # noqa: F401 (used by the studies too)
@@ -52,7 +53,6 @@ __all__ = ["Probe", "Onset", "Hysteresis", "probe", "find_onset", "sweep_down", 
            "load_scale"]
 
 LOAD_KEYS = {"follower_density": "loads.follower_density", "tip_follower": "loads.tip_follower"}
-UNITS = {"follower_density": "N/m", "tip_follower": "N"}
 
 
 def load_key(param: str) -> str:
@@ -198,7 +198,7 @@ def probe(scene: Scene, param: str, value: float, *, start: float, ramp_time: fl
         (lambda t: value)
     kw = {"follower_load" if param == "follower_density" else "tip_load": ramp}
     # at least ~16 samples per period of modes up to ~100 / T (no aliasing of fast onsets)
-    record_dt = record_dt or max(dt, min(0.02, 0.002 * _time_scale(scene)))
+    record_dt = record_dt or max(dt, min(0.02, 0.002 * time_scale(scene)))
     every = max(1, int(round(record_dt / dt)))
     spec = RecordSpec(every=every, shear_midspan=False, positions_at=(0.5 * L,), closure=False)
     t_end = ramp_time + hold_time
@@ -287,7 +287,7 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
     nodes = nodes or num.grid_nodes
     dt = num.time_step if dt is None else dt
     rho_inf = num.rho_inf if rho_inf is None else rho_inf
-    T = _time_scale(scene)
+    T = time_scale(scene)
     ramp_time = max(1.0 * T, 5.0 if scene.rod.mass_per_length > 0 else 0.0) if ramp_time is None \
         else ramp_time
     hold_time = max(6.0 * T, 30.0 if scene.rod.mass_per_length > 0 else 0.0) if hold_time is None \
@@ -369,14 +369,6 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
                  runtime_s=time.perf_counter() - t_wall, settings=settings)
 
 
-def _time_scale(scene: Scene) -> float:
-    rod = scene.rod
-    L, EI = rod.length, rod.EI2
-    if rod.mass_per_length > 0:
-        return float(np.sqrt(rod.mass_per_length * L ** 4 / EI))
-    from ..drag import drag_prefactors
-    return float(drag_prefactors(scene.drag, rod.diameter)[0] * L ** 4 / EI)
-
 
 def _classify(scene, probes, lo, hi):
     """Kind, refined value, onset frequency and (fold) rate extrapolation from the probes."""
@@ -390,7 +382,7 @@ def _classify(scene, probes, lo, hi):
     ref = f_u if np.isfinite(f_u) else f_s
     # "real" when the leading exponent turns less than a tenth of a radian over the hold
     undamped = scene.drag.law == "none" and scene.rod.mass_per_length > 0
-    T = _time_scale(scene)
+    T = time_scale(scene)
     real = not np.isfinite(ref) or ref < 0.2 / T
     # a Hopf or flutter pair keeps its frequency across the onset; a departing probe whose
     # leading exponent turns four times slower than the least-damped mode below the onset is a
@@ -444,7 +436,7 @@ def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, 
     t0 = time.perf_counter()
     key = load_key(param)
     L = scene.rod.length
-    stage_time = stage_time or max(20.0, 4.0 * _time_scale(scene))
+    stage_time = stage_time or max(20.0, 4.0 * time_scale(scene))
     spec = RecordSpec(every=max(1, int(round(0.02 / dt))), shear_midspan=False,
                       positions_at=(0.5 * L,), closure=False)
     values = [factor_up * high] + [lo * (1.0 + step * (1 - j)) for j in range(stages - 1)]

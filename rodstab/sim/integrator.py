@@ -23,6 +23,7 @@ import numpy as np
 from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..galpha import GeneralizedAlpha
+from ..model import time_scale
 from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
@@ -123,13 +124,8 @@ def operator_for(scene: Scene, nodes: int, space_weight: float = 0.5) -> RodOper
 
 def _scales(scene: Scene, op: RodOperator):
     """Characteristic magnitudes of the 12 unknowns and the 12 equations."""
-    rod = scene.rod
-    L, EI = rod.length, rod.EI2
-    if rod.mass_per_length > 0:
-        T = np.sqrt(rod.mass_per_length * L ** 4 / EI)
-    else:
-        cn = max(op.drag_coeffs[0], 1e-300)
-        T = cn * L ** 4 / EI
+    L, EI = scene.rod.length, scene.rod.EI2
+    T = time_scale(scene)
     col = np.repeat([L / T, 1 / T, EI / L ** 2, 1 / L], 3)
     row = np.repeat([EI / L ** 3, EI / L ** 2, 1 / T, 1 / (T * L)], 3)
     return col, row, T

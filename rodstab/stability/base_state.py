@@ -32,6 +32,8 @@ import numpy as np
 import scipy.special as ssp
 
 from ..errors import ConvergenceError, SceneError
+from ..model import LOADS
+from ..model import load_scale as model_load_scale
 from ..scene import Scene
 from . import cheb
 
@@ -39,7 +41,7 @@ __all__ = ["BaseState", "Discretization", "equilibrium", "continuation", "solve_
            "PARAMETERS", "load_scale"]
 
 #: continuation parameters and their dimensionless scale exponent (value * L**k / EI)
-PARAMETERS = {"follower_density": 3, "tip_follower": 2, "end_to_end": None}
+PARAMETERS = {**{k: v.exponent for k, v in LOADS.items()}, "end_to_end": None}
 _SUPPORTED = ("clamped", "pinned")
 
 
@@ -47,10 +49,9 @@ def load_scale(scene: Scene, param: str) -> float:
     """Dimensional value of one unit of the dimensionless parameter (EI/L^3, EI/L^2 or 1)."""
     if param not in PARAMETERS:
         raise SceneError("param", f"must be one of {' | '.join(PARAMETERS)}, got {param!r}")
-    k = PARAMETERS[param]
-    if k is None:
+    if PARAMETERS[param] is None:
         return 1.0
-    return scene.rod.EI2 / scene.rod.length ** k
+    return model_load_scale(scene, param)
 
 
 @functools.lru_cache(maxsize=32)

@@ -41,17 +41,17 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
 from .eigen import default_refinement, drift, eigenvalues
 from .eigen import mode as eigen_mode
-from .linear import Operators, operators, time_scale
+from .linear import Operators, operators
 
 __all__ = ["CriticalPoint", "critical_load", "stability_boundary", "default_param", "Boundary",
            "boundary", "resolution", "coefficient_tail", "UnresolvedSpectrum", "NoInstability"]
 
-UNITS = {"tip_follower": "N", "follower_density": "N/m"}
 
 
 class UnresolvedSpectrum(ConvergenceError):

@@ -16,7 +16,8 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene, load_scene
 from .base_state import equilibrium
-from .bifurcation import AUTO_N, SECOND_KEYS, UNITS, boundary, default_param, resolution
+from ..model import UNITS
+from .bifurcation import AUTO_N, SECOND_KEYS, boundary, default_param, resolution
 from .eigen import spectrum
 from .paths import eigen_paths
 

@@ -24,7 +24,8 @@ import scipy.linalg as sla
 from ..errors import SceneError
 from ..scene import Scene
 from .base_state import BaseState, equilibrium, solve_at
-from .linear import Operators, operators, time_scale
+from ..model import time_scale
+from .linear import Operators, operators
 
 __all__ = ["Spectrum", "Reduced", "reduce", "eigenvalues", "mode", "spectrum", "default_refinement"]
 

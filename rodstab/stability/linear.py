@@ -36,7 +36,7 @@ import numpy as np
 from ..scene import Scene
 from .base_state import BaseState, Discretization
 
-__all__ = ["Operators", "operators", "drag_coefficients", "time_scale"]
+__all__ = ["Operators", "operators", "drag_coefficients"]
 
 
 def drag_coefficients(scene: Scene) -> tuple[float, float]:
@@ -46,18 +46,6 @@ def drag_coefficients(scene: Scene) -> tuple[float, float]:
         return 0.0, 0.0
     half = 0.5 * drag.fluid_density * scene.rod.diameter
     return half * drag.Cn, half * np.pi * drag.Ct
-
-
-def time_scale(scene: Scene) -> float:
-    """Natural time scale (s): sqrt(m L^4/EI) with inertia, else zeta_n L^4/EI (overdamped)."""
-    rod = scene.rod
-    L4_EI = rod.length ** 4 / rod.EI2
-    if rod.mass_per_length > 0:
-        return float(np.sqrt(rod.mass_per_length * L4_EI))
-    zn, zt = drag_coefficients(scene)
-    if max(zn, zt) > 0:
-        return max(zn, zt) * L4_EI
-    return 1.0
 
 
 @dataclass(frozen=True)

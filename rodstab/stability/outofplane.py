@@ -62,7 +62,8 @@ from .bifurcation import _real_vector, _unstable
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
-from .linear import Operators, drag_coefficients, time_scale
+from ..model import UNITS, time_scale
+from .linear import Operators, drag_coefficients
 
 __all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral_mode",
            "deflate", "Deflation", "OutOfPlaneSpectrum",
@@ -681,7 +682,7 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
     """
     t0 = time.perf_counter()
     param = bifurcation.default_param(scene) if param is None else param
-    if param not in bifurcation.UNITS:
+    if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
     bifurcation._check_determinate(scene)
     N, rtol = bifurcation.spectral_numerics(scene, N, rtol)
@@ -753,7 +754,7 @@ def _point(param, found, fine, N, N_refine, scale, t0) -> CriticalPoint3D:
         raise ConvergenceError(f"{found['kind']} at N = {N} but {fine['kind']} at "
                                f"N = {N_refine}", time=None, iteration=0, residual=0.0)
     return CriticalPoint3D(param=param, value=float(fine["p"] * scale),
-                           units=bifurcation.UNITS[param], kind=found["kind"],
+                           units=UNITS[param], kind=found["kind"],
                            family="out-of-plane", frequency=float(fine["frequency"]),
                            error_estimate=bifurcation.error_bar(fine["p"], found["p"], scale),
                            runtime_s=time.perf_counter() - t0, N=N_refine, N_coarse=N,
@@ -791,7 +792,7 @@ def at_rest_point(param: str, exc: "bifurcation.UnstableAtRest", family: str,
     unstable eigenvalue (``divergence`` real, ``hopf`` complex), ``stable_at_zero`` False."""
     lam = exc.eigenvalue
     real = abs(lam.imag) < 1e-6 * max(abs(lam), 1e-300)
-    return CriticalPoint3D(param=param, value=0.0, units=bifurcation.UNITS[param],
+    return CriticalPoint3D(param=param, value=0.0, units=UNITS[param],
                            kind="divergence" if real else "hopf", family=family,
                            frequency=0.0 if real else abs(lam.imag), error_estimate=0.0,
                            runtime_s=time.perf_counter() - t0, N=exc.N, N_coarse=exc.N,

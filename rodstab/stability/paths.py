@@ -16,7 +16,8 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from .base_state import Discretization, _arclength, _make_state, equilibrium, load_scale
-from .bifurcation import UNITS, _check_determinate, default_param, resolution
+from ..model import UNITS
+from .bifurcation import _check_determinate, default_param, resolution
 from .eigen import spectrum
 
 __all__ = ["EigenPath", "eigen_paths"]

@@ -29,11 +29,20 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beat_modes, beating_runs, run_many, write_csv
+from ..scene import load_scene
+from .common import SCENES, Claim, beat_modes, beating_runs, run_many, write_csv
 from .shapes import numerics
 
 NAME = "frequency"
-F_CR = {0.95: 10.95, 0.9: 11.18, 0.8: 11.64, 0.7: 12.08}   # spectral folds (N/m), for the fits
+
+
+def spectral_onsets(slacks) -> dict:
+    """The rest state's first in-plane loss of stability (N/m) at each slack, from the spectral
+    module (its fold: the drag does not move it), for choosing loads and scaling the fits."""
+    from ..stability import critical_load
+    base = load_scene(SCENES / "prestressed_stokes.toml")
+    return {e: critical_load(base.with_values(**{"prestress.end_to_end": e}),
+                             "follower_density").value for e in sorted(set(slacks))}
 
 
 def common_slope_fit(groups):
@@ -185,11 +194,12 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     # quick: Morrison on the shared grid only at the shapes' 15 N/m (its exponent comes from
     # the dense Morrison grid)
     drag_loads = {"stokes": loads, "morrison": (15.0,) if quick else loads}
+    f_cr = spectral_onsets(tuple(slacks) + tuple(mn["slacks"]))
     cases = [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
-             for e in slacks for F in drag_loads[d] if F > F_CR[e]]
+             for e in slacks for F in drag_loads[d] if F > f_cr[e]]
     jcases = [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
               for e, Fs in jn["loads"].items() for F in Fs]
-    mcases = [(e, round(k * F_CR[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
+    mcases = [(e, round(k * f_cr[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
               for e in mn["slacks"] for k in mn["k"]]
     t_grid = time.perf_counter()
     rows = [_row(r) for r in beating_runs(cases, workers)]
@@ -221,7 +231,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
         for v in fits.values():
             v["alpha_all"], v["alpha_all_err"] = a, da
     # upper half of the range alone: is alpha still drifting with F/F_cr?
-    upper = [(F[F >= 3.5 * F_CR[e] - 1e-9], f[F >= 3.5 * F_CR[e] - 1e-9])
+    upper = [(F[F >= 3.5 * f_cr[e] - 1e-9], f[F >= 3.5 * f_cr[e] - 1e-9])
              for e, (F, f) in zip([e for e in mn["slacks"] if e in fits], groups)]
     upper = [g for g in upper if len(g[0]) >= 2]
     pooled_upper = None
