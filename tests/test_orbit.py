@@ -188,3 +188,18 @@ def test_out_of_plane_pitchfork_of_the_cycle(scene, branch):
     below = [m for v, m in zip(values, mods) if v < b.value]
     above = [m for v, m in zip(values, mods) if v > b.value]
     assert max(above) < 1.0 < min(below)
+
+
+@pytest.mark.slow
+def test_default_orbit_error_estimate_bounds_the_error_of_a_refined_reference(scene):
+    """The default orbit (rodstab's own ladder of resolutions) against the Richardson limit of
+    two much finer orbits (384 and 512 nodes at dt 1/600 and 1/800 s, started from it)."""
+    orbit = periodic_orbit(scene, families=("in-plane",))
+    pmap = PeriodMap(scene, orbit.fine.nodes, orbit.fine.steps)
+    guess = (pmap, orbit.fine.shooting.state, orbit.period)
+    f = [periodic_orbit(scene, nodes=n, dt=dt, check=False, families=(), guess=guess).frequency_hz
+         for n, dt in ((384, 0.005 / 3), (512, 0.00125))]
+    limit = f[1] + (f[1] - f[0]) / ((512 / 384) ** 2 - 1)
+    error = abs(orbit.frequency_hz - limit)
+    assert orbit.errors["frequency_hz"] >= error
+    assert orbit.errors["frequency_hz"] <= 10 * error     # and not uselessly loose

@@ -23,6 +23,12 @@ from .shooting import ShootingResult, return_time, shoot
 #: a multiplier is trusted when its two resolutions agree to this (absolute)
 MULTIPLIER_TRUST = 1e-2
 
+#: the error check's levels (see `_ladder`): at most this many refinements by 4/3 beyond the
+#: first, and the ratio of successive changes below which they are taken as asymptotic
+MAX_LEVELS = 5
+ASYMPTOTIC_RATIO = 0.8
+ASYMPTOTIC_KEY = "_asymptotic"     # carried with the errors, reported apart from them
+
 
 class NoCycle(RodstabError):
     """The time run that seeds the shooting does not reach an oscillation."""
@@ -102,6 +108,8 @@ class PeriodicOrbit:
     rtol: float
     runtime_s: float
     settle: dict = field(default_factory=dict)
+    levels: list = field(default_factory=list)
+    multiplier_nodes: int | None = None
 
     @property
     def period(self) -> float:
@@ -118,7 +126,8 @@ class PeriodicOrbit:
     @property
     def converged(self) -> bool:
         err = self.errors.get("frequency_hz")
-        return err is not None and err <= self.rtol * self.frequency_hz
+        return (err is not None and err <= self.rtol * self.frequency_hz
+                and bool(self.errors.get(ASYMPTOTIC_KEY, False)))
 
     def trusted(self) -> list[bool]:
         errs = self.errors.get("multipliers")
@@ -160,13 +169,17 @@ class PeriodicOrbit:
             "stability_settled": self.stability_settled,
             "leading_nontrivial_modulus": self._leading_nontrivial()[0],
             "error_estimate": self.errors.get("frequency_hz"),
-            "errors": self.errors,
+            "errors": {k: v for k, v in self.errors.items() if k != ASYMPTOTIC_KEY},
+            "asymptotic": bool(self.errors.get(ASYMPTOTIC_KEY, False)),
             "converged": bool(self.converged),
             "rtol": self.rtol,
             "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
                          "dt": self.period / self.fine.steps,
                          "coarse": None if self.coarse is None else
-                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps}},
+                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
+                         "multipliers_nodes": self.multiplier_nodes,
+                         "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
+                                     "amplitude": a} for n, k, f, a in self.levels]},
             "shooting": {"residual": self.fine.shooting.residual,
                          "newton_iterations": self.fine.shooting.newton_iterations,
                          "krylov_iterations": self.fine.shooting.krylov_iterations},
@@ -272,25 +285,89 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
     if pmap.nodes != nodes or pmap.steps != steps:
         target = PeriodMap(scene, nodes, steps)
         x0 = resample(pmap, x0, target)
+    if check and num.nodes is None and num.dt is None:
+        levels, errors, mult = _ladder(scene, nodes, steps, x0, period0, rtol, families,
+                                       progress)
+    else:
+        levels, errors = _pair(scene, nodes, steps, x0, period0, check, families, progress)
+        mult = levels[-1]
+    fine = levels[-1]
+    coarse = levels[-2] if len(levels) > 1 else None
+    return PeriodicOrbit(scene, fine, coarse, mult.all_multipliers(), mult.trivial(), errors,
+                         rtol, time.perf_counter() - t_wall, settle,
+                         [(c.nodes, c.steps, 1.0 / c.period, c.amplitude) for c in levels],
+                         mult.nodes)
+
+
+def _refined(scene, cycle: Cycle, factor: float, families, progress) -> Cycle:
+    """The same cycle with nodes and steps per period scaled by ``factor``, started from it
+    (factor 1: the same cycle again, with the multipliers of ``families``)."""
+    n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
+    if factor == 1.0:
+        return converge_cycle(scene, n, k, cycle.shooting.state, cycle.period,
+                              families=families, relax=0, progress=progress)
+    if progress:
+        progress(f"orbit: {n} nodes, {k} steps per period")
+    x = resample(PeriodMap(scene, cycle.nodes, cycle.steps), cycle.shooting.state,
+                 PeriodMap(scene, n, k))
+    return converge_cycle(scene, n, k, x, cycle.period, families=families, progress=progress)
+
+
+def _pair(scene, nodes, steps, x0, period0, check, families, progress):
+    """Given numerics: the cycle there, and its estimate from 3/4 of the nodes and 4/3 of the
+    step (second order in both: error = |fine - coarse| / ((4/3)^2 - 1))."""
+    from ..accuracy import REFINE
     fine = converge_cycle(scene, nodes, steps, x0, period0, families=families, progress=progress)
-    coarse = None
-    errors: dict = {}
-    if check:
-        c_nodes = int(round(nodes / REFINE))
-        c_steps = int(round(steps / REFINE))
-        src = PeriodMap(scene, nodes, steps)
-        xc = resample(src, fine.shooting.state, PeriodMap(scene, c_nodes, c_steps))
-        if progress:
-            progress(f"orbit: error check at {c_nodes} nodes, {c_steps} steps per period")
-        coarse = converge_cycle(scene, c_nodes, c_steps, xc, fine.period, families=families,
-                                progress=progress)
-        gain = REFINE ** 2 - 1.0
-        errors = {"period": abs(fine.period - coarse.period) / gain,
-                  "frequency_hz": abs(1 / fine.period - 1 / coarse.period) / gain,
-                  "amplitude": abs(fine.amplitude - coarse.amplitude) / gain,
-                  "multipliers": _multiplier_errors(fine, coarse, gain)}
-    return PeriodicOrbit(scene, fine, coarse, fine.all_multipliers(), fine.trivial(), errors,
-                         rtol, time.perf_counter() - t_wall, settle)
+    if not check:
+        return [fine], {}
+    coarse = _refined(scene, fine, 1.0 / REFINE, families, progress)
+    return [coarse, fine], _errors(fine, coarse, 1.0 / (REFINE ** 2 - 1.0), True)
+
+
+def _errors(fine: Cycle, coarse: Cycle, tail: float, asymptotic: bool) -> dict:
+    return {"period": abs(fine.period - coarse.period) * tail,
+            "frequency_hz": abs(1 / fine.period - 1 / coarse.period) * tail,
+            "amplitude": abs(fine.amplitude - coarse.amplitude) * tail,
+            "multipliers": _multiplier_errors(fine, coarse, 1.0 / tail),
+            ASYMPTOTIC_KEY: asymptotic}
+
+
+def _ladder(scene, nodes, steps, x0, period0, rtol, families, progress):
+    """rodstab's own numerics: refine by 4/3 in nodes and steps until the frequencies of
+    successive levels converge like a sequence in its asymptotic range and the tail meets rtol.
+
+    With d_k the change of the frequency from level k-1 to k and rho = |d_k / d_(k-1)|, a
+    second-order method in its asymptotic range gives rho = 9/16; the remaining error of level
+    k is then the geometric tail |d_k| rho / (1 - rho).  Two levels alone cannot tell that
+    range: for the paper's beating rod, 96 and 128 nodes differ by 1.7e-4 Hz while 128 nodes
+    are 1.5e-3 Hz from the converged frequency (the snap of the beat is not yet resolved).
+    """
+    from ..accuracy import REFINE
+    first = converge_cycle(scene, nodes, steps, x0, period0, families=(), progress=progress)
+    levels = [_refined(scene, first, 1.0 / REFINE, (), progress), first]
+    freq = lambda c: 1.0 / c.period
+    asymptotic = False
+    tail = 3.0            # used only if the ladder ends before the asymptotic range
+    while len(levels) < 2 + MAX_LEVELS:
+        levels.append(_refined(scene, levels[-1], REFINE, (), progress))
+        d_new = freq(levels[-1]) - freq(levels[-2])
+        d_old = freq(levels[-2]) - freq(levels[-3])
+        rho = abs(d_new) / max(abs(d_old), 1e-300)
+        if rho <= ASYMPTOTIC_RATIO:
+            r = max(rho, 1.0 / REFINE ** 2)
+            tail, asymptotic = r / (1.0 - r), True
+            if abs(d_new) * tail <= rtol * freq(levels[-1]):
+                break
+    errors = _errors(levels[-1], levels[-2], tail, asymptotic)
+    if not families:
+        return levels, errors, levels[-1]
+    # the multipliers from the first two levels, their change scaled by the same tail: at the
+    # finest levels the 3D tangent costs several times the whole ladder, and the multipliers
+    # of this cycle move by 3e-2 from 96 to 128 nodes against a distance from the unit circle
+    # of 0.3
+    with_mult = [_refined(scene, c, 1.0, families, progress) for c in levels[:2]]
+    errors["multipliers"] = _multiplier_errors(with_mult[1], with_mult[0], 1.0 / tail)
+    return levels, errors, with_mult[1]
 
 
 def _settle(scene: Scene, nodes: int, dt: float, progress):

@@ -58,7 +58,8 @@ def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -
         ax.plot(p[stable], y[stable], "o", color="C0", ms=3, label="stable cycle")
         ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
                 label="unstable cycle")
-    markers = {"fold": "v", "period-doubling": "D", "torus": "*", "out-of-plane": "s"}
+    markers = {"fold": "v", "period-doubling": "D", "torus": "*", "out-of-plane": "s",
+               "branch-point": "^"}
     for b in branch.bifurcations:
         k = int(np.argmin(np.abs(p - b.value)))
         ax1.plot(b.value, b.frequency_hz, markers[b.kind], color="C3", ms=8, label=b.kind)
