@@ -210,7 +210,7 @@ class _Continuer:
         op = LinearOperator((n + 2, n + 2), matvec=matvec, dtype=float)
         sol, info = gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=4)
         if info < 0:
-            raise ConvergenceError("orbits: the Krylov solve broke down", time=None,
+            raise ConvergenceError("the Krylov solve broke down", time=None,
                                    iteration=0, residual=float(np.max(np.abs(rhs))))
         return sol
 
@@ -243,7 +243,7 @@ class _Continuer:
             rhs = np.concatenate([-r, [0.0, -arc]])
             forcing = min(1e-4, max(1e-10, 0.1 * rel))     # inexact Newton (Eisenstat-Walker)
             u = u + self._bordered_solve(b_T, b_p, c, self.weights * t, rhs, forcing)
-        raise ConvergenceError("orbits: the corrector did not converge", time=None,
+        raise ConvergenceError("the corrector did not converge", time=None,
                                iteration=MAX_CORRECTOR, residual=float(rel))
 
     def point(self, u, t, iterations) -> BranchPoint:

@@ -380,12 +380,12 @@ def _settle(scene: Scene, nodes: int, dt: float, progress):
     try:
         traj = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=True)
     except ConvergenceError as exc:
-        raise ConvergenceError(f"orbit: the settling run failed ({exc})", time=exc.time,
+        raise ConvergenceError(f"the settling run failed ({exc})", time=exc.time,
                                iteration=exc.iteration, residual=exc.residual) from None
     half = traj.t.size // 2
     freq = dominant_frequency(traj.t[half:], traj.records["shear_midspan"][half:])
     if freq is None:
-        raise NoCycle(f"orbit: the run of {t_end:g} s comes to rest; there is no cycle to "
+        raise NoCycle(f"the run of {t_end:g} s comes to rest; there is no cycle to "
                       "converge (raise the load, or numerics.t_end if it is still growing)")
     period = 1.0 / freq
     pmap = PeriodMap(scene, nodes, int(round(period / dt)))

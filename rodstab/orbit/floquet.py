@@ -51,7 +51,7 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
         vals, vecs = eigs(op, k=k, which="LM", ncv=min(size - 1, max(4 * k, 30)), tol=1e-12,
                           v0=np.ones(size) / np.sqrt(size))
     except (ArpackNoConvergence, ArpackError) as exc:
-        raise ConvergenceError(f"orbit: the Arnoldi iteration for the {family} multipliers did "
+        raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers did "
                                f"not converge ({type(exc).__name__})", time=None, iteration=0,
                                residual=float("nan")) from None
     order = np.argsort(-np.abs(vals))

@@ -192,7 +192,7 @@ class PeriodMap:
                 y1, yd1 = st.step(y, yd, t0, self.tol, self.max_iter)
             except ConvergenceError as exc:
                 what = str(exc).rsplit(" (", 1)[0]
-                raise ConvergenceError(f"orbit: the period map failed at step {n + 1} of "
+                raise ConvergenceError(f"the period map failed at step {n + 1} of "
                                        f"{self.steps} ({what})", time=t0 + dt,
                                        iteration=exc.iteration, residual=exc.residual) from None
             if linearise:

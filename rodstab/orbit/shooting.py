@@ -133,11 +133,11 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
                 break
             periods += 1
         else:
-            raise ConvergenceError(f"orbit: every damped Newton correction {it + 1} leaves the "
+            raise ConvergenceError(f"every damped Newton correction {it + 1} leaves the "
                                    "period map unsolvable", time=None, iteration=it + 1,
                                    residual=rel)
         x, T, r, rel = x + lam * dx, T + lam * dT, r_new, rel_new
-    raise ConvergenceError(f"orbit: shooting did not converge in {max_newton} Newton corrections "
+    raise ConvergenceError(f"periodic-orbit shooting did not converge in {max_newton} Newton corrections "
                            f"(period {T:.6g} s)", time=None, iteration=max_newton, residual=history[-1])
 
 
@@ -170,6 +170,6 @@ def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray):
     rhs = np.concatenate([-r, [0.0]])
     sol, info = gmres(op, rhs, rtol=1e-10, atol=0.0, restart=80, maxiter=4)
     if info < 0:
-        raise ConvergenceError("orbit: the Krylov solve of the Newton correction broke down",
+        raise ConvergenceError("the Krylov solve of the Newton correction broke down",
                                time=None, iteration=0, residual=float(np.max(np.abs(r))))
     return sol[:n], T * sol[n], count[0]
