@@ -203,3 +203,21 @@ def test_default_orbit_error_estimate_bounds_the_error_of_a_refined_reference(sc
     error = abs(orbit.frequency_hz - limit)
     assert orbit.errors["frequency_hz"] >= error
     assert orbit.errors["frequency_hz"] <= 10 * error     # and not uselessly loose
+
+
+def test_overdamped_filament_cycle_frequency_and_3d_instability():
+    """The overdamped clamped-free filament past its Hopf point (unit rod, beta = 100, about
+    1.31 beta_cr): the orbit's frequency against a time run at its numerics, and its planar
+    beating unstable off the plane (a real out-of-plane multiplier above 1, as at 32 and 48
+    nodes: 2.84, 2.91)."""
+    from rodstab.studies.filaments import overdamped_rod
+    scene = overdamped_rod(100.0, 24).with_values(**{"numerics.t_end": 6.0})
+    orbit = periodic_orbit(scene, nodes=24, dt=0.0005, check=False)
+    dt = orbit.period / orbit.fine.steps
+    traj = simulate(scene, nodes=24, dt=dt, t_end=80 * orbit.period, planar=True)
+    half = traj.t.size // 2
+    f_run = dominant_frequency(traj.t[half:], traj.records["shear_midspan"][half:])
+    assert abs(f_run - orbit.frequency_hz) < 1e-4 * orbit.frequency_hz
+    lead = max((v for i, (v, f) in enumerate(orbit.multipliers)
+                if f == "out-of-plane" and i not in orbit.trivial), key=abs)
+    assert abs(lead.imag) < 1e-8 and lead.real > 1.5

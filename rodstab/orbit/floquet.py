@@ -48,11 +48,20 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
     op = LinearOperator((size, size), matvec=lambda v: apply(np.asarray(v).ravel()), dtype=float)
     k = min(k, size - 2)
     try:
-        vals, vecs = eigs(op, k=k, which="LM", ncv=min(size - 1, max(4 * k, 30)), tol=1e-12,
-                          v0=np.ones(size) / np.sqrt(size))
-    except (ArpackNoConvergence, ArpackError) as exc:
-        raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers did "
-                               f"not converge ({type(exc).__name__})", time=None, iteration=0,
+        vals, vecs = eigs(op, k=k, which="LM", ncv=min(size - 1, max(4 * k, 30)), tol=1e-10,
+                          maxiter=5000, v0=np.ones(size) / np.sqrt(size))
+    except ArpackNoConvergence as exc:
+        # an overdamped rod's monodromy has rank far below its size: the multipliers past the
+        # first few are zero to rounding, and ARPACK cannot converge those to a relative
+        # tolerance; the converged ones are the leading ones
+        vals, vecs = exc.eigenvalues, exc.eigenvectors
+        if vals.size < 2:
+            raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers did "
+                                   f"not converge ({vals.size} of {k})", time=None,
+                                   iteration=0, residual=float("nan")) from None
+    except ArpackError as exc:
+        raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers failed "
+                               f"({exc})", time=None, iteration=0,
                                residual=float("nan")) from None
     order = np.argsort(-np.abs(vals))
     vals, vecs = vals[order], vecs[:, order]
