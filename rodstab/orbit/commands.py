@@ -44,7 +44,8 @@ def cmd_orbits(args) -> dict:
     param = args.param or ("tip_follower" if scene.loads.tip_follower and
                            not scene.loads.follower_density else "follower_density")
     branch = continue_cycle(scene, param, args.to, first_step=args.step,
-                            max_points=args.max_points, progress=_progress(args))
+                            max_points=args.max_points, check=not args.no_check,
+                            progress=_progress(args))
     result = branch.to_json()
     if args.out:
         from ..plots.orbit import plot_branch
@@ -91,6 +92,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--to", type=float, required=True, help="continue until the load passes this")
     p.add_argument("--step", type=float, help="first load step (default 2 %% of the range)")
     p.add_argument("--max-points", type=int, default=40, dest="max_points")
+    p.add_argument("--no-check", action="store_true", dest="no_check",
+                   help="skip locating each bifurcation again on the coarser discretisation")
     p.add_argument("--nodes", type=int)
     p.add_argument("--dt", type=float)
     p.add_argument("--t-end", type=float, dest="t_end", help="length of the settling run (s)")
