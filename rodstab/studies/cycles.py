@@ -72,18 +72,22 @@ def claims(result: CyclesResult) -> list[Claim]:
     """Verdicts computed from the numbers and their error bars."""
     o = result.orbit
     f, ef = o.frequency_hz, o.errors["frequency_hz"]
-    gap = abs(f - result.time_frequency_hz)
-    # the settling run's step (0.005 s) differs from the orbit's T/N by 0.2 %: its own
-    # frequency moves by the O(dt^2) part of the orbit's error estimate
-    agree = gap <= max(ef, 1e-4 * f)
+    # the time run is at the first level of the orbit's ladder (128 nodes, dt 0.005 s): compare
+    # there, where both are the same discrete equations (the orbit's step T/N differs by 0.2 %)
+    n_run = o.levels[1][0]
+    f_same = o.levels[1][2]
+    gap = abs(f_same - result.time_frequency_hz)
+    agree = gap <= 1e-4 * f_same
     out = [Claim(
         "The beating at 15 N/m (L_ee/L = 0.9, Stokes) is a periodic orbit whose frequency the "
         "time runs measure",
-        "beating (Fig. 5)", f"{result.time_frequency_hz:.6f} Hz (time run, same numerics)",
-        f"orbit {f:.6f} +- {ef:.1e} Hz",
+        "beating (Fig. 5)", f"{result.time_frequency_hz:.6f} Hz (time run, {n_run} nodes)",
+        f"orbit {f_same:.6f} Hz at {n_run} nodes; converged {f:.5f} +- {ef:.1e} Hz at "
+        f"{o.fine.nodes} nodes",
         "confirmed" if agree else "refuted",
-        f"|orbit - time run| = {gap:.1e} Hz against the estimate {ef:.1e} Hz; shooting residual "
-        f"{o.fine.shooting.residual:.1e} after {o.fine.shooting.newton_iterations} Newton steps")]
+        f"|orbit - time run| = {gap:.1e} Hz at the same numerics (criterion 1e-4 relative); "
+        f"the ladder of resolutions is {'asymptotic' if o.errors.get('_asymptotic') else 'not asymptotic'}"
+        f"; shooting residual {o.fine.shooting.residual:.1e}")]
     dev = max(abs(o.multipliers[i][0] - 1.0) for i in o.trivial)
     out.append(Claim(
         "Symmetry multipliers (phase; rotation about the chord) equal 1",
