@@ -133,12 +133,23 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
                 break
             periods += 1
         else:
-            raise ConvergenceError(f"every damped Newton correction {it + 1} leaves the "
-                                   "period map unsolvable", time=None, iteration=it + 1,
+            raise ConvergenceError(f"shooting for a cycle failed: every damped Newton "
+                                   f"correction {it + 1} leaves the period map unsolvable"
+                                   f"{_far(history)}", time=None, iteration=it + 1,
                                    residual=rel)
         x, T, r, rel = x + lam * dx, T + lam * dT, r_new, rel_new
-    raise ConvergenceError(f"periodic-orbit shooting did not converge in {max_newton} Newton corrections "
-                           f"(period {T:.6g} s)", time=None, iteration=max_newton, residual=history[-1])
+    raise ConvergenceError(f"shooting for a cycle did not converge in {max_newton} Newton "
+                           f"corrections (period {T:.6g} s){_far(history)}", time=None,
+                           iteration=max_newton, residual=history[-1])
+
+
+def _far(history: list) -> str:
+    """What a failure from far away says about the motion it started from."""
+    if history and history[0] > 0.1:
+        return (f"; the start was {history[0]:.2g} of the state away from closing after one "
+                "period: the motion the time run reached may be quasi-periodic or irregular "
+                "rather than a cycle, or still settling (raise numerics.t_end)")
+    return ""
 
 
 def _residual(pmap: PeriodMap, x: np.ndarray, T: float):
