@@ -28,7 +28,7 @@ from scipy.sparse.linalg import LinearOperator, gmres
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from . import floquet
-from .period_map import PeriodMap
+from .period_map import PeriodMap, mid_span_amplitude
 from .shooting import flow_direction
 
 MAX_CORRECTOR = 8
@@ -256,10 +256,7 @@ class _Continuer:
             rates = self.pmap.unpack(u[:n])[1]
             mults.append(floquet.out_of_plane(self.spatial, list(self.pmap.path), T, rates))
         pairs, trivial = floquet.combine(mults)
-        from .cycle import _shapes
-        shapes = _shapes(self.pmap, self.pmap.path)
-        mid = shapes.shape[1] // 2
-        amp = 0.5 * float(np.ptp(shapes[:, mid, 0]))
+        amp = mid_span_amplitude(self.pmap.centrelines(self.pmap.path))
         return BranchPoint(p, T, amp, pairs, trivial, float(t[n + 1] * self.p_ref), iterations,
                            u.copy(), t.copy())
 

@@ -15,9 +15,8 @@ import numpy as np
 
 from ..errors import ConvergenceError, RodstabError
 from ..scene import Scene
-from ..sim.kinematics import reconstruct_planar
 from . import floquet
-from .period_map import PeriodMap, require_orbit_scene
+from .period_map import PeriodMap, mid_span_amplitude, require_orbit_scene
 from .shooting import ShootingResult, return_time, shoot
 
 #: a multiplier is trusted when its two resolutions agree to this (absolute)
@@ -65,8 +64,7 @@ class Cycle:
     @property
     def amplitude(self) -> float:
         """Half the peak-to-peak e1 excursion of the node nearest mid-span (m)."""
-        mid = self.shapes.shape[1] // 2
-        return 0.5 * float(np.ptp(self.shapes[:, mid, 0]))
+        return mid_span_amplitude(self.shapes)
 
     def all_multipliers(self):
         """(value, family) pairs, largest modulus first."""
@@ -207,16 +205,7 @@ def converge_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray, period0
         spatial = PeriodMap(scene, nodes, steps, planar=False)
         rates = pmap.unpack(result.state)[1]
         mults.append(floquet.out_of_plane(spatial, path, result.period, rates))
-    return Cycle(nodes, steps, result, path, _shapes(pmap, path), mults)
-
-
-def _shapes(pmap: PeriodMap, path) -> np.ndarray:
-    op, st = pmap.stepper.op, pmap.stepper
-    out = []
-    for y in path:
-        kb = op.averages(y)[0][:, 10]
-        out.append(reconstruct_planar(kb, op.h, st.theta0, st.r0, op.space_weight)[1])
-    return np.asarray(out)
+    return Cycle(nodes, steps, result, path, pmap.centrelines(path), mults)
 
 
 def resample(pmap_from: PeriodMap, x: np.ndarray, pmap_to: PeriodMap) -> np.ndarray:

@@ -32,9 +32,16 @@ from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from ..sim.discrete import PLANAR
 from ..sim.integrator import DIFFERENTIAL, _Stepper
+from ..sim.kinematics import reconstruct_planar
 
 #: components of the out-of-plane family at a planar state (v2, w1, w3, f2, k1, k3)
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
+
+
+def mid_span_amplitude(shapes: np.ndarray) -> float:
+    """Half the peak-to-peak e1 excursion of the node nearest mid-span over shapes
+    (n, N + 1, 3), in m: the amplitude `rodstab.analysis.summary` reports for a time run."""
+    return 0.5 * float(np.ptp(shapes[:, shapes.shape[1] // 2, 0]))
 
 
 def require_orbit_scene(scene: Scene) -> None:
@@ -220,6 +227,12 @@ class PeriodMap:
         dt = self._set_step(period)
         self.linearisation = [self.linearise_step(path[n], path[n + 1], dt)
                               for n in range(self.steps)]
+
+    def centrelines(self, path) -> np.ndarray:
+        """Centrelines (len(path), N + 1, 3) of planar nodal states, from their curvature."""
+        op, st = self.stepper.op, self.stepper
+        return np.asarray([reconstruct_planar(op.averages(y)[0][:, 10], op.h, st.theta0, st.r0,
+                                              op.space_weight)[1] for y in path])
 
     def subspace(self, components) -> np.ndarray:
         """Indices of the scaled state vector that hold the given 3D components (0-11)."""
