@@ -23,6 +23,9 @@ from .common import SCENES, Claim, write_csv
 NAME = "cycles"
 LOAD = 15.0                 # N/m, the shipped beating scene
 BRANCH_TO = 12.0            # N/m, how far down the full run continues
+#: the full run's scan of planar cycles in 3D: slacks, and loads as multiples of F_cr
+SCAN_SLACKS = (0.6, 0.7, 0.8, 0.9, 0.95)
+SCAN_RATIOS = (1.15, 1.35)
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,9 @@ class CyclesResult:
         The settling time run's frequency at the orbit's numerics (Hz).
     branch : rodstab.orbit.continuation.CycleBranch or None
         The cycle continued down in the load (full run only).
+    scan : list of dict
+        Full run only: the planar cycle at each (slack, load) of the scan, its leading
+        multipliers of both families with their errors, or why there is none.
     runtime_s : float
     """
 
@@ -44,6 +50,7 @@ class CyclesResult:
     time_frequency_hz: float
     branch: object
     runtime_s: float
+    scan: tuple = ()
 
 
 def compute(quick: bool) -> CyclesResult:
@@ -52,12 +59,36 @@ def compute(quick: bool) -> CyclesResult:
     t0 = time.perf_counter()
     scene = load_scene(SCENES / "prestressed_stokes.toml")
     orbit = periodic_orbit(scene)
-    branch = None
+    branch, scan = None, ()
     if not quick:
         branch = continue_cycle(scene, "follower_density", BRANCH_TO, first_step=0.3,
                                 max_points=40)
+        scan = tuple(_scan(scene))
     return CyclesResult(orbit, float(orbit.settle["frequency_hz"]), branch,
-                        time.perf_counter() - t0)
+                        time.perf_counter() - t0, scan)
+
+
+def _scan(scene):
+    """The planar cycle at each slack and load of the scan (128 nodes, dt 0.005 s, checked
+    against 96 nodes), with the leading non-trivial multiplier of each family."""
+    from ..errors import RodstabError
+    from ..orbit import periodic_orbit
+    from .frequency import spectral_onsets
+    f_cr = spectral_onsets(SCAN_SLACKS)
+    for e in SCAN_SLACKS:
+        for k in SCAN_RATIOS:
+            F = round(k * f_cr[e], 3)
+            sc = scene.with_values(**{"prestress.end_to_end": e, "loads.follower_density": F})
+            row = {"end_to_end": e, "F": F, "ratio": k}
+            try:
+                o = periodic_orbit(sc, nodes=128, dt=0.005)
+            except RodstabError as exc:
+                yield {**row, "note": str(exc).split(";")[0]}
+                continue
+            row.update(frequency_hz=o.frequency_hz, frequency_error=o.errors["frequency_hz"])
+            for fam, key in (("in-plane", "in"), ("out-of-plane", "out")):
+                row[f"mu_{key}"], row[f"mu_{key}_error"] = _leading(o, fam)
+            yield {**row, "note": ""}
 
 
 def _leading(orbit, family: str):
@@ -108,7 +139,27 @@ def claims(result: CyclesResult) -> list[Claim]:
             "reaches the unit circle"))
     if result.branch is not None:
         out += _branch_claims(result.branch)
+    if result.scan:
+        out.append(_scan_claim(result.scan))
     return out
+
+
+def _scan_claim(scan) -> Claim:
+    """Settled verdicts of the scan: stable where |mu| + error < 1, unstable where
+    |mu| - error > 1."""
+    done = [r for r in scan if "mu_out" in r]
+    unstable = [r for r in done if r["mu_out"] - r["mu_out_error"] > 1.0]
+    stable = [r for r in done if r["mu_out"] + r["mu_out_error"] < 1.0]
+    verdict = ("partly" if unstable and stable else "confirmed" if unstable else
+               "refuted" if stable else "not checked")
+    fmt = lambda rs: ", ".join(f"({r['end_to_end']}, {r['F']:.2f} N/m)" for r in rs) or "none"
+    return Claim(
+        "Planar beating of clamped-clamped rods is destabilised by off-plane perturbations",
+        "yes (Phys. Rev. E 2021)", "-",
+        f"unstable: {fmt(unstable)}; stable: {fmt(stable)}",
+        verdict,
+        f"{len(done)} of {len(scan)} scan points have a cycle; the rest are unsettled or have "
+        "no periodic planar motion")
 
 
 def _branch_claims(branch) -> list[Claim]:
@@ -145,6 +196,11 @@ def write(result: CyclesResult, out: Path) -> list[str]:
                         t=np.linspace(0, o.period, o.fine.steps + 1))
     files += [out / "cycles_orbit.npz", plot_orbit(o, out / "cycles_orbit.png",
                                                    "beating cycle, L_ee/L = 0.9, 15 N/m")]
+    if result.scan:
+        keys = ["end_to_end", "F", "ratio", "frequency_hz", "frequency_error", "mu_in",
+                "mu_in_error", "mu_out", "mu_out_error", "note"]
+        files.append(write_csv(out / "cycles_3d_scan.csv", keys,
+                               [[r.get(k, "") for k in keys] for r in result.scan]))
     if result.branch is not None:
         cols, table = result.branch.table()
         files.append(write_csv(out / "cycles_branch.csv", cols, table.tolist()))
