@@ -122,10 +122,16 @@ class PeriodicOrbit:
         return self.fine.amplitude
 
     @property
+    def asymptotic(self) -> bool | None:
+        """Whether the error check's levels were seen in their asymptotic range (None: not
+        known, two levels only)."""
+        return self.errors.get(ASYMPTOTIC_KEY)
+
+    @property
     def converged(self) -> bool:
         err = self.errors.get("frequency_hz")
         return (err is not None and err <= self.rtol * self.frequency_hz
-                and bool(self.errors.get(ASYMPTOTIC_KEY, False)))
+                and self.asymptotic is not False)
 
     def trusted(self) -> list[bool]:
         errs = self.errors.get("multipliers")
@@ -168,7 +174,7 @@ class PeriodicOrbit:
             "leading_nontrivial_modulus": self._leading_nontrivial()[0],
             "error_estimate": self.errors.get("frequency_hz"),
             "errors": {k: v for k, v in self.errors.items() if k != ASYMPTOTIC_KEY},
-            "asymptotic": bool(self.errors.get(ASYMPTOTIC_KEY, False)),
+            "asymptotic": self.asymptotic,
             "converged": bool(self.converged),
             "rtol": self.rtol,
             "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
@@ -243,7 +249,9 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
     rtol : float, optional
         Relative tolerance the frequency is checked against (default 1e-2, as `simulate`).
     check : bool
-        Repeat the orbit at 3/4 of the nodes and 4/3 of the step for the error estimates.
+        Estimate the errors.  With no nodes or dt given, by a ladder of resolutions refined
+        by 4/3 until it is in its asymptotic range (`_ladder`; the finest level is reported);
+        with them, by one orbit at 3/4 of the nodes and 4/3 of the step.
     guess : (PeriodMap, x, period), optional
         Start from this orbit guess instead of a settling run (continuation).
     families : tuple of str
@@ -258,7 +266,7 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
     ConvergenceError
         When shooting fails (with the Newton residual history in the message).
     """
-    from ..accuracy import AUTO_NODES, REFINE, SIM_RTOL, default_dt
+    from ..accuracy import AUTO_NODES, SIM_RTOL, default_dt
     t_wall = time.perf_counter()
     require_orbit_scene(scene)
     num = scene.numerics
@@ -310,7 +318,8 @@ def _pair(scene, nodes, steps, x0, period0, check, families, progress):
     if not check:
         return [fine], {}
     coarse = _refined(scene, fine, 1.0 / REFINE, families, progress)
-    return [coarse, fine], _errors(fine, coarse, 1.0 / (REFINE ** 2 - 1.0), True)
+    # whether two levels are in the asymptotic range is not known: None, reported as such
+    return [coarse, fine], _errors(fine, coarse, 1.0 / (REFINE ** 2 - 1.0), None)
 
 
 def _errors(fine: Cycle, coarse: Cycle, tail: float, asymptotic: bool) -> dict:

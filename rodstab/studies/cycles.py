@@ -117,7 +117,7 @@ def claims(result: CyclesResult) -> list[Claim]:
         f"{o.fine.nodes} nodes",
         "confirmed" if agree else "refuted",
         f"|orbit - time run| = {gap:.1e} Hz at the same numerics (criterion 1e-4 relative); "
-        f"the ladder of resolutions is {'asymptotic' if o.errors.get('_asymptotic') else 'not asymptotic'}"
+        f"the ladder of resolutions is {'asymptotic' if o.asymptotic else 'not asymptotic'}"
         f"; shooting residual {o.fine.shooting.residual:.1e}")]
     dev = max(abs(o.multipliers[i][0] - 1.0) for i in o.trivial)
     out.append(Claim(
