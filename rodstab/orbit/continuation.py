@@ -343,8 +343,8 @@ def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, ma
 
 def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", families,
                 progress) -> "Bifurcation":
-    """The bifurcation located again on the coarser discretisation, from the fine branch's
-    point before it; error = |fine - coarse| / ((4/3)^2 - 1)."""
+    """The bifurcation located again on the coarser discretisation, on a short coarse branch
+    started from the fine branch's point before it; error = |fine - coarse| / ((4/3)^2 - 1)."""
     from dataclasses import replace
 
     from ..accuracy import REFINE
@@ -352,19 +352,26 @@ def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", familie
     a, b = bif.bracket
     pm = fine_cont.pmap
     c_nodes, c_steps = int(round(pm.nodes / REFINE)), int(round(pm.steps / REFINE))
-    at_a = scene.with_values(**{f"loads.{fine_cont.param}": a.value})
+    width = b.value - a.value
+    if bif.kind == "fold":
+        # from before the turn, on through it (the branch comes back, so no end is reached)
+        p_start, reach = a.value, a.value + 4.0 * (bif.value - a.value)
+        step = 0.5 * max(abs(width), abs(bif.value - a.value), 1e-6 * fine_cont.p_ref)
+    else:
+        # the coarse crossing moves by the discretisation error, which can exceed the fine
+        # bracket several times: start three brackets before it and go six past
+        p_start, reach = a.value - 3.0 * width, b.value + 6.0 * width
+        step = 0.5 * abs(width)
+    at_start = scene.with_values(**{f"loads.{fine_cont.param}": p_start})
     if progress:
         progress(f"orbits: {bif.kind} at {bif.value:.8g} again at {c_nodes} nodes")
     try:
-        coarse_map = PeriodMap(at_a, c_nodes, c_steps)
+        coarse_map = PeriodMap(at_start, c_nodes, c_steps)
         x = resample(pm, a.state[:pm.size], coarse_map)
-        start = converge_cycle(at_a, c_nodes, c_steps, x, a.period, families=())
-        cont = _Continuer(at_a, fine_cont.param, c_nodes, c_steps, start.period,
+        start = converge_cycle(at_start, c_nodes, c_steps, x, a.period, families=())
+        cont = _Continuer(at_start, fine_cont.param, c_nodes, c_steps, start.period,
                           fine_cont.p_ref, start.shooting.state, families)
-        reach = b.value + 2.0 * (b.value - a.value) if bif.kind != "fold" else \
-            a.value + 4.0 * (bif.value - a.value)
-        step = 0.5 * max(abs(b.value - a.value), abs(bif.value - a.value), 1e-6 * fine_cont.p_ref)
-        points, _ = _follow(cont, start, a.value, reach, step, 8, None)
+        points, _ = _follow(cont, start, p_start, reach, step, 20, None)
         same = [c for c in _detect(cont, points, None) if c.kind == bif.kind]
     except ConvergenceError as exc:
         if progress:
