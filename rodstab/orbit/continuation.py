@@ -23,13 +23,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator, gmres
 
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
 from . import floquet
 from .period_map import PeriodMap, mid_span_amplitude
-from .shooting import flow_direction
+from .shooting import bordered_solve, flow_direction
 
 MAX_CORRECTOR = 8
 LOCATE_ITERATIONS = 8
@@ -192,27 +191,14 @@ class _Continuer:
         return out
 
     def _bordered_solve(self, b_T, b_p, c, last_row, rhs, rtol):
+        """The corrector's system: phase row c . dx, then the arclength (or tangent) row,
+        made unit like the phase row (GMRES stalls on badly scaled rows)."""
         n = self.pmap.size
-        # the arclength row is made unit like the phase row: GMRES stalls on badly scaled rows
         size = max(np.linalg.norm(last_row), 1e-300)
-        last_row = last_row / size
         rhs = rhs.copy()
         rhs[n + 1] /= size
-
-        def matvec(z):
-            z = np.asarray(z).ravel()
-            out = np.empty(n + 2)
-            out[:n] = self.pmap.tangent(z[:n]) - z[:n] + b_T * z[n] + b_p * z[n + 1]
-            out[n] = c @ z[:n]
-            out[n + 1] = last_row @ z
-            return out
-
-        op = LinearOperator((n + 2, n + 2), matvec=matvec, dtype=float)
-        sol, info = gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=4)
-        if info < 0:
-            raise ConvergenceError("the Krylov solve broke down", time=None,
-                                   iteration=0, residual=float(np.max(np.abs(rhs))))
-        return sol
+        phase_row = np.concatenate([c, [0.0, 0.0]])
+        return bordered_solve(self.pmap, [b_T, b_p], [phase_row, last_row / size], rhs, rtol)[0]
 
     def unit(self, v):
         """v over its weighted norm."""

@@ -158,29 +158,39 @@ def _residual(pmap: PeriodMap, x: np.ndarray, T: float):
     return r, float(np.max(np.abs(r)) / max(np.max(np.abs(x)), 1e-300))
 
 
-def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray):
-    """One bordered Newton correction (dx, dT) by GMRES; the period unknown is scaled by T."""
-    n = x.size
-    c = flow_direction(pmap, x)
-    b = pmap.tangent(np.zeros(n), np.array([T]))        # dP/dT times T
+def bordered_solve(pmap: PeriodMap, columns: list, rows: list, rhs: np.ndarray,
+                   rtol: float) -> tuple[np.ndarray, int]:
+    """Solve [[M - I, columns], [rows]] z = rhs by GMRES, M applied by the map's tangent.
+
+    ``columns`` are the k extra columns (each of the state's size), ``rows`` the k extra rows
+    (each of size + k); returns the solution and the number of products with M.
+    """
+    n, k = pmap.size, len(columns)
+    count = [0]
 
     def matvec(z):
         z = np.asarray(z).ravel()
-        out = np.empty(n + 1)
-        out[:n] = pmap.tangent(z[:n]) - z[:n] + b * z[n]
-        out[n] = c @ z[:n]
+        count[0] += 1
+        out = np.empty(n + k)
+        out[:n] = pmap.tangent(z[:n]) - z[:n]
+        for j, col in enumerate(columns):
+            out[:n] += col * z[n + j]
+        for i, row in enumerate(rows):
+            out[n + i] = row @ z
         return out
 
-    count = [0]
-
-    def counted(z):
-        count[0] += 1
-        return matvec(z)
-
-    op = LinearOperator((n + 1, n + 1), matvec=counted, dtype=float)
-    rhs = np.concatenate([-r, [0.0]])
-    sol, info = gmres(op, rhs, rtol=1e-10, atol=0.0, restart=80, maxiter=4)
+    op = LinearOperator((n + k, n + k), matvec=matvec, dtype=float)
+    sol, info = gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=4)
     if info < 0:
-        raise ConvergenceError("the Krylov solve of the Newton correction broke down",
-                               time=None, iteration=0, residual=float(np.max(np.abs(r))))
-    return sol[:n], T * sol[n], count[0]
+        raise ConvergenceError("the Krylov solve of a Newton correction broke down",
+                               time=None, iteration=0, residual=float(np.max(np.abs(rhs))))
+    return sol, count[0]
+
+
+def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray):
+    """One bordered Newton correction (dx, dT) by GMRES; the period unknown is scaled by T."""
+    n = x.size
+    phase_row = np.concatenate([flow_direction(pmap, x), [0.0]])
+    b = pmap.tangent(np.zeros(n), np.array([T]))        # dP/dT times T
+    sol, products = bordered_solve(pmap, [b], [phase_row], np.concatenate([-r, [0.0]]), 1e-10)
+    return sol[:n], T * sol[n], products
