@@ -27,6 +27,7 @@ MULTIPLIER_TRUST = 1e-2
 MAX_LEVELS = 5
 ASYMPTOTIC_RATIO = 0.8
 ASYMPTOTIC_KEY = "_asymptotic"     # carried with the errors, reported apart from them
+CHECK_FAILURE = "_check_failure"
 
 
 class NoCycle(RodstabError):
@@ -173,8 +174,10 @@ class PeriodicOrbit:
             "stability_settled": self.stability_settled,
             "leading_nontrivial_modulus": self._leading_nontrivial()[0],
             "error_estimate": self.errors.get("frequency_hz"),
-            "errors": {k: v for k, v in self.errors.items() if k != ASYMPTOTIC_KEY},
+            "errors": {k: v for k, v in self.errors.items()
+                       if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},
             "asymptotic": self.asymptotic,
+            "check_failure": self.errors.get(CHECK_FAILURE),
             "converged": bool(self.converged),
             "rtol": self.rtol,
             "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
@@ -270,6 +273,7 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
     t_wall = time.perf_counter()
     require_orbit_scene(scene)
     num = scene.numerics
+    explicit = nodes is not None or dt is not None       # numerics given as arguments
     nodes = nodes or num.nodes or AUTO_NODES
     dt = dt or num.dt or default_dt(scene)
     rtol = rtol or num.rtol or SIM_RTOL
@@ -282,7 +286,8 @@ def periodic_orbit(scene: Scene, *, nodes: int | None = None, dt: float | None =
     if pmap.nodes != nodes or pmap.steps != steps:
         target = PeriodMap(scene, nodes, steps)
         x0 = resample(pmap, x0, target)
-    if check and num.nodes is None and num.dt is None:
+    given = any(v is not None for v in (num.nodes, num.dt)) or explicit
+    if check and not given:
         levels, errors, mult = _ladder(scene, nodes, steps, x0, period0, rtol, families,
                                        progress)
     else:
@@ -317,7 +322,11 @@ def _pair(scene, nodes, steps, x0, period0, check, families, progress):
     fine = converge_cycle(scene, nodes, steps, x0, period0, families=families, progress=progress)
     if not check:
         return [fine], {}
-    coarse = _refined(scene, fine, 1.0 / REFINE, families, progress)
+    try:
+        coarse = _refined(scene, fine, 1.0 / REFINE, families, progress)
+    except ConvergenceError as exc:
+        # the reported cycle stands; without its check it carries no estimate and says why
+        return [fine], {CHECK_FAILURE: f"the coarser orbit failed: {exc}"}
     # whether two levels are in the asymptotic range is not known: None, reported as such
     return [coarse, fine], _errors(fine, coarse, 1.0 / (REFINE ** 2 - 1.0), None)
 
@@ -342,12 +351,22 @@ def _ladder(scene, nodes, steps, x0, period0, rtol, families, progress):
     """
     from ..accuracy import REFINE
     first = converge_cycle(scene, nodes, steps, x0, period0, families=(), progress=progress)
-    levels = [_refined(scene, first, 1.0 / REFINE, (), progress), first]
+    try:
+        levels = [_refined(scene, first, 1.0 / REFINE, (), progress), first]
+    except ConvergenceError as exc:
+        fine = _refined(scene, first, 1.0, families, progress) if families else first
+        return [fine], {CHECK_FAILURE: f"the coarser orbit failed: {exc}"}, fine
     freq = lambda c: 1.0 / c.period
     asymptotic = False
     tail = 3.0            # used only if the ladder ends before the asymptotic range
+    failure = None
     while len(levels) < 2 + MAX_LEVELS:
-        levels.append(_refined(scene, levels[-1], REFINE, (), progress))
+        try:
+            levels.append(_refined(scene, levels[-1], REFINE, (), progress))
+        except ConvergenceError as exc:
+            # keep the levels computed; the estimate is the conservative one, not asymptotic
+            failure, asymptotic, tail = f"level {len(levels)} failed: {exc}", False, 3.0
+            break
         d_new = freq(levels[-1]) - freq(levels[-2])
         d_old = freq(levels[-2]) - freq(levels[-3])
         rho = abs(d_new) / max(abs(d_old), 1e-300)
@@ -357,6 +376,8 @@ def _ladder(scene, nodes, steps, x0, period0, rtol, families, progress):
             if abs(d_new) * tail <= rtol * freq(levels[-1]):
                 break
     errors = _errors(levels[-1], levels[-2], tail, asymptotic)
+    if failure:
+        errors[CHECK_FAILURE] = failure
     if not families:
         return levels, errors, levels[-1]
     # the multipliers from the first two levels, their change scaled by the same tail: at the
@@ -387,5 +408,6 @@ def _settle(scene: Scene, nodes: int, dt: float, progress):
                       "converge (raise the load, or numerics.t_end if it is still growing)")
     period = 1.0 / freq
     pmap = PeriodMap(scene, nodes, int(round(period / dt)))
-    info = {"t_end": t_end, "frequency_hz": freq, "runtime_s": traj.runtime_s}
+    info = {"t_end": t_end, "nodes": nodes, "dt": dt, "frequency_hz": freq,
+            "runtime_s": traj.runtime_s}
     return pmap, pmap.start(traj.state, period), period, info

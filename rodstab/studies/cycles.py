@@ -69,8 +69,10 @@ def compute(quick: bool) -> CyclesResult:
 
 
 def _scan(scene):
-    """The planar cycle at each slack and load of the scan (128 nodes, dt 0.005 s, checked
-    against 96 nodes), with the leading non-trivial multiplier of each family."""
+    """The planar cycle at each slack and load of the scan, by `periodic_orbit`'s defaults
+    (the frequency from its ladder of resolutions; the multipliers at 128 nodes, their error
+    the 96-node change scaled by the ladder's tail), with the leading non-trivial multiplier
+    of each family."""
     from ..errors import RodstabError
     from ..orbit import periodic_orbit
     from .frequency import spectral_onsets
@@ -81,11 +83,12 @@ def _scan(scene):
             sc = scene.with_values(**{"prestress.end_to_end": e, "loads.follower_density": F})
             row = {"end_to_end": e, "F": F, "ratio": k}
             try:
-                o = periodic_orbit(sc, nodes=128, dt=0.005)
+                o = periodic_orbit(sc)
             except RodstabError as exc:
                 yield {**row, "note": str(exc).split(";")[0]}
                 continue
-            row.update(frequency_hz=o.frequency_hz, frequency_error=o.errors["frequency_hz"])
+            row.update(frequency_hz=o.frequency_hz,
+                       frequency_error=o.errors.get("frequency_hz", float("nan")))
             for fam, key in (("in-plane", "in"), ("out-of-plane", "out")):
                 row[f"mu_{key}"], row[f"mu_{key}_error"] = _leading(o, fam)
             yield {**row, "note": ""}
@@ -93,7 +96,7 @@ def _scan(scene):
 
 def _leading(orbit, family: str):
     """(modulus, error) of the largest non-trivial multiplier of a family."""
-    errs = orbit.errors["multipliers"]
+    errs = orbit.errors.get("multipliers") or [float("nan")] * len(orbit.multipliers)
     rest = [(abs(v), e) for i, ((v, f), e) in enumerate(zip(orbit.multipliers, errs))
             if f == family and i not in orbit.trivial]
     return max(rest)
@@ -102,11 +105,12 @@ def _leading(orbit, family: str):
 def claims(result: CyclesResult) -> list[Claim]:
     """Verdicts computed from the numbers and their error bars."""
     o = result.orbit
-    f, ef = o.frequency_hz, o.errors["frequency_hz"]
+    f, ef = o.frequency_hz, o.errors.get("frequency_hz", float("nan"))
     # the time run is at the first level of the orbit's ladder (128 nodes, dt 0.005 s): compare
     # there, where both are the same discrete equations (the orbit's step T/N differs by 0.2 %)
-    n_run = o.levels[1][0]
-    f_same = o.levels[1][2]
+    settle_nodes = o.settle.get("nodes")
+    same = [lv for lv in o.levels if lv[0] == settle_nodes] or o.levels[-1:]
+    n_run, f_same = same[0][0], same[0][2]
     gap = abs(f_same - result.time_frequency_hz)
     agree = gap <= 1e-4 * f_same
     out = [Claim(
@@ -189,7 +193,8 @@ def write(result: CyclesResult, out: Path) -> list[str]:
     out.mkdir(parents=True, exist_ok=True)
     o = result.orbit
     rows = [[float(v.real), float(v.imag), abs(v), fam, int(i in o.trivial), e]
-            for i, ((v, fam), e) in enumerate(zip(o.multipliers, o.errors["multipliers"]))]
+            for i, ((v, fam), e) in enumerate(zip(o.multipliers, o.errors.get("multipliers")
+                                                  or [float("nan")] * len(o.multipliers)))]
     files = [write_csv(out / "cycles_multipliers.csv",
                        ["re", "im", "modulus", "family", "trivial", "error_estimate"], rows)]
     np.savez_compressed(out / "cycles_orbit.npz", shapes=o.fine.shapes,
@@ -213,7 +218,8 @@ def run(quick: bool, out: Path) -> dict:
     """Compute, write and judge (the `rodstab reproduce` interface)."""
     result = compute(quick)
     o = result.orbit
-    numbers = {"frequency_hz": o.frequency_hz, "frequency_error_hz": o.errors["frequency_hz"],
+    numbers = {"frequency_hz": o.frequency_hz,
+               "frequency_error_hz": o.errors.get("frequency_hz", float("nan")),
                "time_frequency_hz": result.time_frequency_hz,
                "leading_out_of_plane": _leading(o, "out-of-plane")[0],
                "leading_in_plane": _leading(o, "in-plane")[0]}
