@@ -140,22 +140,23 @@ class PeriodicOrbit:
             return [False] * len(self.multipliers)
         return [e <= MULTIPLIER_TRUST for e in errs]
 
-    def _leading_nontrivial(self) -> tuple[float, float]:
-        """(modulus, its error) of the largest non-trivial multiplier."""
+    def leading(self, family: str | None = None) -> tuple[float, float]:
+        """(modulus, its error) of the largest non-trivial multiplier, of one family or of
+        both."""
         errs = self.errors.get("multipliers") or [float("nan")] * len(self.multipliers)
-        rest = [(abs(v), e) for i, ((v, _), e) in enumerate(zip(self.multipliers, errs))
-                if i not in self.trivial]
+        rest = [(abs(v), e) for i, ((v, f), e) in enumerate(zip(self.multipliers, errs))
+                if i not in self.trivial and family in (None, f)]
         return max(rest) if rest else (0.0, 0.0)
 
     @property
     def stable(self) -> bool:
         """Every non-trivial multiplier inside the unit circle."""
-        return self._leading_nontrivial()[0] < 1.0
+        return self.leading()[0] < 1.0
 
     @property
     def stability_settled(self) -> bool:
         """The largest non-trivial modulus is farther from 1 than its error estimate."""
-        mod, err = self._leading_nontrivial()
+        mod, err = self.leading()
         return bool(abs(mod - 1.0) > err)
 
     def to_json(self) -> dict:
@@ -172,7 +173,7 @@ class PeriodicOrbit:
             "trivial_deviation": [float(abs(self.multipliers[i][0] - 1.0)) for i in self.trivial],
             "stable": bool(self.stable),
             "stability_settled": self.stability_settled,
-            "leading_nontrivial_modulus": self._leading_nontrivial()[0],
+            "leading_nontrivial_modulus": self.leading()[0],
             "error_estimate": self.errors.get("frequency_hz"),
             "errors": {k: v for k, v in self.errors.items()
                        if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},

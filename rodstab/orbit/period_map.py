@@ -30,7 +30,6 @@ import numpy as np
 
 from ..errors import ConvergenceError, SceneError
 from ..scene import Scene
-from ..sim.discrete import PLANAR
 from ..sim.integrator import DIFFERENTIAL, _Stepper
 from ..sim.kinematics import reconstruct_planar
 

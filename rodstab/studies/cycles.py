@@ -90,16 +90,8 @@ def _scan(scene):
             row.update(frequency_hz=o.frequency_hz,
                        frequency_error=o.errors.get("frequency_hz", float("nan")))
             for fam, key in (("in-plane", "in"), ("out-of-plane", "out")):
-                row[f"mu_{key}"], row[f"mu_{key}_error"] = _leading(o, fam)
+                row[f"mu_{key}"], row[f"mu_{key}_error"] = o.leading(fam)
             yield {**row, "note": ""}
-
-
-def _leading(orbit, family: str):
-    """(modulus, error) of the largest non-trivial multiplier of a family."""
-    errs = orbit.errors.get("multipliers") or [float("nan")] * len(orbit.multipliers)
-    rest = [(abs(v), e) for i, ((v, f), e) in enumerate(zip(orbit.multipliers, errs))
-            if f == family and i not in orbit.trivial]
-    return max(rest)
 
 
 def claims(result: CyclesResult) -> list[Claim]:
@@ -130,7 +122,7 @@ def claims(result: CyclesResult) -> list[Claim]:
         "confirmed" if dev < 1e-6 else "refuted",
         "an accuracy check of the shooting and of the Arnoldi iteration"))
     for family in ("in-plane", "out-of-plane"):
-        mod, err = _leading(o, family)
+        mod, err = o.leading(family)
         settled = abs(mod - 1.0) > err
         out.append(Claim(
             f"The cycle at 15 N/m is stable to {family} perturbations",
@@ -221,8 +213,8 @@ def run(quick: bool, out: Path) -> dict:
     numbers = {"frequency_hz": o.frequency_hz,
                "frequency_error_hz": o.errors.get("frequency_hz", float("nan")),
                "time_frequency_hz": result.time_frequency_hz,
-               "leading_out_of_plane": _leading(o, "out-of-plane")[0],
-               "leading_in_plane": _leading(o, "in-plane")[0]}
+               "leading_out_of_plane": o.leading("out-of-plane")[0],
+               "leading_in_plane": o.leading("in-plane")[0]}
     if result.branch is not None:
         numbers["bifurcations"] = [b.to_json() for b in result.branch.bifurcations]
     return {"name": NAME, "claims": claims(result), "numbers": numbers,
