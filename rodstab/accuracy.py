@@ -225,7 +225,9 @@ class CheckedRun:
         The run whose numbers are reported (the finer one).
     summary : dict
         `rodstab.analysis.summary` of it, with ``errors`` (absolute estimates of
-        ``frequency_hz`` and ``amplitude``), ``steady``, ``motion``, ``converged``, ``rtol``,
+        ``frequency_hz`` and ``amplitude``), ``steady``, ``motion`` (a label of
+        `rodstab.motion.MOTIONS`), ``motion_detail`` (`rodstab.motion.Motion.to_json`),
+        ``converged``, ``rtol``,
         ``same_attractor`` and ``numerics`` (both runs' nodes and dt).
     coarse : Trajectory
         The run of the estimate.
@@ -299,7 +301,7 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         nodes, dt = finer_nodes, fit(dt * nodes / finer_nodes)
         fine = run(nodes, dt, options)
         sf = summarise(fine)
-    steady, motion = _steadiness(fine, scene, rtol)
+    steady, motion, detail = _steadiness(fine, scene, rtol)
     length, runtime = t_end, fine.runtime_s + coarse.runtime_s
     for _ in range(until_steady if workdir.active else 0):
         if steady:
@@ -308,7 +310,7 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         fine, coarse = run(nodes, dt, options, length), run(coarse_nodes, coarse_dt, quiet, length)
         sf, sc = summarise(fine), summarise(coarse)
         runtime += fine.runtime_s + coarse.runtime_s
-        steady, motion = _steadiness(fine, scene, rtol)
+        steady, motion, detail = _steadiness(fine, scene, rtol)
     workdir.close()
     same = _same_attractor(sf, sc, L)
     r = nodes / coarse_nodes
@@ -318,7 +320,8 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
             errors[key] = abs(sf[key] - sc[key]) / (r ** 2 - 1)
     converged = same and all(e <= rtol * max(abs(sf[k]), 1e-12 * L)
                              for k, e in errors.items())
-    sf.update(errors=errors, steady=steady, motion=motion, same_attractor=same,
+    sf.update(errors=errors, steady=steady, motion=motion, motion_detail=detail,
+              same_attractor=same,
               converged=bool(converged), rtol=rtol,
               numerics={"nodes": nodes, "dt": dt, "coarse_nodes": coarse_nodes,
                         "coarse_dt": float(coarse.settings["dt"]), "chosen_by": "rodstab"
@@ -367,37 +370,35 @@ def _same_attractor(a: dict, b: dict, L: float) -> bool:
                for k in ("frequency_hz", "amplitude"))
 
 
-def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str]:
-    """(steady, motion) of a run from its last half: the frequency and amplitude of its third
-    and fourth quarters agree to ``rtol`` (steady); motion ``rest`` when the mid-span hardly
-    moves, ``planar-beating`` for steady motion in the plane, else ``irregular``."""
+def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str, dict | None]:
+    """(steady, motion, motion_detail) of a run from its last half.
+
+    Steady: the frequency and amplitude of its third and fourth quarters agree to ``rtol`` and
+    the classifier sees nothing that a longer run may change.  The motion is
+    `rodstab.motion.classify_motion` of the recorded points (``irregular`` when fewer than 16
+    samples or no position was kept)."""
     from .analysis import dominant_frequency
+    from .motion import classify_motion
     t, rec = traj.t, traj.records
     L = scene.rod.length
     n = t.size
-    if "positions" not in rec or n < 16:
-        return False, "irregular"
+    if "positions" not in rec or n < 32:
+        return False, "irregular", None
+    twist = rec["state"][:, 0, 11] if "state" in rec and rec["state"].shape[1] else None
+    motion = classify_motion(t, rec["positions"], L, twist=twist)
     mid = rec["positions"][:, 0, :]
     q3, q4 = slice(n // 2, 3 * n // 4), slice(3 * n // 4, None)
-    amp = [0.5 * float(np.ptp(mid[q, 0])) for q in (q3, q4)]
-    if max(amp) < 1e-6 * L:
-        return amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L, "rest"
+    amp = [0.5 * float(np.max(np.ptp(mid[q], axis=0))) for q in (q3, q4)]
+    if motion.label == "rest":
+        return amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L, "rest", motion.to_json()
     freq = [dominant_frequency(t[q], rec["shear_midspan"][q]) if "shear_midspan" in rec else None
             for q in (q3, q4)]
     steady = (None not in freq and abs(freq[1] - freq[0]) <= rtol * freq[1]
-              and abs(amp[1] - amp[0]) <= rtol * amp[1])
-    planar = float(np.max(np.abs(mid[n // 2:, 1]))) < 1e-6 * L
-    if not steady:
-        return False, "irregular"
-    if planar:
-        return True, "planar-beating"
-    # steady out of the plane: a steady turn of the mid-span about the chord is swirling; the
-    # finer 3D classes (whirling, swirl-flip) are not told apart here
-    ang = np.unwrap(np.arctan2(mid[n // 2:, 1], mid[n // 2:, 0]))
-    radius = np.hypot(mid[n // 2:, 0], mid[n // 2:, 1])
-    if abs(ang[-1] - ang[0]) > np.pi and np.std(radius) < 0.2 * np.mean(radius):
-        return True, "swirling"
-    return True, "non-planar"
+              and abs(amp[1] - amp[0]) <= rtol * amp[1] and motion.settled)
+    if motion.label in ("whirling", "swirling", "swirl-flip"):
+        # the body-frame shear is steady in a whirl: the shape's own statistics decide
+        steady = motion.settled and abs(amp[1] - amp[0]) <= rtol * amp[1]
+    return bool(steady), motion.label, motion.to_json()
 
 
 # -- time-domain onsets --------------------------------------------------------------------------

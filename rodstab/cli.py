@@ -53,7 +53,12 @@ def cmd_simulate(args) -> dict:
     # sample at 200 Hz or every step: the shear force carries harmonics far above the beat
     dt = num.dt or default_dt(scene)
     every = max(1, int(round(0.005 / dt)))
-    spec = RecordSpec(every=every, positions_at=(0.5 * scene.rod.length,), shapes_at=shapes)
+    # the mid-span first (the summary's amplitude); the quarter points let the motion
+    # classifier tell a rigid whirl from a changing shape, and the twist at mid-span is kept
+    # for the swirl reversals of a 3D run
+    L = scene.rod.length
+    spec = RecordSpec(every=every, positions_at=(0.5 * L, 0.25 * L, 0.75 * L), shapes_at=shapes,
+                      state_at=() if scene.is_planar else (0.5 * L,))
     name = Path(args.scene).stem
     checkpoint = None
     if args.checkpoint_every is not None:

@@ -131,11 +131,17 @@ def test_checked_run_error_bar_covers_the_cantilever_frequency():
                           "ends": {"left": "clamped", "right": "free"},
                           "perturbation": {"amplitude": 1e-4},
                           "numerics": {"nodes": 32, "dt": 0.01, "t_end": 40.0, "rho_inf": 1.0}})
-    beta = float(reference.beam_roots("clamped-free", 1)[0])
-    exact = beta ** 2 / (2 * np.pi)
+    beta = reference.beam_roots("clamped-free", 2)
+    exact, second = (float(b) ** 2 / (2 * np.pi) for b in beta)
     run = checked_simulate(sc, RecordSpec(positions_at=(0.5,)))
     s = run.summary
-    assert s["motion"] == "planar-beating" and s["steady"] and s["same_attractor"]
+    # the start excites the first two modes: a planar quasi-periodic motion, both frequencies
+    # read from the shape (32 nodes: 1.6e-4 and 6e-5 off the closed forms)
+    assert s["motion"] == "quasi-periodic" and s["steady"] and s["same_attractor"]
+    detail = s["motion_detail"]
+    assert detail["planar"]
+    assert detail["frequencies_hz"]["shape"] == pytest.approx(exact, rel=1e-3)
+    assert detail["frequencies_hz"]["second"] == pytest.approx(second, rel=1e-3)
     actual = abs(s["frequency_hz"] - exact)
     assert actual <= 3 * s["errors"]["frequency_hz"] + 2e-3 * exact
     assert s["errors"]["frequency_hz"] <= 1e-2 * exact

@@ -69,11 +69,25 @@ def test_spatial_tangent_at_a_planar_state_splits_into_the_two_families(scene, n
 
 
 def test_orbit_frequency_equals_the_time_run_at_the_same_numerics(scene, orbit):
+    """A 3D time run at the orbit's numerics, disturbed in and out of the plane: its beating
+    frequency (of the mid-span shear, and of the shape as the motion classifier reads it) is the
+    orbit's, and the classifier finds settled planar beating, as the out-of-plane multipliers
+    inside the unit circle say it must."""
+    from rodstab.motion import classify_motion
+    from rodstab.sim import RecordSpec
     dt = orbit.period / orbit.fine.steps
-    traj = simulate(scene, nodes=64, dt=dt, t_end=40.0, planar=True)
+    L = scene.rod.length
+    spatial = scene.with_values(**{"perturbation.plane": "both"})
+    rec = RecordSpec(positions_at=(0.5 * L, 0.25 * L, 0.75 * L))
+    traj = simulate(spatial, nodes=64, dt=dt, t_end=40.0, planar=False, record=rec)
     half = traj.t.size // 2
     f_run = dominant_frequency(traj.t[half:], traj.records["shear_midspan"][half:])
     assert abs(f_run - orbit.frequency_hz) < 1e-4 * orbit.frequency_hz
+    motion = classify_motion(traj.t, traj.records["positions"], L)
+    assert motion.label == "planar-beating" and motion.settled
+    assert abs(motion.frequencies["shape"] - orbit.frequency_hz) < 1e-4 * orbit.frequency_hz
+    assert max(abs(v) for v, f in orbit.multipliers if f == "out-of-plane"
+               and abs(v - 1) > 1e-6) < 1
 
 
 def test_symmetry_multipliers_are_one(orbit):
