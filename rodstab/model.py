@@ -1,8 +1,9 @@
-"""Definitions every solver shares: the loads a scene can carry and the scene's time scale.
+"""Definitions every solver shares: the end conditions, the loads a scene can carry and the
+scene's time scale.
 
-This is the model layer (with `rodstab.scene` and `rodstab.drag`): the simulator, the spectral
-module, the onset search and the periodic orbits all take a load's units and scale, and a
-scene's natural time, from here.
+This is the model layer (with `rodstab.scene` and `rodstab.drag`): the simulator, the statics,
+the spectral modules, the onset search and the periodic orbits take an end's conditions, a
+load's units and scale, and a scene's natural time from here.
 """
 from __future__ import annotations
 
@@ -12,6 +13,72 @@ import numpy as np
 
 from .drag import drag_prefactors
 from .errors import SceneError
+
+
+@dataclass(frozen=True)
+class EndCondition:
+    """What an end of the rod holds, as every solver reads it.
+
+    Attributes
+    ----------
+    kind : str
+        Its value of ``ends.left`` / ``ends.right``.
+    held : bool
+        Its position is held (a support), so the end-to-end approach applies to it.
+    in_plane, out_of_plane : str
+        The kind whose conditions it imposes on motion in the plane of the rod (the planar
+        statics, the planar simulator, the in-plane spectrum) and out of it (the out-of-plane
+        spectrum): ``clamped`` (position and turn held), ``pinned`` (position held, moment
+        free) or ``free`` (force and moment given).
+    fixed : tuple of int
+        The simulator's nodal components y = [v, w, f, k] (body frame) fixed at the end.
+    orientation : str
+        What a held end's frame keeps in the simulator's geometric closure: ``all`` (a clamp),
+        ``axis`` (the body axis a2 stays on e2: a revolute joint) or ``none``.
+    meaning : str
+    """
+
+    kind: str
+    held: bool
+    in_plane: str
+    out_of_plane: str
+    fixed: tuple
+    orientation: str
+    meaning: str
+
+
+ENDS: dict[str, EndCondition] = {
+    "clamped": EndCondition("clamped", True, "clamped", "clamped", (0, 1, 2, 3, 4, 5), "all",
+                            "position and orientation held"),
+    "pinned": EndCondition("pinned", True, "pinned", "pinned", (0, 1, 2, 9, 10, 11), "none",
+                           "ball joint: position held, no moment about any axis"),
+    # a revolute joint about e2, the normal to the plane of the (buckled) rod: moment-free about
+    # the hinge axis, so pinned in the plane; its turn out of the plane and about the chord held,
+    # so clamped for out-of-plane motion (w1 = w3 = 0 keeps a2 on the hinge axis)
+    "hinged": EndCondition("hinged", True, "pinned", "clamped", (0, 1, 2, 3, 5, 10), "axis",
+                           "revolute joint: position held, turns only about the normal e2 to "
+                           "the plane of the rod"),
+    "free": EndCondition("free", False, "free", "free", (6, 7, 8, 9, 10, 11), "none",
+                         "free end: force (a tip follower load) and moment given"),
+}
+
+
+def end(kind: str, key: str = "ends") -> EndCondition:
+    """The registered end condition ``kind``; a `SceneError` naming the allowed ones otherwise."""
+    try:
+        return ENDS[kind]
+    except KeyError:
+        raise SceneError(key, f"must be one of {' | '.join(ENDS)}, got {kind!r}") from None
+
+
+def in_plane_kinds(scene) -> tuple[str, str]:
+    """(left, right) end kinds as motion in the plane of the rod sees them."""
+    return end(scene.ends.left).in_plane, end(scene.ends.right).in_plane
+
+
+def out_of_plane_kinds(scene) -> tuple[str, str]:
+    """(left, right) end kinds as motion out of the plane of the rod sees them."""
+    return end(scene.ends.left).out_of_plane, end(scene.ends.right).out_of_plane
 
 
 @dataclass(frozen=True)

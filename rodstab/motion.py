@@ -5,7 +5,9 @@ over the last part of a run, in the frame whose e3 axis is the rod's axis: the c
 held at both ends, the clamp's tangent of a cantilever.  It uses the shape only, never a
 body-frame force (the force at a material point is steady in a whirl).  Its decisions, in order:
 
-1. **rest**: no coordinate of any point moves by more than `REST_TOL` L over the window.
+1. **rest**: no coordinate of any point moves by more than `REST_TOL` L over the window; or
+   (not settled) the excursion over the window's second half is below `DECAY_RATIO` of the
+   first's: a motion decaying towards rest.
 2. **planar**: every point stays in one plane through the axis; the plane is the principal
    direction of the points' cross-plane coordinates (the neutral rotation about the chord may
    have turned it), and the test is the largest distance from it against `PLANAR_TOL` times the
@@ -51,6 +53,8 @@ RIGID_TOL = 2e-2
 PERIODIC_TOL = 2e-2
 #: relative change of the amplitude between the halves of the window of a settled motion
 DRIFT_TOL = 5e-2
+#: excursion ratio (second half / first) below which a motion is decaying towards rest
+DECAY_RATIO = 0.5
 
 
 @dataclass(frozen=True)
@@ -117,6 +121,9 @@ class Motion:
         is at round-off).
     amplitude : float
         Half the largest peak-to-peak excursion of a point's coordinate (m).
+    amplitude_ratio : float
+        That excursion over the window's second half against its first: below 1 a motion that
+        decays (towards rest, say), above 1 one that grows.
     misfit : float
         Relative rms misfit of the periodic fit of the shape signal (NaN where none was made).
     flips : Flips or None
@@ -132,6 +139,7 @@ class Motion:
     non_planarity: float
     out_of_plane_growth: float
     amplitude: float
+    amplitude_ratio: float
     misfit: float
     flips: Flips | None
     window: tuple
@@ -143,6 +151,7 @@ class Motion:
                 "turns": float(self.turns), "non_planarity": float(self.non_planarity),
                 "out_of_plane_growth": float(self.out_of_plane_growth),
                 "amplitude": float(self.amplitude),
+                "amplitude_ratio": float(self.amplitude_ratio),
                 "misfit": None if not np.isfinite(self.misfit) else float(self.misfit),
                 "flips": None if self.flips is None else self.flips.to_json(),
                 "window": [float(w) for w in self.window]}
@@ -184,14 +193,18 @@ def classify_motion(t, points, length: float, *, twist=None, start: float = 0.5)
     offset, plane_growth = _out_of_plane(t, cross)
     reach = float(np.max(np.hypot(cross[..., 0], cross[..., 1])))
     planar = offset <= PLANAR_TOL * max(reach, 1e-300)
+    ratio = _amplitude_ratio(p)
     base = dict(planar=bool(planar), non_planarity=offset, out_of_plane_growth=plane_growth,
-                amplitude=0.5 * excursion, window=window)
+                amplitude=0.5 * excursion, amplitude_ratio=ratio, window=window)
     if excursion < REST_TOL * length:
         return Motion(label="rest", settled=True, frequencies={}, turns=0.0, misfit=np.nan,
                       flips=None, **base)
+    if ratio < DECAY_RATIO:
+        return Motion(label="rest", settled=False, frequencies={}, turns=0.0, misfit=np.nan,
+                      flips=None, **base)
     # a planar motion whose out-of-plane part grows will leave the plane; a non-planar one whose
     # distance from the plane changes is still on its way
-    drift = max(_amplitude_drift(p), 0.0 if planar else
+    drift = max(abs(ratio - 1.0), 0.0 if planar else
                 abs(np.expm1(plane_growth * 0.5 * (window[1] - window[0]))))
     theta = swirl_angle(t, cross)
     turns = float((theta[-1] - theta[0]) / (2 * np.pi))
@@ -320,12 +333,13 @@ def _out_of_plane(t: np.ndarray, cross: np.ndarray) -> tuple[float, float]:
     return float(dist.max()), growth
 
 
-def _amplitude_drift(p: np.ndarray) -> float:
-    """Relative change of the largest peak-to-peak excursion between the window's halves."""
+def _amplitude_ratio(p: np.ndarray) -> float:
+    """Largest peak-to-peak excursion of a coordinate over the window's second half against its
+    first."""
     n = p.shape[0]
     a = float(np.max(np.ptp(p[: n // 2], axis=0)))
     b = float(np.max(np.ptp(p[n // 2:], axis=0)))
-    return abs(b - a) / max(a, b, 1e-300)
+    return b / max(a, 1e-300)
 
 
 def _reversals(theta: np.ndarray, threshold: float) -> np.ndarray:

@@ -25,8 +25,9 @@ import numpy as np
 
 from .drag import DRAG_LAWS as _DRAG_REGISTRY
 from .errors import SceneError
+from .model import ENDS as _END_REGISTRY
 
-END_KINDS = ("clamped", "pinned", "free")
+END_KINDS = tuple(_END_REGISTRY)        # the kinds of `rodstab.model.ENDS`
 DRAG_LAWS = tuple(_DRAG_REGISTRY)       # the names of `rodstab.drag.DRAG_LAWS`
 PLANES = ("in", "out", "both")
 
@@ -178,7 +179,7 @@ class Ends:
         _choice("ends.right", self.right, END_KINDS)
         if self.left == "free" and self.right == "free":
             raise SceneError("ends", "a free-free rod has no support: set ends.left or ends.right "
-                                     "to clamped or pinned")
+                                     "to clamped, pinned or hinged")
 
 
 @dataclass(frozen=True)

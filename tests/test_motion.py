@@ -162,3 +162,10 @@ def test_overdamped_filament_whirls_at_the_hopf_frequency_near_onset():
         rates.append(abs(m.frequencies["rotation"]))
     at_onset = 2 * rates[0] - rates[1]
     assert at_onset == pytest.approx(omega_h / (2 * np.pi), rel=3e-3)
+
+
+def test_a_decaying_oscillation_is_rest_not_settled():
+    x = (0.3 + 0.05 * np.exp(-0.1 * T) * np.sin(2 * np.pi * T))[:, None] * np.sin(np.pi * S)
+    m = classify_motion(T, _track(x, 0 * _ones()), L)
+    assert m.label == "rest" and not m.settled and m.amplitude_ratio == pytest.approx(
+        np.exp(-0.1 * 30), rel=2e-2)

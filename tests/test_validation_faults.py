@@ -52,7 +52,8 @@ def test_diverging_run_writes_its_partial_result(tmp_path):
     assert np.isclose(meta["summary"]["t_end"], t[-1])
     # the independent reference: the same run stopped on purpose there gives these bits
     scene = load_scene(scene_path)
-    ref = simulate(scene, t_end=float(t[-1]), record=RecordSpec(every=1, positions_at=(4.0,)))
+    ref = simulate(scene, t_end=float(t[-1]),
+                   record=RecordSpec(every=1, positions_at=(4.0, 2.0, 6.0)))
     assert np.array_equal(ref.t, t)
     assert np.array_equal(ref.records["shear_midspan"], saved["shear_midspan"])
     assert np.array_equal(ref.records["positions"], saved["positions"])

@@ -7,9 +7,10 @@ import numpy as np
 
 from .style import style as _plt
 
-MARKERS = {"planar static": ("o", "0.5"), "planar beating": ("s", "tab:blue"),
-           "swirling": ("*", "tab:red"), "flipping": ("D", "tab:green"),
-           "non-planar steady": ("^", "tab:purple"), "non-planar oscillation": ("v", "tab:orange"),
+MARKERS = {"rest": ("o", "0.5"), "planar-beating": ("s", "tab:blue"),
+           "non-planar-periodic": ("v", "tab:orange"), "whirling": ("P", "tab:brown"),
+           "swirling": ("*", "tab:red"), "swirl-flip": ("D", "tab:green"),
+           "quasi-periodic": ("^", "tab:purple"), "irregular": ("h", "tab:pink"),
            "failed": ("x", "k")}
 
 

@@ -83,17 +83,30 @@ class PlanarClamp:
 
 class SpatialClamp:
     """3D right-end conditions: R_N = target (3 rows) and, for a clamp, the orientation error
-    e = vee(log(Lambda_N)) (3 rows, target frame the identity).
+    e = vee(log(Lambda_N)) (3 rows, target frame the identity); for a hinge (a revolute joint
+    about e2) the hinge axis a2 = Lambda_N e2 kept on e2: its e1 and e3 components (2 rows).
 
     Jacobian: a change d k_bar_i turns everything beyond interval i by the inertial rotation
     d phi = Lambda_i J_r(h k_bar_i) h d k_bar_i (J_r the right Jacobian of SO(3)); interval i's own
     tangent turns by Lambda_{i-1} H_i J_r(h k_bar_i / 2) (h / 2) d k_bar_i (H_i its half-step
-    rotation).  Then d R_N = d phi x (R_N - R_i) + h d phi_half x t_i and d e = J_l(e)^{-1} d phi.
+    rotation).  Then d R_N = d phi x (R_N - R_i) + h d phi_half x t_i, d e = J_l(e)^{-1} d phi
+    and d a2 = d phi x a2.
+
+    Parameters
+    ----------
+    h, a : float
+        Interval length and weight.
+    orientation : {"all", "axis", "none"} or bool
+        What the end's frame keeps (`rodstab.model.EndCondition.orientation`); True is "all"
+        and False "none".
     """
 
-    def __init__(self, h: float, a: float, clamped: bool):
-        self.h, self.a, self.clamped = h, a, clamped
-        self.rows = 6 if clamped else 3
+    def __init__(self, h: float, a: float, orientation):
+        if isinstance(orientation, bool):
+            orientation = "all" if orientation else "none"
+        self.h, self.a, self.orientation = h, a, orientation
+        self.clamped = orientation == "all"
+        self.rows = 3 + {"all": 3, "axis": 2, "none": 0}[orientation]
 
     def _shape(self, kappa, frame0, r0):
         kb = (1 - self.a) * kappa[:-1] + self.a * kappa[1:]
@@ -104,6 +117,8 @@ class SpatialClamp:
         out = [pos[-1] - target]
         if self.clamped:
             out.append(_rotation_log(frames[-1]))
+        elif self.orientation == "axis":
+            out.append(frames[-1][[0, 2], 1])
         return np.concatenate(out)
 
     def jacobian(self, kappa, frame0, r0, with_turn: bool = False):
@@ -124,6 +139,8 @@ class SpatialClamp:
         if self.clamped:
             e = _rotation_log(frames[-1])
             blocks.append(_left_jacobian_inverse(e)[None] @ turn)
+        elif self.orientation == "axis":
+            blocks.append(self._axis_rows(frames)[None] @ turn)
         D = np.concatenate(blocks, axis=1)                               # (N, rows, 3)
         nodes = np.zeros((kappa.shape[0], D.shape[1], 3))
         nodes[:-1] += (1 - a) * D
@@ -134,7 +151,14 @@ class SpatialClamp:
         turn_rows = [-_skew_batch((pos[-1] - pos[0])[None])[0]]
         if self.clamped:
             turn_rows.append(_left_jacobian_inverse(_rotation_log(frames[-1])))
+        elif self.orientation == "axis":
+            turn_rows.append(self._axis_rows(frames))
         return dk, np.concatenate(turn_rows, axis=0)
+
+    @staticmethod
+    def _axis_rows(frames) -> np.ndarray:
+        """d (a2 . e1, a2 . e3) / d phi = rows 0 and 2 of -skew(a2), a2 the end's hinge axis."""
+        return -_skew_batch(frames[-1][:, 1][None])[0][[0, 2]]
 
 
 def _right_jacobian(phi: np.ndarray) -> np.ndarray:

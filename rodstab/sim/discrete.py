@@ -239,12 +239,13 @@ class RodOperator:
 
 
 def boundary_components(kind: str, planar: bool) -> np.ndarray:
-    """Components fixed at an end of the given kind (3D indices into y).
+    """Components fixed at an end of the given kind (3D indices into y), from
+    `rodstab.model.ENDS`.
 
-    clamped: v = prescribed, w = 0; pinned: v = prescribed, k = 0 (moment free);
-    free: f = applied tip load, k = 0.
+    clamped: v = prescribed, w = 0; pinned: v = prescribed, k = 0 (moment free); hinged:
+    v = prescribed, w1 = w3 = 0 (turns about a2 only), k2 = 0 (free about it); free: f = applied
+    tip load, k = 0.
     """
-    table = {"clamped": [0, 1, 2, 3, 4, 5], "pinned": [0, 1, 2, 9, 10, 11],
-             "free": [6, 7, 8, 9, 10, 11]}
-    cols = np.array(table[kind])
+    from ..model import end
+    cols = np.array(end(kind).fixed)
     return cols[np.isin(cols, PLANAR)] if planar else cols

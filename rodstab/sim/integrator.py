@@ -23,7 +23,7 @@ import numpy as np
 from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..galpha import GeneralizedAlpha
-from ..model import time_scale
+from ..model import end, out_of_plane_kinds, time_scale
 from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
@@ -177,16 +177,17 @@ class _Stepper:
         self.z_clamp = scene.prestress.end_to_end * L
         # geometric holding of the right end (see rodstab.sim.closure)
         self.clamp = None
-        if lk in ("clamped", "pinned") and rk in ("clamped", "pinned"):
-            cls = PlanarClamp if planar else SpatialClamp
-            self.clamp = cls(self.op.h, space_weight, rk == "clamped")
+        left_end, right_end = end(lk), end(rk)
+        if left_end.held and right_end.held:
+            if planar:
+                self.clamp = PlanarClamp(self.op.h, space_weight, right_end.in_plane == "clamped")
+            else:
+                self.clamp = SpatialClamp(self.op.h, space_weight, right_end.orientation)
             self.geo_local = np.flatnonzero(rcols3 < 6)          # replaced rows within right BCs
             self.geo_rows = self.system.n - nb + self.geo_local   # global row indices
             self.geo_cols = self.system.n - self.nc + np.array([pos[c] for c in rcols3[self.geo_local]])
-            if planar:
-                self.geo_scale = np.array(([1.0] if rk == "clamped" else []) + [1 / L, 1 / L])
-            else:
-                self.geo_scale = np.array([1 / L] * 3 + ([1.0] * 3 if rk == "clamped" else []))
+            self.geo_scale = np.array(([1.0] if self.clamp.rows == 3 else []) + [1 / L, 1 / L]
+                                      if planar else [1 / L] * 3 + [1.0] * (self.clamp.rows - 3))
 
     # -- boundary values ---------------------------------------------------------------------
     def bc_values(self, t: float):
@@ -195,7 +196,7 @@ class _Stepper:
             out = np.zeros(cols.size)
             if right and kind == "free":
                 out[cols == 8] = -self.tip_load(t)
-            if right and kind in ("clamped", "pinned") and self.end_speed is not None:
+            if right and end(kind).held and self.end_speed is not None:
                 out[cols == 2] = -self.end_speed(t)
             return out
         return (values(self.scene.ends.left, self.lcols3, False),
@@ -471,7 +472,7 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
     if pert.plane in ("out", "both"):
         s = base.s
         speed = pert.amplitude * _reference_speed(scene)
-        if scene.ends.left == "pinned" and scene.ends.right == "pinned":
+        if out_of_plane_kinds(scene) == ("pinned", "pinned"):
             w1 = -speed * (np.pi / L) * np.cos(np.pi * s / L)
         else:
             w1 = -speed * (np.pi / L) * np.sin(2 * np.pi * s / L)
@@ -675,7 +676,7 @@ class _Recorder:
         self.state_idx = [int(np.argmin(np.abs(op.s - s))) for s in spec.state_at]
         self.planar = stepper.comps.size == 6
         self.clamp = np.array([0.0, 0.0, scene.prestress.end_to_end * scene.rod.length])
-        self.held_right = scene.ends.right in ("clamped", "pinned")
+        self.held_right = end(scene.ends.right).held
 
     def _positions(self, y):
         st = self.stepper

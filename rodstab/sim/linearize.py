@@ -19,8 +19,8 @@ from .banded import BandedSystem
 from .discrete import boundary_components
 from .closure import SpatialClamp
 from .integrator import operator_for
+from ..model import end
 
-HELD = ("clamped", "pinned")
 
 # Transverse in-plane subset (v1, w2, f1, k2): about a straight rod with no axial force it
 # decouples from the axial unknowns, whose inextensible tension is otherwise undetermined.
@@ -56,12 +56,14 @@ def _assemble(scene, y_rest, comps, space_weight, held):
     nb = nc // 2
     M[:nb] = 0.0
     M[-nb:] = 0.0
-    if held == "position" and scene.ends.left in HELD and scene.ends.right in HELD:
+    if held == "position" and end(scene.ends.left).held and end(scene.ends.right).held:
         # as in the time integrator: the right end's velocity rows become the linearised
         # condition that the reconstructed end stays on the clamp (rodstab.sim.closure)
-        clamp = SpatialClamp(op.h, space_weight, scene.ends.right == "clamped")
+        clamp = SpatialClamp(op.h, space_weight, end(scene.ends.right).orientation)
         G = clamp.jacobian(y_rest[:, 9:12], np.eye(3), np.zeros(3))   # rows R1 R2 R3 (e1 e2 e3)
-        rcols3 = [c for c in boundary_components(scene.ends.right, planar=False) if c in pos]
+        full = [c for c in boundary_components(scene.ends.right, planar=False)]
+        geometric = {c: g for g, c in enumerate(c for c in full if c < 6)}   # its clamp rows
+        rcols3 = [c for c in full if c in pos]
         n = system.n
         for j, c in enumerate(rcols3):
             if c >= 6:
@@ -70,7 +72,7 @@ def _assemble(scene, y_rest, comps, space_weight, held):
             J[row] = 0.0
             for k in range(3):       # curvature components kept in the subset
                 if 9 + k in pos:
-                    J[row, pos[9 + k]::nc] = G[c, k::3]
+                    J[row, pos[9 + k]::nc] = G[geometric[c], k::3]
     elif held not in ("position", "velocity"):
         raise ValueError(f"held must be 'position' or 'velocity', got {held!r}")
     return -J, M

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError, SelfContactError
+from ..model import in_plane_kinds
 from ..scene import Scene, require_determinate
 from .banded import BandedSystem, SingularJacobian
 from .contact import closest_approach
@@ -99,7 +100,8 @@ class _PlanarStatics:
         self.a = space_weight
         self.s = np.linspace(0.0, self.L, nodes)
         self.s_bar = (1 - self.a) * self.s[:-1] + self.a * self.s[1:]
-        left, right = scene.ends.left, scene.ends.right
+        # the planar problem sees a hinge (free to turn in the plane) as a pin
+        left, right = self.kinds = in_plane_kinds(scene)
         # A pin with a free far end: every load follows the rod, so a rigid turn about the pin is
         # again an equilibrium and the angle there is a free gauge.  Fix it (theta_0 = 0) in place
         # of the pin's moment condition, which an equilibrium then satisfies by itself (checked
@@ -116,13 +118,13 @@ class _PlanarStatics:
         self.row_scale = np.concatenate([1 / bc_row[:nb], np.tile(1 / row, self.N), 1 / bc_row[nb:]])
 
     def bc_values(self, end_to_end: float, tip: float) -> tuple[np.ndarray, np.ndarray]:
-        ends = self.scene.ends
+        kind_left, kind_right = self.kinds
         vals = {"clamped": lambda zl: [0.0, 0.0, zl], "pinned": lambda zl: [0.0, zl, 0.0]}
-        left = np.array(vals["clamped" if self.gauge else ends.left](0.0), float)
-        if ends.right == "free":
+        left = np.array(vals["clamped" if self.gauge else kind_left](0.0), float)
+        if kind_right == "free":
             right = np.array([0.0, -tip, 0.0])
         else:
-            right = np.array(vals[ends.right](end_to_end * self.L), float)
+            right = np.array(vals[kind_right](end_to_end * self.L), float)
         return left, right
 
     def residual(self, u, F, tip, end_to_end, normal_load):
@@ -185,15 +187,16 @@ class _PlanarStatics:
 
     def straight(self, F, tip):
         u = np.zeros((self.N + 1, 6))
-        u[:, F3] = -F * (self.L - self.s) - tip if self.scene.ends.right == "free" else 0.0
+        u[:, F3] = -F * (self.L - self.s) - tip if self.kinds[1] == "free" else 0.0
         u[:, Z] = self.s
         return u
 
     def first_mode_guess(self, end_to_end):
-        ends = (self.scene.ends.left, self.scene.ends.right)
+        ends = self.kinds
         if ends not in _FIRST_MODE:
-            raise SceneError("prestress.end_to_end", f"< 1 needs both ends clamped or pinned, "
-                                                     f"got {ends[0]}-{ends[1]}")
+            raise SceneError("prestress.end_to_end", f"< 1 needs both ends held (clamped, pinned "
+                                                     f"or hinged), got {self.scene.ends.left}-"
+                                                     f"{self.scene.ends.right}")
         shape, p = _FIRST_MODE[ends]
         xi = self.s / self.L
         phi = shape(xi)

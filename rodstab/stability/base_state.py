@@ -32,7 +32,7 @@ import numpy as np
 import scipy.special as ssp
 
 from ..errors import ConvergenceError, SceneError
-from ..model import LOADS
+from ..model import LOADS, in_plane_kinds
 from ..model import load_scale as model_load_scale
 from ..scene import Scene
 from . import cheb
@@ -94,7 +94,8 @@ class Discretization:
         self.sl = {b: slice(k * n1, (k + 1) * n1) for k, b in enumerate(self.BLOCKS)}
         # rows overwritten by end conditions (see module docstring)
         self.bc_rows = np.array([0, N, n1, 2 * n1, 3 * n1 + N, 4 * n1 + N])
-        self.left, self.right = scene.ends.left, scene.ends.right
+        # the planar problem sees a hinge (free to turn in the plane) as a pin
+        self.left, self.right = in_plane_kinds(scene)
 
     # -- helpers ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray):

@@ -62,7 +62,7 @@ from .bifurcation import _real_vector, _unstable
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
-from ..model import UNITS, time_scale
+from ..model import UNITS, end, out_of_plane_kinds, time_scale
 from .linear import Operators, drag_coefficients
 
 __all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral_mode",
@@ -94,7 +94,8 @@ class OutOfPlaneDiscretization:
         rod = scene.rod
         self.b1 = rod.EI1 / rod.EI2
         self.g = rod.GJ / rod.EI2
-        self.left, self.right = scene.ends.left, scene.ends.right
+        # out of the plane a hinge holds the turn like a clamp
+        self.left, self.right = out_of_plane_kinds(scene)
 
     def split(self, v: np.ndarray):
         """The four fields (u2, phi1, phi3, n2) of a vector, each (N+1,) (views)."""
@@ -203,9 +204,10 @@ def has_neutral_mode(scene: Scene, base: BaseState) -> bool:
     """Whether the rotation about the chord is a symmetry of this scene and base state.
 
     Pinned-pinned: always (a rigid rotation moves no held quantity).  With a clamped end: only
-    for an isotropic section (EI1 = EI2) whose clamped end tangents lie on the chord.
+    for an isotropic section (EI1 = EI2) whose clamped end tangents lie on the chord.  A hinged
+    end holds its turn out of the plane as a clamp does (`rodstab.model.ENDS`).
     """
-    ends = (scene.ends.left, scene.ends.right)
+    ends = out_of_plane_kinds(scene)
     if any(k not in ("clamped", "pinned") for k in ends):
         return False
     if ends == ("pinned", "pinned"):
@@ -235,7 +237,7 @@ def neutral_mode(scene: Scene, base: BaseState, N: int | None = None) -> np.ndar
     x = dbase.split(base.u)[1]
     if base.N != disc.N:
         x = cheb.interp_matrix(base.N, 1.0, disc.s) @ x
-    if (scene.ends.left, scene.ends.right) == ("pinned", "pinned"):
+    if out_of_plane_kinds(scene) == ("pinned", "pinned"):
         phi3 = np.cos(th)  # plain rigid rotation: nothing holds the end frames
     else:
         # rigid rotation, then each section back about its own tangent (restores the clamps)
@@ -965,9 +967,10 @@ def load_free_stability(scene: Scene, ratios: Sequence[float] = (0.2, 0.5, 0.8, 
     LoadFreeStability
     """
     t0 = time.perf_counter()
-    if any(k not in ("clamped", "pinned") for k in (scene.ends.left, scene.ends.right)):
-        raise SceneError("ends", "the load-free pre-stress question needs both ends clamped or "
-                                 f"pinned, got {scene.ends.left}-{scene.ends.right}")
+    if not (end(scene.ends.left).held and end(scene.ends.right).held):
+        raise SceneError("ends", "the load-free pre-stress question needs both ends held "
+                                 f"(clamped, pinned or hinged), got {scene.ends.left}-"
+                                 f"{scene.ends.right}")
     N_refine = N + 16 if N_refine is None else N_refine
     grid = np.arange(e_max, e_min - 1e-12, -abs(e_step))
     crit, err, kinds = [], [], []

@@ -5,18 +5,12 @@ Physics: the Table 1 rod, clamped at both ends on the e3 axis, pre-buckled to L_
 static state (or, past the in-plane fold, from the unloaded pre-stressed state with F applied at
 t = 0) plus a small 3D disturbance (``perturbation.plane = "both"``: an in-plane shape change and
 an out-of-plane velocity field).  All 12 unknowns per node are solved.  Over the second half of
-each run the mid-span point's position in the cross-plane (R1, R2) decides the regime:
-
-* ``planar static``: no motion left, out-of-plane excursion below 1e-3 L;
-* ``planar beating``: in-plane oscillation, out-of-plane excursion below 1e-3 L;
-* ``swirling``: the mid-span angle about the chord turns by more than pi at a roughly constant
-  distance (a rigid-like rotation about the chord: the drift of `rodstab.stability.outofplane`);
-* ``flipping``: R1 changes sign with the rod dwelling near the two mirror buckled states;
-* ``non-planar steady`` / ``non-planar oscillation``: out of the plane, still or moving.
-
-Non-planar oscillations are further told apart by ``pattern``: a swing about the chord (the
-mid-span angle about the chord sweeps back and forth at a steady distance; frequency of the
-transverse coordinate) or a flap through the chord (the mid-span passes near the chord).
+each run the track of three centreline points (L/4, L/2, 3L/4) is classified by
+`rodstab.motion.classify_motion` (its labels and their definitions are there: rest, planar
+beating, non-planar periodic, whirling, swirling, swirl flips, quasi-periodic, irregular), with the
+twist rate at mid-span kept for swirl reversals.  A rigid rotation of the buckled rod about its
+chord (the steady motion past the out-of-plane drift) is a whirl in that vocabulary; PRE 2021
+calls the rotation of a clamped-clamped rod about its chord swirling, rigid or not.
 
 The clamped-pinned rod (`clamped_pinned`), the softly constrained case of Fatehiboroujeni,
 Gopinath & Goyal (PRE 2021), who report planar flapping only: the spectral first losses of both
@@ -26,8 +20,9 @@ end is a ball joint, so the rotation about the chord is a neutral mode here too.
 The stability boundary of both families (`boundary`): at each L_ee/L of a grid the in-plane
 critical load (a fold) and the out-of-plane one (a drift: steady rotation about the chord) of the
 planar branch, and the crossover L_ee/L where they coincide, by bisection on the sign of
-F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequencies: the
-dominant frequency of R1(L/2) (Hz) for beating, the rotation rate Omega / 2 pi (Hz) for swirling.
+F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequencies (Hz)
+are the classifier's, from the shape: the beating frequency, or the rotation rate about the chord
+for a rotation.
 Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes3d.csv``, the
 map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
@@ -42,16 +37,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import dominant_frequency
 from ..errors import ConvergenceError
+from ..motion import MOTIONS, classify_motion
 from ..sim import RecordSpec, simulate
 from .common import Claim, paper_scene, write_csv
 
 NAME = "regimes3d"
 FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
 MAX_STEP = 2.0   # dimensionless load step of the stability sweeps (F L^3 / EI)
-REGIMES = ("planar static", "planar beating", "swirling", "flipping", "non-planar steady",
-           "non-planar oscillation", "failed")
+REGIMES = MOTIONS + ("failed",)
+#: motions that turn about the chord (the drift's sequel)
+ROTATING = ("whirling", "swirling", "swirl-flip")
 
 
 def numerics(quick: bool) -> dict:
@@ -60,97 +56,43 @@ def numerics(quick: bool) -> dict:
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
                 "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
                 "animation_every": 3, "pinned_end_to_end": (0.5, 0.9),
-                "pinned_t_end": 20.0}
+                "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
             "bisections": 8, "animation_every": 1,
-            "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0}
+            "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
+            "hinged_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0}
 
 
-def non_planarity(shapes: np.ndarray) -> float:
-    """Largest distance (m) of the centrelines (n, N + 1, 3) from the plane through the chord
-    (e3) and each shape's mid-span point: zero for a planar shape turned about the chord (the
-    neutral rotation leaves the rod planar, in a turned plane)."""
-    if shapes.size == 0:
-        return float("nan")
-    mid = shapes[:, shapes.shape[1] // 2, :]
-    a = np.arctan2(mid[:, 1], mid[:, 0])
-    normal = np.stack([-np.sin(a), np.cos(a)], axis=1)
-    return float(np.max(np.abs(np.einsum("tnk,tk->tn", shapes[:, :, :2], normal))))
+def at_rest(case: dict) -> bool:
+    """A run that ended at a planar rest state, or on a planar motion still decaying to it
+    (`rodstab.motion.DECAY_RATIO`)."""
+    return case["planar"] and case["regime"] == "rest"
 
 
-def classify(t: np.ndarray, mid: np.ndarray, out_of_plane: np.ndarray, L: float) -> dict:
-    """Regime of one run from the mid-span track over the second half.
-
-    Parameters
-    ----------
-    t : ndarray, shape (n,)
-    mid : ndarray, shape (n, 3)
-        Mid-span position (m).
-    out_of_plane : ndarray, shape (n,)
-        Non-planarity (m) at the same times, or a larger bound (e.g. the largest |R2|).
-
-    Returns
-    -------
-    dict
-        ``regime``, ``frequency_hz`` (beating / flipping: dominant frequency of R1; swirling:
-        rotation rate; None when still), ``rotation_turns`` (mid-span turns about the chord over
-        the window), ``out_of_plane_max`` (m), ``inplane_amplitude`` (m), ``angle_span_rad``
-        (range of the mid-span angle about the chord), ``radius_ratio`` (least / largest
-        mid-span distance from the chord), ``pattern`` (``swinging about the chord``,
-        ``flapping through the chord`` or empty).
-    """
-    w = t >= 0.5 * t[-1]
-    tw = t[w]
-    # coordinates in the plane turned to the mean mid-span direction (the neutral rotation
-    # leaves a planar state in a turned plane)
-    a0 = np.arctan2(np.mean(mid[w, 1]), np.mean(mid[w, 0]))
-    x = np.cos(a0) * mid[w, 0] + np.sin(a0) * mid[w, 1]
-    y = -np.sin(a0) * mid[w, 0] + np.cos(a0) * mid[w, 1]
-    r = np.hypot(x, y)
-    ang = np.unwrap(np.arctan2(y, x))
-    turns = (ang[-1] - ang[0]) / (2 * np.pi)
-    oop = float(np.max(out_of_plane[w]))  # non-planarity over the window
-    amp = float(0.5 * (x.max() - x.min()))
-    moving = float(np.max(np.abs(np.diff(mid[w], axis=0)))) / max(np.diff(tw).min(), 1e-12)
-    still = moving < 1e-4 * L
-    span = float(ang.max() - ang.min())
-    rr = float(r.min() / max(r.max(), 1e-300))
-    # how a moving non-planar state moves: a swing about the chord at a steady distance, or a
-    # flap through (near) the chord between the two sides
-    pattern = ("swinging about the chord" if rr > 0.5 and span < 2 * np.pi else
-               "flapping through the chord" if rr < 0.2 else "")
-    res = {"rotation_turns": float(turns), "out_of_plane_max": oop, "inplane_amplitude": amp,
-           "frequency_hz": None, "angle_span_rad": span, "radius_ratio": rr,
-           "pattern": pattern}
-    if abs(turns) > 0.5 and np.std(r) < 0.2 * np.mean(r):
-        res["pattern"] = ""     # a steady rotation, not a swing
-        res.update(regime="swirling", frequency_hz=float(abs(turns) / (tw[-1] - tw[0])))
-        return res
-    if oop < 1e-3 * L:
-        if still or amp < 1e-4 * L:
-            res.update(regime="planar static", pattern="")
-        else:
-            res.update(regime="planar beating", frequency_hz=dominant_frequency(tw, x))
-        return res
-    crossings = np.count_nonzero(np.diff(np.sign(x)) != 0)
-    dwell = np.mean(np.abs(x) > 0.7 * np.max(np.abs(x)))
-    if crossings >= 2 and dwell > 0.5:
-        res.update(regime="flipping", frequency_hz=dominant_frequency(tw, x))
-    elif still:
-        res.update(regime="non-planar steady", pattern="")
-    else:
-        # a swing about the chord: x (along the mean direction) moves at twice the swing rate
-        sig = y if pattern == "swinging about the chord" else x
-        res.update(regime="non-planar oscillation", frequency_hz=dominant_frequency(tw, sig))
-    return res
+def case_motion(t: np.ndarray, points: np.ndarray, L: float, twist=None) -> dict:
+    """The map's numbers of one run from `classify_motion`: ``regime`` (its label),
+    ``planar``, ``settled``, ``frequency_hz`` (beating frequency, or the rotation rate for a
+    rotation; None at rest), ``rotation_hz`` (signed), ``rotation_turns``, ``flips``,
+    ``flip_interval_s``, ``out_of_plane_max`` (m), ``amplitude`` (m), ``amplitude_ratio``."""
+    m = classify_motion(t, points, L, twist=twist)
+    freq = m.frequencies.get("shape")
+    if m.label in ROTATING:
+        freq = abs(m.frequencies["rotation"])
+    return {"regime": m.label, "planar": m.planar, "settled": m.settled, "frequency_hz": freq,
+            "rotation_hz": m.frequencies.get("rotation", 0.0) if not m.planar else 0.0,
+            "rotation_turns": m.turns if not m.planar else 0.0,
+            "flips": m.flips.count if m.flips else 0,
+            "flip_interval_s": m.flips.mean_interval_s if m.flips else None,
+            "out_of_plane_max": m.non_planarity, "amplitude": m.amplitude,
+            "amplitude_ratio": m.amplitude_ratio}
 
 
 def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
              right_end: str = "clamped") -> dict:
-    """One 3D run of the map and its classification (numbers only); ``right_end`` "pinned"
-    for the clamped-pinned rod."""
+    """One 3D run of the map and its classification (numbers only); ``right_end`` "pinned" or
+    "hinged" for the clamped-pinned rod."""
     sc = paper_scene(e, F).with_values(**{"perturbation.plane": "both",
                                           "perturbation.amplitude": amplitude,
                                           "ends.right": right_end})
@@ -158,8 +100,8 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
     te = num["t_end"]
     # every 0.1 s over the last 6 s: planarity of the late shapes and the animation frames
     shapes_at = tuple(te - 0.1 * k for k in range(60, -1, -1))
-    rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L,), shapes_at=shapes_at,
-                     out_of_plane=True, closure=True)
+    rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L, 0.25 * L, 0.75 * L),
+                     shapes_at=shapes_at, closure=True, state_at=(0.5 * L,))
     t0 = time.perf_counter()
     try:
         tr = simulate(sc, t_end=te, dt=num["dt"], nodes=num["nodes"], planar=False, record=rec)
@@ -167,25 +109,20 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
     except ConvergenceError as exc:
         tr, failure = exc.partial, str(exc)
     out = {"end_to_end": e, "F": F, "runtime_s": time.perf_counter() - t0, "failure": failure,
-           "initial_state": tr.settings.get("initial_state", "")}
-    if failure is not None and (tr is None or tr.t.size < 10):
-        out.update(regime="failed", frequency_hz=None, rotation_turns=0.0,
-                   out_of_plane_max=float("nan"), inplane_amplitude=float("nan"),
-                   angle_span_rad=float("nan"), radius_ratio=float("nan"), pattern="")
+           "initial_state": tr.settings.get("initial_state", "") if tr is not None else ""}
+    if failure is not None and (tr is None or tr.t.size < 32):
+        out.update(regime="failed", planar=False, settled=False, frequency_hz=None,
+                   rotation_hz=0.0, rotation_turns=0.0, flips=0, flip_interval_s=None,
+                   out_of_plane_max=float("nan"), amplitude=float("nan"),
+                   amplitude_ratio=float("nan"))
         return out
-    mid = tr.records["positions"][:, 0, :]
-    shapes = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
-    # planarity from the late shapes, about their own plane through the chord
-    npl = non_planarity(shapes)
-    bound = np.where(tr.t >= 0.5 * tr.t[-1], npl, np.inf) if np.isfinite(npl) else \
-        tr.records["out_of_plane"]
-    out.update(classify(tr.t, mid, bound, L))
+    out.update(case_motion(tr.t, tr.records["positions"], L, twist=tr.records["state"][:, 0, 11]))
     if failure is not None:
         out["regime"] = "failed"
     out["closure_max"] = float(np.max(tr.records["closure"]))
     out["_shapes"] = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
     out["_shape_times"] = np.asarray(tr.records.get("shape_times", np.zeros(0)))
-    out["_track"] = (tr.t, mid)
+    out["_track"] = (tr.t, tr.records["positions"][:, 0, :])
     return out
 
 
@@ -360,61 +297,70 @@ PAST_FOLD = 1.3  # the clamped-pinned runs past the fold load at this multiple o
 
 def clamped_pinned(num: dict, N: int, workers: int = 2) -> dict:
     """The softly constrained rod of Fatehiboroujeni et al. (PRE 2021): clamped at s = 0,
-    pinned (a ball joint: no moment about any axis) at s = L, the follower load pointing to the
-    clamp.
+    pinned at s = L, the follower load pointing to the clamp; with both kinds of pin, a ball
+    joint (``pinned``: no moment about any axis, so the turn about the chord is a neutral mode)
+    and a revolute joint about the normal to the rod's plane (``hinged``: that turn is held).
 
-    At each L_ee/L of ``num["pinned_end_to_end"]``: the spectral first losses of both families
-    (`critical_load_3d`), and 3D runs from a small 3D disturbance at ``PAST_FOLD`` x the in-plane
-    fold (the flapping regime) and, where the out-of-plane drift comes first, midway between
-    the drift and the fold (classified as the map's runs).
+    At each L_ee/L of ``num["pinned_end_to_end"]`` (ball joint) and ``num["hinged_end_to_end"]``
+    (hinge): the spectral first losses of both families (`critical_load_3d`), and 3D runs from a
+    small 3D disturbance at ``PAST_FOLD`` x the in-plane fold (the flapping regime) and, where
+    the out-of-plane family goes first, midway between its load and the fold.
     """
     from ..stability.outofplane import critical_load_3d
     from .common import run_many
     t0 = time.perf_counter()
     spectral, cases = [], []
-    for e in num["pinned_end_to_end"]:
-        sc = paper_scene(e, 0.0).with_values(**{"ends.right": "pinned"})
-        cp = critical_load_3d(sc, N=N)
-        fold = cp.value if cp.family == "in-plane" else cp.other["value"]
-        drift_F = cp.value if cp.family == "out-of-plane" else cp.other.get("value")
-        spectral.append({"end_to_end": e, "fold": fold, "first_family": cp.family,
-                         "first_kind": cp.kind, "first": cp.value, "outplane": drift_F,
-                         "outplane_kind": (cp.kind if cp.family == "out-of-plane"
-                                           else cp.other.get("kind"))})
-        cases.append((e, round(PAST_FOLD * fold, 2)))
-        if cp.family == "out-of-plane":
-            cases.append((e, round(0.5 * (cp.value + fold), 3)))
+    for pin, slacks in (("pinned", num["pinned_end_to_end"]),
+                        ("hinged", num.get("hinged_end_to_end", ()))):
+        for e in slacks:
+            sc = paper_scene(e, 0.0).with_values(**{"ends.right": pin})
+            cp = critical_load_3d(sc, N=N)
+            fold = cp.value if cp.family == "in-plane" else cp.other["value"]
+            out_F = cp.value if cp.family == "out-of-plane" else cp.other.get("value")
+            spectral.append({"pin": pin, "end_to_end": e, "fold": fold,
+                             "first_family": cp.family, "first_kind": cp.kind,
+                             "first": cp.value, "outplane": out_F,
+                             "outplane_kind": (cp.kind if cp.family == "out-of-plane"
+                                               else cp.other.get("kind"))})
+            cases.append((pin, e, round(PAST_FOLD * fold, 2)))
+            if cp.family == "out-of-plane":
+                cases.append((pin, e, round(0.5 * (cp.value + fold), 3)))
     pnum = dict(num, t_end=num["pinned_t_end"])
-    runs = run_many(run_case, [(e, F, pnum, 1e-2, "pinned") for e, F in cases], workers)
+    runs = run_many(run_case, [(e, F, pnum, 1e-2, pin) for pin, e, F in cases], workers)
+    for (pin, _, _), r in zip(cases, runs):
+        r["pin"] = pin
     return {"spectral": spectral, "runs": runs, "runtime_s": time.perf_counter() - t0}
 
 
+def _spectral_row(cp: dict, run: dict) -> dict:
+    return next(x for x in cp["spectral"] if x["end_to_end"] == run["end_to_end"]
+                and x["pin"] == run["pin"])
+
+
 def _pinned_claim(cp: dict) -> Claim:
-    spec = {r["end_to_end"]: r for r in cp["spectral"]}
-    past = [r for r in cp["runs"] if r["F"] > spec[r["end_to_end"]]["fold"]]
-    between = [r for r in cp["runs"] if r["F"] <= spec[r["end_to_end"]]["fold"]]
-    planar = [r for r in past if r["regime"] in ("planar beating", "planar static")]
-    td = "; ".join(f"{r['end_to_end']:g} at {r['F']:g} N/m: {r['regime']}"
-                   + (f" ({r['pattern']})" if r.get("pattern") else "")
+    past = [r for r in cp["runs"] if r["F"] > _spectral_row(cp, r)["fold"]]
+    between = [r for r in cp["runs"] if r["F"] <= _spectral_row(cp, r)["fold"]]
+    planar = [r for r in past if r["planar"] and r["regime"] != "failed"]
+    td = "; ".join(f"{r['pin']} {r['end_to_end']:g} at {r['F']:g} N/m: {r['regime']}"
+                   + ("" if r["settled"] else " (not settled)")
                    + f", non-planarity {r['out_of_plane_max']:.3g} m"
                    for r in cp["runs"])
-    sp = "; ".join(f"{r['end_to_end']:g}: in-plane fold {r['fold']:.4f}"
+    sp = "; ".join(f"{r['pin']} {r['end_to_end']:g}: in-plane fold {r['fold']:.4f}"
                    + (f", out-of-plane {r['outplane_kind']} {r['outplane']:.4f} first"
                       if r["first_family"] == "out-of-plane" else ", first")
                    for r in cp["spectral"])
-    swirl_ok = all(r["regime"] == "swirling" for r in between)
-    verdict = "confirmed" if len(planar) == len(past) else "refuted"
+    first_out = {r["pin"] for r in cp["spectral"] if r["first_family"] == "out-of-plane"}
+    verdict = "confirmed" if len(planar) == len(past) and not first_out else "refuted"
     return Claim(
         "Clamped-pinned rod, follower load towards the clamp: only planar flapping past the "
         "instability (no 3D motion)",
         "PRE 2021 (Fatehiboroujeni, Gopinath, Goyal): stable planar flapping only", td,
         sp + " (N/m)", verdict,
-        f"{len(planar)} of {len(past)} runs at {PAST_FOLD} x the fold stay planar; "
-        + ("between an out-of-plane drift and the fold the rod swirls slowly about the chord, "
-           "as the spectrum predicts; " if between and swirl_ok else "")
-        + "rodstab's pinned end is a ball joint (no moment about any axis, so a rotation about "
-        "the chord is a neutral mode); a hinge that blocks the end's rotation out of the "
-        "plane would remove that neutral mode and may be what the paper's planar result needs")
+        f"{len(planar)} of {len(past)} runs at {PAST_FOLD} x the fold stay planar; the planar "
+        f"state first loses stability out of its plane with "
+        + (" and ".join(sorted(first_out)) or "neither") + " pin: a ball joint leaves the turn "
+        "about the chord neutral (a drift), and a hinge, which holds that turn, makes the "
+        "planar rod diverge out of its plane instead (a real eigenvalue through zero)")
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
@@ -447,22 +393,24 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
                      workers)
     cpin = clamped_pinned(num, num["chebyshev"], workers)
     write_csv(out / "regimes3d_clamped_pinned.csv",
-              ["L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
-               "first_family", "first_kind", "regime", "pattern", "frequency_hz",
+              ["pin", "L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
+               "first_family", "first_kind", "regime", "planar", "settled", "frequency_hz",
                "rotation_turns", "out_of_plane_max_m", "runtime_s", "failure"],
-              [(r["end_to_end"], r["F"], sp["fold"], sp["first"], sp["first_family"],
-                sp["first_kind"], r["regime"], r["pattern"], r["frequency_hz"] or 0.0,
-                r["rotation_turns"], r["out_of_plane_max"], r["runtime_s"], r["failure"] or "")
-               for r in cpin["runs"]
-               for sp in [next(x for x in cpin["spectral"] if x["end_to_end"] == r["end_to_end"])]])
+              [(r["pin"], r["end_to_end"], r["F"], sp["fold"], sp["first"], sp["first_family"],
+                sp["first_kind"], r["regime"], r["planar"], r["settled"],
+                _blank(r["frequency_hz"]), r["rotation_turns"], r["out_of_plane_max"],
+                r["runtime_s"], r["failure"] or "")
+               for r in cpin["runs"] for sp in [_spectral_row(cpin, r)]])
     write_csv(out / "regimes3d.csv",
-              ["L_ee_over_L", "F_N_per_m", "regime", "frequency_hz", "rotation_turns",
-               "out_of_plane_max_m", "inplane_amplitude_m", "angle_span_rad", "radius_ratio",
-               "pattern", "closure_max", "runtime_s", "failure"],
-              [(c["end_to_end"], c["F"], c["regime"], c["frequency_hz"] or 0.0,
-                c["rotation_turns"], c["out_of_plane_max"], c["inplane_amplitude"],
-                c["angle_span_rad"], c["radius_ratio"], c["pattern"],
-                c.get("closure_max", float("nan")), c["runtime_s"], c["failure"] or "")
+              ["L_ee_over_L", "F_N_per_m", "regime", "planar", "settled", "frequency_hz",
+               "rotation_hz", "rotation_turns", "flips", "flip_interval_s",
+               "out_of_plane_max_m", "amplitude_m", "amplitude_ratio", "closure_max",
+               "runtime_s", "failure"],
+              [(c["end_to_end"], c["F"], c["regime"], c["planar"], c["settled"],
+                _blank(c["frequency_hz"]), c["rotation_hz"], c["rotation_turns"], c["flips"],
+                _blank(c["flip_interval_s"]), c["out_of_plane_max"], c["amplitude"],
+                c["amplitude_ratio"], c.get("closure_max", float("nan")), c["runtime_s"],
+                c["failure"] or "")
                for c in cases])
     outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d_crossover.csv"),
                str(out / "regimes3d.csv"), str(out / "regimes3d_clamped_pinned.csv")]
@@ -485,7 +433,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
         if flap.get("_shapes") is not None and len(flap["_shapes"]):
             outputs.append(str(plot_shapes_3d(
                 flap["_shapes"][::5], out / "regimes3d_clamped_pinned.png",
-                f"clamped-pinned, {flap['regime']}: L_ee/L = {flap['end_to_end']}, "
+                f"clamped-{flap['pin']}, {flap['regime']}: L_ee/L = {flap['end_to_end']}, "
                 f"F = {flap['F']} N/m")))
         moving = [reps[r] for r in ANIMATION_ORDER if r in reps and len(reps[r]["_shapes"])]
         if moving:
@@ -516,7 +464,8 @@ def _blank(v):
 
 
 # the animated motion: the most three-dimensional regime the map shows
-ANIMATION_ORDER = ("swirling", "flipping", "non-planar oscillation", "planar beating")
+ANIMATION_ORDER = ("swirl-flip", "swirling", "whirling", "non-planar-periodic",
+                   "quasi-periodic", "irregular", "planar-beating")
 
 
 def _crossover_claim(rows, cross) -> Claim:
@@ -556,22 +505,23 @@ def _claims(cases, crit) -> list:
             total += 1
             # below the first loss (either family) the planar state is expected to survive
             expected_still = c["F"] < v
-            still = c["regime"] == "planar static"
+            still = at_rest(c)
             swirl_expected = row["family"] == "out-of-plane" and row["kind"] == "drift" \
                 and c["F"] > v and c["F"] < (row["other"].get("value") or np.inf)
-            ok = (still == expected_still) and (not swirl_expected or c["regime"] == "swirling")
+            ok = (still == expected_still) and (not swirl_expected or c["regime"] in ROTATING)
             agree += ok
         text.append(f"{e}: first loss {row['family']} {row['kind']} at {v:.4f} N/m")
-    swirls = [f"({c['end_to_end']}, {c['F']}): {c['frequency_hz']:.3f} Hz" for c in cases
-              if c["regime"] == "swirling"]
+    swirls = [f"({c['end_to_end']}, {c['F']}): {c['regime']} at {c['frequency_hz']:.3f} Hz"
+              for c in cases if c["regime"] in ROTATING]
     return [
         Claim("The planar buckled state first loses stability out of its plane at large slack "
               "(a drift: steady rotation about the chord), in its plane (fold) at small slack",
               "not in the paper (planar perturbations only); PRE 2021 reports swirling",
               "; ".join(swirls) or "no swirling run", "; ".join(text),
               "confirmed" if total and agree == total else "partly",
-              f"{agree}/{total} runs match the spectral prediction (static below the first "
-              f"loss, swirling between an out-of-plane drift and the in-plane fold)"),
+              f"{agree}/{total} runs match the spectral prediction (at rest below the first "
+              f"loss, turning about the chord between an out-of-plane drift and the in-plane "
+              f"fold)"),
     ]
 
 
