@@ -390,7 +390,9 @@ def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str, dict | None
     q3, q4 = slice(n // 2, 3 * n // 4), slice(3 * n // 4, None)
     amp = [0.5 * float(np.max(np.ptp(mid[q], axis=0))) for q in (q3, q4)]
     if motion.label == "rest":
-        return amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L, "rest", motion.to_json()
+        # still decaying towards rest is not steady (the motion classifier's `settled`)
+        steady = motion.settled and amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L
+        return bool(steady), "rest", motion.to_json()
     freq = [dominant_frequency(t[q], rec["shear_midspan"][q]) if "shear_midspan" in rec else None
             for q in (q3, q4)]
     steady = (None not in freq and abs(freq[1] - freq[0]) <= rtol * freq[1]

@@ -184,12 +184,15 @@ class Ends:
 
 @dataclass(frozen=True)
 class Prestress:
-    """Pre-stress by bringing the ends together: end_to_end = L_ee / L in (0, 1]."""
+    """Pre-stress by bringing the ends together, end_to_end = L_ee / L in (0, 1], and by
+    turning the right clamp about the chord by ``twist`` turns (an initially twisted rod)."""
 
     end_to_end: float = 1.0
+    twist: float = 0.0
 
     def __post_init__(self):
         _number("prestress.end_to_end", self.end_to_end, low=0.0, high=1.0, low_open=True)
+        _number("prestress.twist", self.twist, low=-50.0, high=50.0)
 
 
 @dataclass(frozen=True)
@@ -327,6 +330,11 @@ class Scene:
             raise SceneError("prestress.end_to_end",
                              f"< 1 needs both ends clamped or pinned, got ends "
                              f"{self.ends.left}-{self.ends.right}")
+        if self.prestress.twist != 0.0 and (self.ends.left, self.ends.right) != ("clamped",
+                                                                                 "clamped"):
+            raise SceneError("prestress.twist", f"turns the right clamp: it needs both ends "
+                                                f"clamped, got {self.ends.left}-"
+                                                f"{self.ends.right}")
         if self.loads.tip_follower != 0.0 and self.ends.right != "free":
             raise SceneError("loads.tip_follower",
                              f"acts at a free right end, but ends.right = {self.ends.right!r}")

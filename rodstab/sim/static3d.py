@@ -1,0 +1,329 @@
+"""3D rest states on the simulator's own discrete equations.
+
+At rest v = w = 0, the kinematic equations (E3, E4 of `rodstab.sim.discrete`) hold trivially and
+what remains is the balance of forces and moments in the body frame, interval by interval:
+
+    f_s + k x f + F e3 = 0,     B k_s + k x B k - f x e3 = 0,
+
+6 N equations for the 6 (N + 1) nodal unknowns (f, k): the follower load is constant in the body
+frame, so the shape enters only through the right end.  The last six conditions are the right
+end's: its fixed force and curvature components (`rodstab.model.ENDS`) and, for a held end, the
+geometric closure of `rodstab.sim.closure` (the reconstructed end reaches its support; a clamp's
+frame is its own, turned by ``prestress.twist`` about the chord).  The left end is clamped.
+
+The planar rest state (`rodstab.sim.static.static_state`) is always a solution.  Where the
+planar state has a real out-of-plane eigenvalue in the right half-plane (the simulator's pencil,
+`rodstab.sim.linearize`), the rest state is the one the rod settles into when let go from the
+planar one along that mode (`spatial_rest_state`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..model import end
+from ..scene import Scene
+from .closure import SpatialClamp
+from .discrete import FULL
+from .integrator import operator_for
+from .kinematics import reconstruct
+from .static import static_state
+
+__all__ = ["SpatialRest", "spatial_rest_state", "out_of_plane_growth", "OUT_OF_PLANE"]
+
+#: out-of-plane unknowns (v2, w1, w3, f2, k1, k3)
+OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
+#: a rest state farther than this (relative to L) from every plane through the chord is
+#: non-planar
+PLANAR_TOL = 1e-8
+
+
+@dataclass(frozen=True)
+class SpatialRest:
+    """A rest state of the 3D discrete rod.
+
+    Attributes
+    ----------
+    s : ndarray, shape (N + 1,)
+    state : ndarray, shape (N + 1, 12)
+        Nodal [v, w, f, k] (body frame; v = w = 0).
+    positions : ndarray, shape (N + 1, 3)
+    frames : ndarray, shape (N + 1, 3, 3)
+    planar : bool
+        The state lies in one plane through the chord.
+    non_planarity : float
+        Largest distance (m) of a node from the principal plane through the chord.
+    plane_angle : float
+        Angle (degrees, in [0, 180)) of that plane about the chord, from the (e1, e3) plane:
+        90 for a rod that has turned its buckling plane.
+    growth : float
+        Largest real part (1/s) of the planar state's non-neutral out-of-plane eigenvalues (the
+        reason a non-planar state was sought when positive).
+    iterations : int
+    residual : float
+        Largest scaled residual at the solution.
+    runtime_s : float
+    settings : dict
+    """
+
+    s: np.ndarray
+    state: np.ndarray
+    positions: np.ndarray
+    frames: np.ndarray
+    planar: bool
+    non_planarity: float
+    plane_angle: float
+    growth: float
+    iterations: int
+    residual: float
+    runtime_s: float
+    settings: dict = field(default_factory=dict)
+
+    def state_vector(self) -> np.ndarray:
+        """Nodal state (N + 1, 12) to start a time run or linearise about."""
+        return self.state.copy()
+
+
+def out_of_plane_growth(scene: Scene, state: np.ndarray) -> tuple[float, np.ndarray]:
+    """Largest real out-of-plane eigenvalue (1/s) of a planar rest state (its discrete pencil;
+    the neutral turn about the chord left out) and the nodal out-of-plane components (N + 1, 6)
+    of its mode: a positive one is a static instability, from which a non-planar rest state
+    branches.  -inf when the pencil has no real eigenvalue."""
+    growth, mode, _ = _out_of_plane_modes(scene, state)
+    return growth, mode
+
+
+def turns_freely(scene: Scene) -> bool:
+    """Whether the rod's rest states can turn about the chord at no cost: an isotropic section,
+    the left end clamped on the chord and the right one held by a clamp (on the chord) or a
+    ball joint.  A hinge holds the turn."""
+    rod, right = scene.rod, end(scene.ends.right)
+    return (abs(rod.EI1 - rod.EI2) <= 1e-12 * rod.EI2 and right.held
+            and right.orientation in ("all", "none"))
+
+
+def _out_of_plane_modes(scene: Scene, state: np.ndarray):
+    """(growth, its mode, the neutral mode or None) of `out_of_plane_growth`."""
+    from .linearize import discrete_modes
+    from ..model import time_scale
+    lam, vecs = discrete_modes(scene, state, OUT_OF_PLANE)
+    tiny = 1e-8 / time_scale(scene)
+    zero = np.zeros(lam.size, bool)
+    neutral = None
+    if turns_freely(scene) and lam.size:
+        # the neutral turn: the eigenvalue nearest zero (zero to rounding)
+        k0 = int(np.argmin(np.abs(lam)))
+        zero[k0] = True
+        neutral = np.real(vecs[k0])
+    real = (np.abs(lam.imag) <= np.maximum(tiny, 1e-12 * np.abs(lam))) & ~zero
+    if not np.any(real):
+        return -np.inf, np.zeros((state.shape[0], 6)), neutral
+    k = np.flatnonzero(real)[np.argmax(lam.real[real])]
+    return float(lam.real[k]), np.real(vecs[k]), neutral
+
+
+def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: float = 0.5,
+                       planar=None) -> SpatialRest:
+    """The rest state of a scene in 3D: the planar one where it is stable out of its plane,
+    else the non-planar one that branches from it.
+
+    Where the planar state has a growing real out-of-plane mode (a static instability), the
+    rod is let go from it along that mode: an overdamped copy (no mass, Stokes drag: the rest
+    states do not depend on either) is run until its shape stops changing, and Newton on the
+    static equations polishes the state it reached.  The state found is thus one the rod
+    settles into, stable to small disturbances at least in the overdamped dynamics.
+
+    Parameters
+    ----------
+    scene : Scene
+        Left end clamped.
+    nodes : int, optional
+        Grid points (default ``scene.numerics.nodes``).
+    planar : StaticState, optional
+        The planar rest state, if already computed on this grid.
+
+    Returns
+    -------
+    SpatialRest
+
+    Raises
+    ------
+    ConvergenceError
+        When Newton fails on the relaxed state, or the rod returns to the planar state it left
+        (iteration, residual), the planar state kept in ``partial``.
+    """
+    t0 = time.perf_counter()
+    if scene.ends.left != "clamped":
+        raise SceneError("ends.left", f"= {scene.ends.left!r}: 3D rest states need a clamped "
+                                      "left end")
+    nodes = nodes or scene.numerics.grid_nodes
+    base = planar if planar is not None else static_state(scene, nodes, space_weight=space_weight)
+    problem = _Statics(scene, nodes, space_weight)
+    y0 = base.state_vector()
+    twist = float(scene.prestress.twist)
+    if twist != 0.0:
+        # an initially twisted rod: the planar state is not a solution; continue in the twist
+        y, its = problem.march_twist(y0, twist)
+        return problem.result(y, np.nan, its, t0)
+    growth, mode = out_of_plane_growth(scene, y0)
+    if growth <= 0.0:
+        return problem.result(y0, growth, 0, t0)
+    try:
+        y, its = problem.newton(_relaxed(scene, y0, mode, nodes, space_weight))
+    except ConvergenceError as exc:
+        exc.partial = problem.result(y0, growth, 0, t0)
+        raise
+    out = problem.result(y, growth, its, t0)
+    if np.max(np.abs(y[:, 9:] - y0[:, 9:])) < 1e-9 / scene.rod.length:
+        raise ConvergenceError(f"3D statics: the planar state is unstable out of its plane "
+                               f"(growth {growth:.4g} 1/s) but the relaxed rod returned to it",
+                               time=None, iteration=its, residual=out.residual, partial=out)
+    return out
+
+
+def _relaxed(scene: Scene, y0: np.ndarray, mode: np.ndarray, nodes: int,
+             space_weight: float, *, chunks: int = 40) -> np.ndarray:
+    """The state an overdamped copy of the rod (no mass, Stokes drag: the same rest states)
+    reaches from the planar one pushed along its growing out-of-plane mode: time runs of 5
+    relaxation times each until the shape stops changing (to 1e-7 L per run) or ``chunks``
+    runs have passed."""
+    from ..model import time_scale
+    from .integrator import RecordSpec, simulate
+    damped = scene.with_values(**{"rod.mass_per_length": 0.0, "drag.law": "stokes",
+                                  "perturbation.amplitude": 0.0})
+    T = time_scale(damped)
+    kick = np.zeros_like(y0)
+    kick[:, OUT_OF_PLANE[3:]] = mode[:, 3:]          # f2, k1, k3 of the mode
+    k_max = max(float(np.max(np.abs(kick[:, 9:]))), 1e-300)
+    y = y0 + kick * (1e-2 / (k_max * scene.rod.length))
+    y[:, :6] = 0.0
+    previous = None
+    for _ in range(chunks):
+        tr = simulate(damped, t_end=5 * T, dt=T / 20, nodes=nodes, planar=False, initial=y,
+                      space_weight=space_weight,
+                      record=RecordSpec(every=10 ** 6, shear_midspan=False, closure=False,
+                                        shapes_at=(5 * T,)))
+        y = tr.state
+        shape = tr.records["shapes"][-1]
+        if previous is not None and np.max(np.abs(shape - previous)) < 1e-7 * scene.rod.length:
+            break
+        previous = shape
+    return y
+
+
+class _Statics:
+    """Residual and Jacobian of the discrete 3D statics (unknowns f, k at every node)."""
+
+    def __init__(self, scene: Scene, nodes: int, space_weight: float):
+        self.scene, self.nodes = scene, nodes
+        self.op = operator_for(scene, nodes, space_weight)
+        rod = scene.rod
+        L, EI = rod.length, rod.EI2
+        self.L = L
+        right = end(scene.ends.right)
+        self.fixed = [c for c in right.fixed if c >= 6]
+        self.values = np.zeros(len(self.fixed))
+        if right.kind == "free":
+            self.values[self.fixed.index(8)] = -scene.loads.tip_follower
+        self.clamp = (SpatialClamp(self.op.h, space_weight, right.orientation)
+                      if right.held else None)
+        self.target = np.array([0.0, 0.0, scene.prestress.end_to_end * L])
+        self.target_frame = np.eye(3)
+        self.follower = scene.loads.follower_density
+        # rest states of a rod that turns freely about its chord form one-parameter families:
+        # the Newton matrix is singular along them, and the minimum-norm step leaves the turn
+        # where it is
+        self.symmetric = turns_freely(scene)
+        # unknown scales: forces EI / L^2, curvatures 1 / L; rows: forces EI / L^3, moments
+        # EI / L^2, the fixed end components as their unknowns, positions L, angles 1
+        self.col = np.tile(np.r_[np.full(3, EI / L ** 2), np.full(3, 1 / L)], nodes)
+        geo = [] if self.clamp is None else [L] * 3 + [1.0] * (self.clamp.rows - 3)
+        fixed_scale = [EI / L ** 2 if c < 9 else 1 / L for c in self.fixed]
+        self.row = np.r_[np.tile(np.r_[np.full(3, EI / L ** 3), np.full(3, EI / L ** 2)],
+                                 nodes - 1), fixed_scale, geo]
+
+    def set_twist(self, turns: float) -> None:
+        a = 2 * np.pi * turns
+        c, s = np.cos(a), np.sin(a)
+        self.target_frame = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        if self.clamp is not None:
+            self.clamp.target_frame = self.target_frame
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        r = self.op.residual(np.zeros_like(y), y, self.follower)[:, :6].ravel()
+        parts = [r, y[-1, self.fixed] - self.values]
+        if self.clamp is not None:
+            parts.append(self.clamp.residual(y[:, 9:12], np.eye(3), np.zeros(3), self.target))
+        return np.concatenate(parts)
+
+    def jacobian(self, y: np.ndarray) -> np.ndarray:
+        n, N = self.nodes, self.nodes - 1
+        yb = self.op.averages(y)[0]
+        blocks = self.op.node_blocks(yb, 0.0, 1.0, FULL)[:, :6, :]      # (N, 6, 24)
+        cols = np.r_[6:12, 18:24]
+        J = np.zeros((self.row.size, 6 * n))
+        for i in range(N):    # N dense blocks (the statics is solved once, not per time step)
+            J[6 * i:6 * i + 6, 6 * i:6 * i + 12] = blocks[i][:, cols]
+        r0 = 6 * N
+        for j, c in enumerate(self.fixed):
+            J[r0 + j, 6 * N + (c - 6)] = 1.0
+        if self.clamp is not None:
+            G = self.clamp.jacobian(y[:, 9:12], np.eye(3), np.zeros(3))   # (rows, 3 n)
+            g0 = r0 + len(self.fixed)
+            for c in range(3):
+                J[g0:, 3 + c::6] = G[:, c::3]
+        return J
+
+    def newton(self, y: np.ndarray, *, tol: float = 1e-10,
+               max_iter: int = 40) -> tuple[np.ndarray, int]:
+        """Newton on (f, k) at the current parameters."""
+        y = y.copy()
+        y[:, :6] = 0.0
+        for it in range(1, max_iter + 1):
+            R = self.residual(y) / self.row
+            J = self.jacobian(y) / self.row[:, None] * self.col[None, :]
+            try:
+                step = -self._solve(J, R)
+            except np.linalg.LinAlgError:
+                raise ConvergenceError("3D statics: the Newton matrix is singular (a bifurcation "
+                                       "point or an indeterminate support)", time=None,
+                                       iteration=it, residual=float(np.max(np.abs(R)))) from None
+            y[:, 6:] += (step * self.col).reshape(-1, 6)
+            if np.max(np.abs(step)) < tol and np.max(np.abs(R)) < 1e-6:
+                return y, it
+        raise ConvergenceError("3D statics: Newton did not converge", time=None,
+                               iteration=max_iter,
+                               residual=float(np.max(np.abs(self.residual(y) / self.row))))
+
+    def _solve(self, A, b):
+        if self.symmetric:
+            return np.linalg.lstsq(A, b, rcond=1e-9)[0]
+        return np.linalg.solve(A, b)
+
+    def march_twist(self, y, turns, steps: int = 8):
+        """Continue a rest state from no twist to ``turns`` in equal steps."""
+        total = 0
+        for t in np.linspace(0.0, turns, steps + 1)[1:]:
+            self.set_twist(t)
+            y, its = self.newton(y)
+            total += its
+        return y, total
+
+    def result(self, y, growth, its, t0) -> SpatialRest:
+        kb = self.op.averages(y)[0][:, 9:]
+        frames, pos = reconstruct(kb, self.op.h, np.eye(3), np.zeros(3))
+        # distance from the principal plane through the chord of the nodes' cross-plane
+        # coordinates (the plane through the mid-span node fails for a shape that crosses it)
+        _, vecs = np.linalg.eigh(pos[:, :2].T @ pos[:, :2])
+        npl = float(np.max(np.abs(pos[:, :2] @ vecs[:, 0])))
+        angle = float(np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))) % 180.0
+        res = float(np.max(np.abs(self.residual(y) / self.row)))
+        return SpatialRest(s=self.op.s, state=y, positions=pos, frames=frames,
+                           planar=npl <= PLANAR_TOL * self.L, non_planarity=npl,
+                           plane_angle=angle,
+                           growth=float(growth), iterations=int(its), residual=res,
+                           runtime_s=time.perf_counter() - t0,
+                           settings={"nodes": self.nodes})
