@@ -69,7 +69,24 @@ class RestState:
         Arc length (m), shape (m), tangent angle and tension f3 (N) on the finer resolution's
         points (equally spaced).
     planar : bool
-        The rest state lies in the (e1, e3) plane (every rest state rodstab computes today).
+        The rest state lies in one plane through the chord.  False for a twisted rod, or where
+        the planar state is unstable out of its plane and the rod rests in 3D instead
+        (`rodstab.sim.static3d`); then the numbers are those of that 3D state, on the simulator
+        grid.
+    state : str
+        ``planar`` (the planar state, in the (e1, e3) plane), ``turned`` (planar, in another
+        plane through the chord: ``plane_angle``) or ``non-planar``.
+    plane_angle : float
+        Degrees about the chord from the (e1, e3) plane of the state's principal plane.
+    non_planarity : float
+        m, largest distance of the rod from that plane.
+    out_of_plane_growth : float or None
+        1/s, the planar state's largest real out-of-plane eigenvalue where it was checked.
+    positions : ndarray or None
+        m, (n, 3) centreline of a 3D state.
+    note : str
+        Why the planar state is reported although it is unstable out of its plane (the rod
+        has no rest state: it drifts), else empty.
     runtime_s : float
     """
 
@@ -86,6 +103,12 @@ class RestState:
     theta: np.ndarray = field(repr=False)
     f3: np.ndarray = field(repr=False)
     planar: bool = True
+    state: str = "planar"
+    plane_angle: float = 0.0
+    non_planarity: float = 0.0
+    out_of_plane_growth: float | None = None
+    positions: np.ndarray | None = field(default=None, repr=False)
+    note: str = ""
     runtime_s: float = 0.0
 
     @property
@@ -99,6 +122,10 @@ class RestState:
         return {"compression": self.compression, "max_deflection": self.max_deflection,
                 "error_estimate": self.error_estimate, "deflection_error": self.deflection_error,
                 "rtol": self.rtol, "converged": self.converged, "planar": self.planar,
+                "state": self.state, "plane_angle": self.plane_angle,
+                "non_planarity": self.non_planarity,
+                "out_of_plane_growth": self.out_of_plane_growth,
+                **({"note": self.note} if self.note else {}),
                 "method": self.method, "resolution": list(self.resolution),
                 "runtime_s": self.runtime_s}
 
@@ -129,11 +156,89 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     t0 = time.perf_counter()
     rtol = (scene.numerics.rtol or STATIC_RTOL) if rtol is None else rtol
     check_determinate_rest(scene)
-    if scene.numerics.nodes is not None:
-        out = _grid_rest(scene, scene.numerics.nodes, rtol)
+    if scene.prestress.twist == 0.0:
+        growth = _planar_out_of_plane_growth(scene)
+        if growth is None or growth <= 0.0:
+            if scene.numerics.nodes is not None:
+                out = _grid_rest(scene, scene.numerics.nodes, rtol)
+            else:
+                out = _chebyshev_rest(scene, rtol)
+            return dataclasses.replace(out, out_of_plane_growth=growth,
+                                       runtime_s=time.perf_counter() - t0)
     else:
-        out = _chebyshev_rest(scene, rtol)
+        growth = None
+    from .sim.static3d import NoRestState
+    try:
+        out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, growth)
+    except NoRestState as exc:
+        # the planar equilibrium, with the statement that the rod does not rest there
+        out = (_grid_rest(scene, scene.numerics.nodes, rtol) if scene.numerics.nodes is not None
+               else _chebyshev_rest(scene, rtol))
+        out = dataclasses.replace(out, out_of_plane_growth=growth,
+                                  note=str(exc).split(" (Newton")[0])
     return dataclasses.replace(out, runtime_s=time.perf_counter() - t0)
+
+
+#: first grid of the 3D rest state when the scene gives no ``numerics.nodes``
+SPATIAL_NODES = 64
+#: finest grid of its Richardson ladder (beyond it only to make the third level)
+SPATIAL_MAX_NODES = 257
+#: grid on which the planar state's out-of-plane stability is checked
+CHECK_NODES = 65
+
+
+def _planar_out_of_plane_growth(scene: Scene) -> float | None:
+    """The planar state's largest real out-of-plane eigenvalue (1/s) on the simulator grid,
+    where a 3D rest state can replace it (left end clamped, right end held); else None."""
+    from .model import end
+    from .sim import static_state
+    from .sim.static3d import out_of_plane_growth
+    if scene.ends.left != "clamped" or not end(scene.ends.right).held:
+        return None
+    return out_of_plane_growth(scene, static_state(scene, CHECK_NODES).state_vector())[0]
+
+
+def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth) -> RestState:
+    """The 3D rest state on the simulator grid (box scheme, O(h^2)), Richardson-extrapolated.
+
+    Found on ``nodes`` + 1 points, then refined by Newton (from the interpolated state) on grids
+    doubled until two successive extrapolations, (4 f(2n) - f(n)) / 3, agree to ``rtol`` or
+    `SPATIAL_MAX_NODES` is reached; the value is the last extrapolation and its error estimate
+    the difference from the one before.  The shape is the finest grid's."""
+    from .sim.static3d import refine, spatial_rest_state
+
+    def numbers(st):
+        comp = abs(float(st.state[0, 8]))          # the left clamp's frame is e1, e2, e3
+        return np.array([comp, float(np.max(np.hypot(st.positions[:, 0], st.positions[:, 1])))])
+
+    states = [spatial_rest_state(scene, nodes + 1)]
+    values = [numbers(states[0])]
+    extrapolated = []
+    while True:
+        n = 2 * (states[-1].s.size - 1) + 1
+        if n > SPATIAL_MAX_NODES and len(extrapolated) >= 2:
+            break
+        states.append(refine(scene, states[-1], n))
+        values.append(numbers(states[-1]))
+        extrapolated.append((4 * values[-1] - values[-2]) / 3)
+        if len(extrapolated) >= 2:
+            err = np.abs(extrapolated[-1] - extrapolated[-2])
+            if err[0] <= rtol * extrapolated[-1][0]:
+                break
+    fine = states[-1]
+    planar = fine.planar
+    angle = fine.plane_angle
+    kind = "non-planar" if not planar else ("planar" if min(angle, 180 - angle) < 1e-6
+                                            else "turned")
+    pos = fine.positions
+    theta = np.arctan2(np.hypot(fine.frames[:, 0, 2], fine.frames[:, 1, 2]), fine.frames[:, 2, 2])
+    return RestState(compression=float(extrapolated[-1][0]),
+                     max_deflection=float(extrapolated[-1][1]), error_estimate=float(err[0]),
+                     deflection_error=float(err[1]), rtol=rtol, method="grid",
+                     resolution=tuple(st.s.size for st in states), s=fine.s, x=pos[:, 0],
+                     z=pos[:, 2], theta=theta, f3=fine.state[:, 8], planar=planar, state=kind,
+                     plane_angle=angle, non_planarity=fine.non_planarity,
+                     out_of_plane_growth=growth, positions=pos)
 
 
 def _grid_rest(scene: Scene, nodes: int, rtol: float) -> RestState:

@@ -91,6 +91,12 @@ def _elastica(end_to_end: float, scene: Scene):
     return float(ref["compression"]) * scene.rod.EI2 / scene.rod.length ** 2, "mpmath elastica"
 
 
+def _spatial_ladder(scene: Scene):
+    from .accuracy import STATIC_RTOL, _spatial_rest
+    rs = _spatial_rest(scene, 48, STATIC_RTOL, None)
+    return rs.compression, "3D statics, Richardson over 49-193 points"
+
+
 def _frequency(scene: Scene):
     from .accuracy import checked_simulate
     from .sim import RecordSpec
@@ -157,10 +163,14 @@ def cases() -> list[Case]:
     mor = _paper(0.9, 1.0, "morrison")
     out.append(Case("paper's rod, L_ee/L = 0.9, Morrison", "critical", lambda: _critical(mor),
                     lambda: _refined_critical(mor), quick=False))
-    for e in (0.3, 0.5, 0.8, 0.95):
+    for e in (0.5, 0.8, 0.95):
         sc = _paper(e)
         out.append(Case(f"paper's rod, L_ee/L = {e}, unloaded", "static",
                         lambda sc=sc: _static(sc), lambda sc=sc, e=e: _elastica(e, sc)))
+    # below the out-of-plane limit the rod rests in 3D: another ladder of grids
+    sc = _paper(0.3)
+    out.append(Case("paper's rod, L_ee/L = 0.3, unloaded (3D rest state)", "static",
+                    lambda sc=sc: _static(sc), lambda sc=sc: _spatial_ladder(sc)))
     for nodes in (32, 64, 128):
         sc = _paper(0.8).with_values(**{"numerics.nodes": nodes})
         out.append(Case(f"paper's rod, L_ee/L = 0.8, grid {nodes} nodes", "static",

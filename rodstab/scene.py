@@ -456,6 +456,14 @@ def require_determinate(scene: Scene, consequence: str) -> None:
                          f"{consequence}; use end_to_end < 1 (pre-buckled) or free one end")
 
 
+def require_untwisted(scene: Scene, what: str) -> None:
+    """Refuse ``prestress.twist`` where only the 3D statics (`rodstab.sim.static3d`) support it:
+    the planar rest state these solvers start from is not the twisted rod's."""
+    if scene.prestress.twist != 0.0:
+        raise SceneError("prestress.twist", f"= {scene.prestress.twist:g}: {what} does not "
+                                            "support a twisted rod yet (rodstab static does)")
+
+
 def with_numerics(scene: Scene, **overrides: Any) -> Scene:
     """A copy of ``scene`` whose numerics take the given non-None overrides (CLI options)."""
     given = {k: v for k, v in overrides.items() if v is not None}

@@ -34,15 +34,31 @@ def elastica_compression(end_to_end, scene):
     return float(ref["compression"]) * scene.rod.EI2 / scene.rod.length ** 2
 
 
-@pytest.mark.parametrize("e", [0.3, 0.5, 0.8, 0.95])
+@pytest.mark.parametrize("e", [0.5, 0.8, 0.95])
 def test_default_rest_state_meets_its_tolerance_against_mpmath(e):
     sc = paper_rod(e)
     rs = rest_state(sc)
     exact = elastica_compression(e, sc)
     actual = abs(rs.compression - exact)
-    assert rs.method == "chebyshev" and rs.converged
+    assert rs.method == "chebyshev" and rs.converged and rs.state == "planar"
     assert actual <= rs.error_estimate                 # the estimate bounds the error
     assert actual <= 1e-6 * exact                      # and the default tolerance is met
+
+
+def test_default_rest_state_below_the_out_of_plane_limit_is_3d_and_converged():
+    """At L_ee/L = 0.3 (below 0.4104 for GJ/EI = 0.8) the planar elastica is unstable out of
+    its plane and the rod rests twisted: `static` reports that 3D state, Richardson-converged
+    on grids of 65 ... 513 points.  Reference: the same extrapolation on another ladder of grids
+    (49 ... 385 points), which must agree within the two error estimates."""
+    from rodstab.accuracy import _spatial_rest
+    sc = paper_rod(0.3)
+    rs = rest_state(sc)
+    assert rs.state == "non-planar" and not rs.planar and rs.converged
+    assert rs.out_of_plane_growth > 0
+    other = _spatial_rest(sc, 48, rs.rtol, None)
+    assert abs(rs.compression - other.compression) <= rs.error_estimate + other.error_estimate
+    # and it is not the planar elastica's compression
+    assert abs(rs.compression - elastica_compression(0.3, sc)) > 100 * rs.error_estimate
 
 
 @pytest.mark.parametrize("nodes", [32, 64])

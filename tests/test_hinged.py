@@ -61,15 +61,15 @@ def _discrete_divergence(e, nodes):
 def test_clamped_hinged_rod_diverges_out_of_its_plane_where_both_solvers_say():
     """At L_ee/L = 0.9 a hinge at s = L, unlike a ball joint, makes the planar rod diverge out of
     its plane before the in-plane fold (spectral: 7.3986 against the fold's 8.1350 N/m).  The
-    simulator's pencil at 65 and 129 nodes, Richardson-extrapolated (box scheme O(h^2)), meets
-    the spectral value to 1e-4."""
+    simulator's pencil at 65 and 129 nodes (7.41707, 7.40324), Richardson-extrapolated (box
+    scheme O(h^2)) to 7.398636, meets the spectral value to 7e-7 (asserted 1e-5)."""
     from rodstab.stability.outofplane import critical_load_3d
     cp = critical_load_3d(paper_scene(0.9, 0.0).with_values(**{"ends.right": "hinged"}), N=40)
     assert cp.family == "out-of-plane" and cp.kind == "divergence"
     assert cp.other["family"] == "in-plane" and cp.other["value"] > cp.value
     coarse, fine = _discrete_divergence(0.9, 65), _discrete_divergence(0.9, 129)
     extrapolated = fine + (fine - coarse) / 3
-    assert extrapolated == pytest.approx(cp.value, rel=1e-4)
+    assert extrapolated == pytest.approx(cp.value, rel=1e-5)
     # the ball joint has no such crossing there: its planar branch folds first
     pinned = critical_load_3d(paper_scene(0.9, 0.0).with_values(**{"ends.right": "pinned"}),
                               N=40)

@@ -44,15 +44,17 @@ def _stable(scene, state):
 
 def test_unloaded_clamped_rod_below_the_out_of_plane_limit_rests_twisted_out_of_its_plane():
     """GJ/EI = 0.8: the planar buckled rod is stable in 3D only above L_ee/L = 0.410 (spectral,
-    last round's value 0.41005); the pencil's limit at 33 and 65 nodes, Richardson-extrapolated,
-    meets it to 2e-4.  Just below, the non-planar rest state grows as the square root of the
-    distance (a supercritical pitchfork: non-planarity^2 doubles with the distance, to 5 %) and
-    is stable (every non-neutral eigenvalue of its full 3D pencil in the left half-plane)."""
+    0.4103912 at Chebyshev N = 40); the pencil's limit at 33 and 65 nodes (0.4100353,
+    0.4103050), Richardson-extrapolated to 0.4103949, meets it to 4e-6 (asserted 2e-5).  Just
+    below, the non-planar rest state grows as the square root of the distance (a supercritical
+    pitchfork: non-planarity^2 at twice the distance is 1.984 times as large, asserted to 5 %)
+    and is stable (every resolved non-neutral eigenvalue of its full 3D pencil in the left
+    half-plane)."""
     from rodstab.stability.outofplane import load_free_stability
     e_33, e_65 = _limit(33), _limit(65)
     extrapolated = e_65 + (e_65 - e_33) / 3
     spectral = float(load_free_stability(paper_scene(0.5, 0.0), ratios=(0.8,)).end_to_end_critical[0])
-    assert extrapolated == pytest.approx(spectral, abs=2e-4)
+    assert extrapolated == pytest.approx(spectral, abs=2e-5)
     sizes = []
     for d in (0.004, 0.008):
         sc = paper_scene(e_33 - d, 0.0)

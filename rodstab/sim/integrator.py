@@ -24,7 +24,7 @@ from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..galpha import GeneralizedAlpha
 from ..model import end, out_of_plane_kinds, time_scale
-from ..scene import Scene
+from ..scene import Scene, require_untwisted
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
 from .closure import PlanarClamp, SpatialClamp
@@ -554,6 +554,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         planar = scene.is_planar
     if contact not in ("stop", "ignore"):
         raise SceneError("contact", f"must be stop or ignore, got {contact!r}")
+    require_untwisted(scene, "simulate")
     if scene.rod.mass_per_length == 0 and scene.drag.law == "none":
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
     t_wall = time.perf_counter()

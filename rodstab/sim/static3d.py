@@ -32,13 +32,19 @@ from .integrator import operator_for
 from .kinematics import reconstruct
 from .static import static_state
 
-__all__ = ["SpatialRest", "spatial_rest_state", "out_of_plane_growth", "OUT_OF_PLANE"]
+__all__ = ["SpatialRest", "NoRestState", "spatial_rest_state", "refine", "out_of_plane_growth",
+           "turns_freely", "OUT_OF_PLANE"]
 
 #: out-of-plane unknowns (v2, w1, w3, f2, k1, k3)
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
 #: a rest state farther than this (relative to L) from every plane through the chord is
 #: non-planar
 PLANAR_TOL = 1e-8
+
+
+class NoRestState(ConvergenceError):
+    """The planar state is unstable out of its plane and the rod does not come to rest (it
+    drifts: turns steadily about its chord)."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +124,12 @@ def _out_of_plane_modes(scene: Scene, state: np.ndarray):
         k0 = int(np.argmin(np.abs(lam)))
         zero[k0] = True
         neutral = np.real(vecs[k0])
-    real = (np.abs(lam.imag) <= np.maximum(tiny, 1e-12 * np.abs(lam))) & ~zero
+    # modes the grid resolves: slower than the bending mode of N / 4 half-waves (the pencil's
+    # grid modes and its infinite eigenvalues, which can come out real, lie above)
+    quarter = np.pi * (state.shape[0] - 1) / 4
+    band = (quarter ** 2 if scene.rod.mass_per_length > 0 else quarter ** 4) / time_scale(scene)
+    real = ((np.abs(lam.imag) <= np.maximum(tiny, 1e-12 * np.abs(lam))) & ~zero
+            & (np.abs(lam) < band))
     if not np.any(real):
         return -np.inf, np.zeros((state.shape[0], 6)), neutral
     k = np.flatnonzero(real)[np.argmax(lam.real[real])]
@@ -177,7 +188,12 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
         exc.partial = problem.result(y0, growth, 0, t0)
         raise
     out = problem.result(y, growth, its, t0)
-    if np.max(np.abs(y[:, 9:] - y0[:, 9:])) < 1e-9 / scene.rod.length:
+    if out.planar and turns_freely(scene):
+        raise NoRestState(f"the planar state is unstable out of its plane (growth {growth:.4g} "
+                          f"1/s) and the rod, free to turn about its chord, came back to a turned "
+                          f"copy of it: no rest state", time=None, iteration=its,
+                          residual=out.residual, partial=out)
+    if out.planar and min(out.plane_angle, 180.0 - out.plane_angle) < 1e-3:
         raise ConvergenceError(f"3D statics: the planar state is unstable out of its plane "
                                f"(growth {growth:.4g} 1/s) but the relaxed rod returned to it",
                                time=None, iteration=its, residual=out.residual, partial=out)
@@ -185,33 +201,73 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
 
 
 def _relaxed(scene: Scene, y0: np.ndarray, mode: np.ndarray, nodes: int,
-             space_weight: float, *, chunks: int = 40) -> np.ndarray:
+             space_weight: float, *, chunks: int = 60) -> np.ndarray:
     """The state an overdamped copy of the rod (no mass, Stokes drag: the same rest states)
-    reaches from the planar one pushed along its growing out-of-plane mode: time runs of 5
-    relaxation times each until the shape stops changing (to 1e-7 L per run) or ``chunks``
-    runs have passed."""
-    from ..model import time_scale
+    reaches from the planar one pushed along its growing out-of-plane mode: runs of 100 steps
+    of a fifth of the growth time (an implicit step much longer than it would damp the very
+    instability) until the shape stops changing (1e-7 L per run), at most ``chunks`` runs."""
     from .integrator import RecordSpec, simulate
     damped = scene.with_values(**{"rod.mass_per_length": 0.0, "drag.law": "stokes",
                                   "perturbation.amplitude": 0.0})
-    T = time_scale(damped)
+    growth, damped_mode = out_of_plane_growth(damped, y0)
     kick = np.zeros_like(y0)
-    kick[:, OUT_OF_PLANE[3:]] = mode[:, 3:]          # f2, k1, k3 of the mode
+    kick[:, OUT_OF_PLANE[3:]] = damped_mode[:, 3:]          # f2, k1, k3 of the mode
     k_max = max(float(np.max(np.abs(kick[:, 9:]))), 1e-300)
     y = y0 + kick * (1e-2 / (k_max * scene.rod.length))
     y[:, :6] = 0.0
-    previous = None
+    dt = 0.2 / max(growth, 1e-12)
+    previous, turning = None, 0
+    L = scene.rod.length
     for _ in range(chunks):
-        tr = simulate(damped, t_end=5 * T, dt=T / 20, nodes=nodes, planar=False, initial=y,
+        tr = simulate(damped, t_end=100 * dt, dt=dt, nodes=nodes, planar=False, initial=y,
                       space_weight=space_weight,
                       record=RecordSpec(every=10 ** 6, shear_midspan=False, closure=False,
-                                        shapes_at=(5 * T,)))
+                                        shapes_at=(100 * dt,)))
         y = tr.state
         shape = tr.records["shapes"][-1]
-        if previous is not None and np.max(np.abs(shape - previous)) < 1e-7 * scene.rod.length:
-            break
+        if previous is not None:
+            if np.max(np.abs(shape - previous)) < 1e-7 * L:
+                break
+            # the same shape turned about the chord: a steady rotation (a whirl), not rest
+            same = np.max(np.abs(_invariants(shape) - _invariants(previous))) < 1e-6 * L
+            turning = turning + 1 if same else 0
+            if turning >= 2:
+                raise NoRestState(f"the planar state is unstable out of its plane (growth "
+                                  f"{growth:.4g} 1/s overdamped) and the rod turns steadily "
+                                  f"about its chord instead: no rest state", time=None,
+                                  iteration=0, residual=0.0)
         previous = shape
     return y
+
+
+def _invariants(positions: np.ndarray) -> np.ndarray:
+    """Each node's distance from the chord and height along it (unchanged by a turn about
+    the chord)."""
+    return np.stack([np.hypot(positions[:, 0], positions[:, 1]), positions[:, 2]])
+
+
+def _plane(positions: np.ndarray) -> tuple[float, float]:
+    """(largest distance from, angle in degrees about the chord of) the principal plane through
+    the chord of a centreline (n, 3)."""
+    _, vecs = np.linalg.eigh(positions[:, :2].T @ positions[:, :2])
+    npl = float(np.max(np.abs(positions[:, :2] @ vecs[:, 0])))
+    return npl, float(np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))) % 180.0
+
+
+def refine(scene: Scene, rest: SpatialRest, nodes: int, *,
+           space_weight: float = 0.5) -> SpatialRest:
+    """The same rest state on another grid: the forces and curvatures interpolated onto it,
+    then Newton."""
+    t0 = time.perf_counter()
+    problem = _Statics(scene, nodes, space_weight)
+    if scene.prestress.twist:
+        problem.set_twist(scene.prestress.twist)
+    s = np.linspace(0.0, scene.rod.length, nodes)
+    y = np.zeros((nodes, 12))
+    for c in range(6, 12):
+        y[:, c] = np.interp(s, rest.s, rest.state[:, c])
+    y, its = problem.newton(y)
+    return problem.result(y, rest.growth, its, t0)
 
 
 class _Statics:
@@ -291,17 +347,29 @@ class _Statics:
                 raise ConvergenceError("3D statics: the Newton matrix is singular (a bifurcation "
                                        "point or an indeterminate support)", time=None,
                                        iteration=it, residual=float(np.max(np.abs(R)))) from None
-            y[:, 6:] += (step * self.col).reshape(-1, 6)
             if np.max(np.abs(step)) < tol and np.max(np.abs(R)) < 1e-6:
+                y[:, 6:] += (step * self.col).reshape(-1, 6)
                 return y, it
+            # damped: halve the step while it does not reduce the residual
+            norm = np.linalg.norm(R)
+            for _ in range(12):
+                trial = y.copy()
+                trial[:, 6:] += (step * self.col).reshape(-1, 6)
+                trial_norm = np.linalg.norm(self.residual(trial) / self.row)
+                if np.isfinite(trial_norm) and trial_norm < max(norm, 1e-8):
+                    break
+                step = 0.5 * step
+            y = trial
         raise ConvergenceError("3D statics: Newton did not converge", time=None,
                                iteration=max_iter,
                                residual=float(np.max(np.abs(self.residual(y) / self.row))))
 
     def _solve(self, A, b):
-        if self.symmetric:
-            return np.linalg.lstsq(A, b, rcond=1e-9)[0]
-        return np.linalg.solve(A, b)
+        if not self.symmetric:
+            return np.linalg.solve(A, b)
+        # singular along the turn about the chord: the minimum-norm step (an SVD; a bordered
+        # LU with a generic border diverged from interpolated starts)
+        return np.linalg.lstsq(A, b, rcond=1e-9)[0]
 
     def march_twist(self, y, turns, steps: int = 8):
         """Continue a rest state from no twist to ``turns`` in equal steps."""
@@ -317,9 +385,7 @@ class _Statics:
         frames, pos = reconstruct(kb, self.op.h, np.eye(3), np.zeros(3))
         # distance from the principal plane through the chord of the nodes' cross-plane
         # coordinates (the plane through the mid-span node fails for a shape that crosses it)
-        _, vecs = np.linalg.eigh(pos[:, :2].T @ pos[:, :2])
-        npl = float(np.max(np.abs(pos[:, :2] @ vecs[:, 0])))
-        angle = float(np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))) % 180.0
+        npl, angle = _plane(pos)
         res = float(np.max(np.abs(self.residual(y) / self.row)))
         return SpatialRest(s=self.op.s, state=y, positions=pos, frames=frames,
                            planar=npl <= PLANAR_TOL * self.L, non_planarity=npl,

@@ -34,7 +34,7 @@ import scipy.special as ssp
 from ..errors import ConvergenceError, SceneError
 from ..model import LOADS, in_plane_kinds
 from ..model import load_scale as model_load_scale
-from ..scene import Scene
+from ..scene import Scene, require_untwisted
 from . import cheb
 
 __all__ = ["BaseState", "Discretization", "equilibrium", "continuation", "solve_at",
@@ -597,6 +597,7 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     -------
     BaseState
     """
+    require_untwisted(scene, "the spectral stability analysis")
     N = scene.numerics.chebyshev_degree if N is None else N
     disc = Discretization(scene, N)
     pars = _params_of(scene)
