@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .scene import Scene
+from .scene import Scene, require_untwisted
 from .sim.static import check_determinate_rest
 
 __all__ = ["RestState", "rest_state", "STATIC_RTOL", "CheckedRun", "checked_simulate",
@@ -156,17 +156,15 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     t0 = time.perf_counter()
     rtol = (scene.numerics.rtol or STATIC_RTOL) if rtol is None else rtol
     check_determinate_rest(scene)
-    if scene.prestress.twist == 0.0:
-        growth = _planar_out_of_plane_growth(scene)
-        if growth is None or growth <= 0.0:
-            if scene.numerics.nodes is not None:
-                out = _grid_rest(scene, scene.numerics.nodes, rtol)
-            else:
-                out = _chebyshev_rest(scene, rtol)
-            return dataclasses.replace(out, out_of_plane_growth=growth,
-                                       runtime_s=time.perf_counter() - t0)
-    else:
-        growth = None
+    require_untwisted(scene, "static")
+    growth = _planar_out_of_plane_growth(scene)
+    if growth is None or growth <= 0.0:
+        if scene.numerics.nodes is not None:
+            out = _grid_rest(scene, scene.numerics.nodes, rtol)
+        else:
+            out = _chebyshev_rest(scene, rtol)
+        return dataclasses.replace(out, out_of_plane_growth=growth,
+                                   runtime_s=time.perf_counter() - t0)
     from .sim.static3d import NoRestState
     try:
         out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, growth)

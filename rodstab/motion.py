@@ -320,9 +320,8 @@ def _fit(tt: np.ndarray, x: np.ndarray, freqs) -> tuple[float, np.ndarray]:
 def _out_of_plane(t: np.ndarray, cross: np.ndarray) -> tuple[float, float]:
     """Largest distance (m) of the points from their principal plane through the axis, and its
     growth rate (1/s) between the window's halves."""
-    flat = cross.reshape(-1, 2)
-    _, vecs = np.linalg.eigh(flat.T @ flat)
-    minor = cross @ vecs[:, 0]                       # (n, m) distances from the plane
+    from .sim.kinematics import principal_plane
+    minor = cross @ principal_plane(cross)[0]        # (n, m) distances from the plane
     dist = np.max(np.abs(minor), axis=1)
     n = dist.size
     a, b = float(np.max(dist[: n // 2])), float(np.max(dist[n // 2:]))

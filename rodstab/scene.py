@@ -457,11 +457,11 @@ def require_determinate(scene: Scene, consequence: str) -> None:
 
 
 def require_untwisted(scene: Scene, what: str) -> None:
-    """Refuse ``prestress.twist`` where only the 3D statics (`rodstab.sim.static3d`) support it:
-    the planar rest state these solvers start from is not the twisted rod's."""
+    """Refuse ``prestress.twist``: the twisted rod's rest state is not the planar one every
+    solver starts from, and no solver computes it yet."""
     if scene.prestress.twist != 0.0:
         raise SceneError("prestress.twist", f"= {scene.prestress.twist:g}: {what} does not "
-                                            "support a twisted rod yet (rodstab static does)")
+                                            "support a twisted rod yet")
 
 
 def with_numerics(scene: Scene, **overrides: Any) -> Scene:

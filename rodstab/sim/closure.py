@@ -96,18 +96,13 @@ class SpatialClamp:
     ----------
     h, a : float
         Interval length and weight.
-    orientation : {"all", "axis", "none"} or bool
-        What the end's frame keeps (`rodstab.model.EndCondition.orientation`); True is "all"
-        and False "none".
+    orientation : {"all", "axis", "none"}
+        What the end's frame keeps (`rodstab.model.EndCondition.orientation`).
     """
 
-    def __init__(self, h: float, a: float, orientation):
-        if isinstance(orientation, bool):
-            orientation = "all" if orientation else "none"
+    def __init__(self, h: float, a: float, orientation: str):
         self.h, self.a, self.orientation = h, a, orientation
         self.clamped = orientation == "all"
-        # the clamp's own frame (a turn about the chord for a twisted rod)
-        self.target_frame = np.eye(3)
         self.rows = 3 + {"all": 3, "axis": 2, "none": 0}[orientation]
 
     def _shape(self, kappa, frame0, r0):
@@ -118,7 +113,7 @@ class SpatialClamp:
         kb, frames, pos = self._shape(kappa, frame0, r0)
         out = [pos[-1] - target]
         if self.clamped:
-            out.append(_rotation_log(self.target_frame.T @ frames[-1]))
+            out.append(_rotation_log(frames[-1]))
         elif self.orientation == "axis":
             out.append(frames[-1][[0, 2], 1])
         return np.concatenate(out)
@@ -139,8 +134,8 @@ class SpatialClamp:
               - h * _skew_batch(tangent) @ turn_half)                     # (N, 3, 3)
         blocks = [dR]
         if self.clamped:
-            e = _rotation_log(self.target_frame.T @ frames[-1])
-            blocks.append((_left_jacobian_inverse(e) @ self.target_frame.T)[None] @ turn)
+            e = _rotation_log(frames[-1])
+            blocks.append(_left_jacobian_inverse(e)[None] @ turn)
         elif self.orientation == "axis":
             blocks.append(self._axis_rows(frames)[None] @ turn)
         D = np.concatenate(blocks, axis=1)                               # (N, rows, 3)
@@ -152,8 +147,7 @@ class SpatialClamp:
             return dk
         turn_rows = [-_skew_batch((pos[-1] - pos[0])[None])[0]]
         if self.clamped:
-            e = _rotation_log(self.target_frame.T @ frames[-1])
-            turn_rows.append(_left_jacobian_inverse(e) @ self.target_frame.T)
+            turn_rows.append(_left_jacobian_inverse(_rotation_log(frames[-1])))
         elif self.orientation == "axis":
             turn_rows.append(self._axis_rows(frames))
         return dk, np.concatenate(turn_rows, axis=0)

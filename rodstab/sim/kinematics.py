@@ -82,3 +82,24 @@ def reconstruct_planar(k2_bar: np.ndarray, h: float, theta0: float, r0: np.ndarr
     pos[1:, 0] = r0[0] + h * np.cumsum(np.sin(mean))
     pos[1:, 2] = r0[2] + h * np.cumsum(np.cos(mean))
     return theta, pos
+
+
+def principal_plane(cross: np.ndarray) -> tuple[np.ndarray, float]:
+    """The plane through the chord (the e3 axis) that best holds a set of points.
+
+    Parameters
+    ----------
+    cross : ndarray, shape (..., 2)
+        Cross-plane coordinates (R1, R2) of the points (m).
+
+    Returns
+    -------
+    normal : ndarray, shape (2,)
+        Unit normal of the plane in the (e1, e2) plane: the points' distances from it are
+        ``cross @ normal``.
+    angle : float
+        Degrees in [0, 180) about the chord from the (e1, e3) plane.
+    """
+    flat = np.asarray(cross, float).reshape(-1, 2)
+    _, vecs = np.linalg.eigh(flat.T @ flat)
+    return vecs[:, 0], float(np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))) % 180.0

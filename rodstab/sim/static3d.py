@@ -8,8 +8,8 @@ what remains is the balance of forces and moments in the body frame, interval by
 6 N equations for the 6 (N + 1) nodal unknowns (f, k): the follower load is constant in the body
 frame, so the shape enters only through the right end.  The last six conditions are the right
 end's: its fixed force and curvature components (`rodstab.model.ENDS`) and, for a held end, the
-geometric closure of `rodstab.sim.closure` (the reconstructed end reaches its support; a clamp's
-frame is its own, turned by ``prestress.twist`` about the chord).  The left end is clamped.
+geometric closure of `rodstab.sim.closure` (the reconstructed end reaches its support and, for a
+clamp, its frame).  The left end is clamped.
 
 The planar rest state (`rodstab.sim.static.static_state`) is always a solution.  Where the
 planar state has a real out-of-plane eigenvalue in the right half-plane (the simulator's pencil,
@@ -25,11 +25,11 @@ import numpy as np
 
 from ..errors import ConvergenceError, SceneError
 from ..model import end
-from ..scene import Scene
+from ..scene import Scene, require_untwisted
 from .closure import SpatialClamp
 from .discrete import FULL
 from .integrator import operator_for
-from .kinematics import reconstruct
+from .kinematics import principal_plane, reconstruct
 from .static import static_state
 
 __all__ = ["SpatialRest", "NoRestState", "spatial_rest_state", "refine", "out_of_plane_growth",
@@ -170,15 +170,11 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     if scene.ends.left != "clamped":
         raise SceneError("ends.left", f"= {scene.ends.left!r}: 3D rest states need a clamped "
                                       "left end")
+    require_untwisted(scene, "the 3D statics")
     nodes = nodes or scene.numerics.grid_nodes
     base = planar if planar is not None else static_state(scene, nodes, space_weight=space_weight)
     problem = _Statics(scene, nodes, space_weight)
     y0 = base.state_vector()
-    twist = float(scene.prestress.twist)
-    if twist != 0.0:
-        # an initially twisted rod: the planar state is not a solution; continue in the twist
-        y, its = problem.march_twist(y0, twist)
-        return problem.result(y, np.nan, its, t0)
     growth, mode = out_of_plane_growth(scene, y0)
     if growth <= 0.0:
         return problem.result(y0, growth, 0, t0)
@@ -249,9 +245,8 @@ def _invariants(positions: np.ndarray) -> np.ndarray:
 def _plane(positions: np.ndarray) -> tuple[float, float]:
     """(largest distance from, angle in degrees about the chord of) the principal plane through
     the chord of a centreline (n, 3)."""
-    _, vecs = np.linalg.eigh(positions[:, :2].T @ positions[:, :2])
-    npl = float(np.max(np.abs(positions[:, :2] @ vecs[:, 0])))
-    return npl, float(np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))) % 180.0
+    normal, angle = principal_plane(positions[:, :2])
+    return float(np.max(np.abs(positions[:, :2] @ normal))), angle
 
 
 def refine(scene: Scene, rest: SpatialRest, nodes: int, *,
@@ -260,8 +255,6 @@ def refine(scene: Scene, rest: SpatialRest, nodes: int, *,
     then Newton."""
     t0 = time.perf_counter()
     problem = _Statics(scene, nodes, space_weight)
-    if scene.prestress.twist:
-        problem.set_twist(scene.prestress.twist)
     s = np.linspace(0.0, scene.rod.length, nodes)
     y = np.zeros((nodes, 12))
     for c in range(6, 12):
@@ -287,7 +280,6 @@ class _Statics:
         self.clamp = (SpatialClamp(self.op.h, space_weight, right.orientation)
                       if right.held else None)
         self.target = np.array([0.0, 0.0, scene.prestress.end_to_end * L])
-        self.target_frame = np.eye(3)
         self.follower = scene.loads.follower_density
         # rest states of a rod that turns freely about its chord form one-parameter families:
         # the Newton matrix is singular along them, and the minimum-norm step leaves the turn
@@ -300,13 +292,6 @@ class _Statics:
         fixed_scale = [EI / L ** 2 if c < 9 else 1 / L for c in self.fixed]
         self.row = np.r_[np.tile(np.r_[np.full(3, EI / L ** 3), np.full(3, EI / L ** 2)],
                                  nodes - 1), fixed_scale, geo]
-
-    def set_twist(self, turns: float) -> None:
-        a = 2 * np.pi * turns
-        c, s = np.cos(a), np.sin(a)
-        self.target_frame = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        if self.clamp is not None:
-            self.clamp.target_frame = self.target_frame
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         r = self.op.residual(np.zeros_like(y), y, self.follower)[:, :6].ravel()
@@ -370,15 +355,6 @@ class _Statics:
         # singular along the turn about the chord: the minimum-norm step (an SVD; a bordered
         # LU with a generic border diverged from interpolated starts)
         return np.linalg.lstsq(A, b, rcond=1e-9)[0]
-
-    def march_twist(self, y, turns, steps: int = 8):
-        """Continue a rest state from no twist to ``turns`` in equal steps."""
-        total = 0
-        for t in np.linspace(0.0, turns, steps + 1)[1:]:
-            self.set_twist(t)
-            y, its = self.newton(y)
-            total += its
-        return y, total
 
     def result(self, y, growth, its, t0) -> SpatialRest:
         kb = self.op.averages(y)[0][:, 9:]
