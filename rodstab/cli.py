@@ -108,7 +108,25 @@ def cmd_critical(args) -> dict:
         d = critical_load_out_of_plane(scene, args.param).to_json()
     else:
         d = critical_load_3d(scene, args.param).to_json()
+        if d.get("stable_at_zero") is False and d.get("family") == "out-of-plane":
+            d = _non_planar_critical(scene, args.param, d)
     return json.loads(json.dumps(d, default=_plain))
+
+
+def _non_planar_critical(scene, param, planar: dict) -> dict:
+    """Where the planar state is unstable out of its plane without load, the rod rests in 3D:
+    the loss of stability of that state (`rodstab.sim.critical3d`), the planar analysis kept
+    under ``planar_state``; the planar result alone where that is not computed."""
+    from .errors import SceneError
+    from .model import end
+    from .sim.critical3d import spatial_critical_load
+    if scene.ends.left != "clamped" or not end(scene.ends.right).held:
+        return planar
+    try:
+        spatial = spatial_critical_load(scene, param or "follower_density").to_json()
+    except SceneError as exc:
+        return {**planar, "note": f"the rod rests out of its plane; {exc}"}
+    return {**spatial, "planar_state": planar}
 
 
 def _plain(value):

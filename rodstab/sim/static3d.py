@@ -102,6 +102,17 @@ def out_of_plane_growth(scene: Scene, state: np.ndarray) -> tuple[float, np.ndar
     return growth, mode
 
 
+def resolved_band(scene: Scene, nodes: int) -> float:
+    """Modulus (1/s) below which the pencil's eigenvalues belong to modes the grid resolves:
+    that of the bending mode of N / 4 half-waves.  Above it lie the box scheme's grid modes
+    (undamped torsion and axial waves whose real parts come out slightly positive about a 3D
+    state, growing with the grid) and the pencil's infinite eigenvalues, which can come out
+    real."""
+    from ..model import time_scale
+    quarter = np.pi * (nodes - 1) / 4
+    return (quarter ** 2 if scene.rod.mass_per_length > 0 else quarter ** 4) / time_scale(scene)
+
+
 def turns_freely(scene: Scene) -> bool:
     """Whether the rod's rest states can turn about the chord at no cost: an isotropic section,
     the left end clamped on the chord and the right one held by a clamp (on the chord) or a
@@ -124,12 +135,8 @@ def _out_of_plane_modes(scene: Scene, state: np.ndarray):
         k0 = int(np.argmin(np.abs(lam)))
         zero[k0] = True
         neutral = np.real(vecs[k0])
-    # modes the grid resolves: slower than the bending mode of N / 4 half-waves (the pencil's
-    # grid modes and its infinite eigenvalues, which can come out real, lie above)
-    quarter = np.pi * (state.shape[0] - 1) / 4
-    band = (quarter ** 2 if scene.rod.mass_per_length > 0 else quarter ** 4) / time_scale(scene)
     real = ((np.abs(lam.imag) <= np.maximum(tiny, 1e-12 * np.abs(lam))) & ~zero
-            & (np.abs(lam) < band))
+            & (np.abs(lam) < resolved_band(scene, state.shape[0])))
     if not np.any(real):
         return -np.inf, np.zeros((state.shape[0], 6)), neutral
     k = np.flatnonzero(real)[np.argmax(lam.real[real])]

@@ -1,0 +1,40 @@
+"""A follower load on the twisted rest state below the out-of-plane limit (`rodstab.sim.critical3d`).
+
+References: the planar rest state, on which an in-plane follower load has no moment about the
+chord (the Fredholm condition must vanish there to rounding), and 3D time runs from the twisted
+rest state, whose steady turn about the chord must grow in proportion to the load.
+"""
+import numpy as np
+import pytest
+
+from rodstab.motion import classify_motion
+from rodstab.sim import RecordSpec, simulate
+from rodstab.sim.critical3d import SOLVABILITY_TOL, drift_solvability, spatial_critical_load
+from rodstab.sim.static3d import spatial_rest_state
+from rodstab.studies.common import paper_scene
+
+
+def test_any_follower_load_turns_the_twisted_rod_and_none_turns_the_planar_one():
+    cp = spatial_critical_load(paper_scene(0.35, 1.0), "follower_density")
+    assert cp.kind == "drift" and cp.value == 0.0 and min(cp.solvability) > 1e3 * SOLVABILITY_TOL
+    planar = paper_scene(0.9, 0.0)
+    rest = spatial_rest_state(planar, 33)
+    assert rest.planar
+    assert drift_solvability(planar, rest, "follower_density") < 1e-3 * SOLVABILITY_TOL
+
+
+def test_the_twisted_rod_whirls_at_a_rate_proportional_to_the_load():
+    """3D runs from the unloaded twisted rest state at L_ee/L = 0.35 (33 nodes, dt = 0.01 s,
+    60 s): a rigid turn about the chord at 0.02231 Hz under 0.25 N/m and 0.08815 Hz under 1 N/m,
+    a ratio of 3.951 for loads 4 apart (the drift's rate is linear in the load at first)."""
+    rest = spatial_rest_state(paper_scene(0.35, 0.0), 33)
+    rates = []
+    for F in (0.25, 1.0):
+        sc = paper_scene(0.35, F)
+        L = sc.rod.length
+        tr = simulate(sc, t_end=60.0, dt=0.01, nodes=33, planar=False, initial=rest.state,
+                      record=RecordSpec(every=5, positions_at=(0.5 * L, 0.25 * L, 0.75 * L)))
+        m = classify_motion(tr.t, tr.records["positions"], L)
+        assert m.label == "whirling" and not m.planar
+        rates.append(abs(m.frequencies["rotation"]))
+    assert rates[1] / rates[0] == pytest.approx(4.0, rel=0.03)
