@@ -91,6 +91,20 @@ def drift_solvability(scene: Scene, rest: SpatialRest, param: str) -> float:
 def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> SpatialCritical:
     """First loss of stability of the scene's unloaded non-planar rest state under ``param``.
 
+    Parameters
+    ----------
+    scene : Scene
+        Left end clamped, right end clamped or pinned, isotropic section; its unloaded rest
+        state non-planar (below the load-free out-of-plane limit).
+    param : str
+        ``follower_density``.
+    grids : tuple of int
+        Grids (points) on which the Fredholm condition is evaluated.
+
+    Returns
+    -------
+    SpatialCritical
+
     Raises
     ------
     SceneError

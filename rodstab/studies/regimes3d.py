@@ -26,9 +26,9 @@ for a rotation.
 Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes3d.csv``, the
 map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
-20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections, clamped-pinned at 2 slacks) about
-2 min wall on 2 cores; full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8
-bisections, clamped-pinned at 5 slacks, 61-frame GIF): see the README.
+20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections, clamped-pinned at 0.9 with both pins)
+about 1.5 min wall on 2 cores; full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8
+bisections, clamped-pinned at 5 slacks with both pins, 61-frame GIF): see the README.
 """
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def numerics(quick: bool) -> dict:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
                 "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
-                "animation_every": 3, "pinned_end_to_end": (0.5, 0.9),
+                "animation_every": 3, "pinned_end_to_end": (0.9,),
                 "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
