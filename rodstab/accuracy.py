@@ -180,7 +180,7 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
 #: first grid of the 3D rest state when the scene gives no ``numerics.nodes``
 SPATIAL_NODES = 64
 #: finest grid of its Richardson ladder (beyond it only to make the third level)
-SPATIAL_MAX_NODES = 257
+SPATIAL_MAX_NODES = 513
 #: grid on which the planar state's out-of-plane stability is checked
 CHECK_NODES = 65
 

@@ -73,6 +73,9 @@ class SpatialRest:
         Largest scaled residual at the solution.
     runtime_s : float
     settings : dict
+    turn : ndarray or None
+        For a rod free to turn about its chord: that turn, the null vector of the scaled
+        static Jacobian, node by node (N + 1, 6) over (f, k).
     """
 
     s: np.ndarray
@@ -87,6 +90,7 @@ class SpatialRest:
     residual: float
     runtime_s: float
     settings: dict = field(default_factory=dict)
+    turn: np.ndarray | None = field(default=None, repr=False)
 
     def state_vector(self) -> np.ndarray:
         """Nodal state (N + 1, 12) to start a time run or linearise about."""
@@ -182,11 +186,11 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     base = planar if planar is not None else static_state(scene, nodes, space_weight=space_weight)
     problem = _Statics(scene, nodes, space_weight)
     y0 = base.state_vector()
-    growth, mode = out_of_plane_growth(scene, y0)
+    growth, _ = out_of_plane_growth(scene, y0)
     if growth <= 0.0:
         return problem.result(y0, growth, 0, t0)
     try:
-        y, its = problem.newton(_relaxed(scene, y0, mode, nodes, space_weight))
+        y, its = problem.newton(_relaxed(scene, y0, nodes, space_weight))
     except ConvergenceError as exc:
         exc.partial = problem.result(y0, growth, 0, t0)
         raise
@@ -203,8 +207,8 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     return out
 
 
-def _relaxed(scene: Scene, y0: np.ndarray, mode: np.ndarray, nodes: int,
-             space_weight: float, *, chunks: int = 60) -> np.ndarray:
+def _relaxed(scene: Scene, y0: np.ndarray, nodes: int, space_weight: float, *,
+             chunks: int = 60) -> np.ndarray:
     """The state an overdamped copy of the rod (no mass, Stokes drag: the same rest states)
     reaches from the planar one pushed along its growing out-of-plane mode: runs of 100 steps
     of a fifth of the growth time (an implicit step much longer than it would damp the very
@@ -266,6 +270,10 @@ def refine(scene: Scene, rest: SpatialRest, nodes: int, *,
     y = np.zeros((nodes, 12))
     for c in range(6, 12):
         y[:, c] = np.interp(s, rest.s, rest.state[:, c])
+    if rest.turn is not None:
+        # the coarse grid's turn about the chord, interpolated: the border of the Newton steps
+        turn = np.stack([np.interp(s, rest.s, rest.turn[:, c]) for c in range(6)], axis=1)
+        problem.turn = turn.ravel() / np.linalg.norm(turn)
     y, its = problem.newton(y)
     return problem.result(y, rest.growth, its, t0)
 
@@ -292,6 +300,7 @@ class _Statics:
         # the Newton matrix is singular along them, and the minimum-norm step leaves the turn
         # where it is
         self.symmetric = turns_freely(scene)
+        self.turn = None      # the turn about the chord, a unit vector over the scaled unknowns
         # unknown scales: forces EI / L^2, curvatures 1 / L; rows: forces EI / L^3, moments
         # EI / L^2, the fixed end components as their unknowns, positions L, angles 1
         self.col = np.tile(np.r_[np.full(3, EI / L ** 2), np.full(3, 1 / L)], nodes)
@@ -359,9 +368,19 @@ class _Statics:
     def _solve(self, A, b):
         if not self.symmetric:
             return np.linalg.solve(A, b)
-        # singular along the turn about the chord: the minimum-norm step (an SVD; a bordered
-        # LU with a generic border diverged from interpolated starts)
-        return np.linalg.lstsq(A, b, rcond=1e-9)[0]
+        # singular along the turn about the chord.  Without a known turn: the minimum-norm step
+        # by an SVD, which gives the turn (the last right singular vector).  With it: the
+        # bordered system [A n; n' 0], regular, one LU, the step orthogonal to the turn (a
+        # generic border instead of n diverged from interpolated starts)
+        if self.turn is None:
+            U, sv, Vt = np.linalg.svd(A)
+            self.turn = Vt[-1]
+            keep = sv > 1e-9 * sv[0]
+            return Vt[keep].T @ ((U[:, keep].T @ b) / sv[keep])
+        n = A.shape[1]
+        B = np.zeros((n + 1, n + 1))
+        B[:n, :n], B[:n, n], B[n, :n] = A, self.turn, self.turn
+        return np.linalg.solve(B, np.r_[b, 0.0])[:n]
 
     def result(self, y, growth, its, t0) -> SpatialRest:
         kb = self.op.averages(y)[0][:, 9:]
@@ -375,4 +394,5 @@ class _Statics:
                            plane_angle=angle,
                            growth=float(growth), iterations=int(its), residual=res,
                            runtime_s=time.perf_counter() - t0,
-                           settings={"nodes": self.nodes})
+                           settings={"nodes": self.nodes},
+                           turn=None if self.turn is None else self.turn.reshape(-1, 6))
