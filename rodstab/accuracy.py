@@ -69,10 +69,9 @@ class RestState:
         Arc length (m), shape (m), tangent angle and tension f3 (N) on the finer resolution's
         points (equally spaced).
     planar : bool
-        The rest state lies in one plane through the chord.  False for a twisted rod, or where
-        the planar state is unstable out of its plane and the rod rests in 3D instead
-        (`rodstab.sim.static3d`); then the numbers are those of that 3D state, on the simulator
-        grid.
+        The rest state lies in one plane through the chord.  Where the planar state is
+        unstable out of its plane the rod rests in 3D instead (`rodstab.sim.static3d`), and the
+        numbers are those of that state, on the simulator grid.
     state : str
         ``planar`` (the planar state, in the (e1, e3) plane), ``turned`` (planar, in another
         plane through the chord: ``plane_angle``) or ``non-planar``.
