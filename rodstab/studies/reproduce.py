@@ -12,10 +12,12 @@ from . import available
 
 
 def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
-              progress: bool = True) -> dict:
+              progress: bool = True, workers: int = 2) -> dict:
     """Run the studies (all, or ``only``) under ``out``; returns the `rodstab reproduce` JSON.
 
-    With ``progress`` one line per study goes to stderr when it starts and when it ends.
+    The studies are independent and write distinct files: ``workers`` of them run at once,
+    each in its own process (a study's own parallel parts then share the cores).  With
+    ``progress`` one line per study goes to stderr when it is queued and when it ends.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -27,30 +29,84 @@ def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
         if bad:
             raise SceneError("--only", f"unknown study {bad[0]!r}; available: {', '.join(mods)}")
         mods = {n: m for n, m in mods.items() if n in only}
-    results, outputs = {}, []
-    for i, (name, mod) in enumerate(mods.items(), 1):
-        t = time.perf_counter()
+    names = list(mods)
+    done = {}
+
+    def report(i, name, r):
         if progress:
-            print(f"rodstab reproduce: [{i}/{len(mods)}] {name} ...", file=sys.stderr, flush=True)
-        try:
-            r = mod.run(quick, out)
-        except Exception as exc:  # a failed study is reported, the others still run
-            r = {"name": name, "claims": [], "numbers": {}, "outputs": [],
-                 "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}
-        r.setdefault("runtime_s", time.perf_counter() - t)
-        if progress:
-            print(f"rodstab reproduce: [{i}/{len(mods)}] {name} "
+            print(f"rodstab reproduce: [{i}/{len(names)}] {name} "
                   f"{'FAILED' if r.get('error') else 'done'} in {r['runtime_s']:.0f} s "
                   f"(total {time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
-        r["claims"] = [_claim_dict(c) for c in r.get("claims", [])]
-        results[name] = r
-        outputs += r.get("outputs", [])
+
+    if workers > 1 and len(names) > 1:
+        # studies in parallel, two at a time (most of a study's time runs on one core); those
+        # that share cached runs go together, in one process, in the registry's order
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        tasks = _tasks(names)
+        with ProcessPoolExecutor(min(workers, len(tasks))) as pool:
+            futures = {}
+            for task in tasks:
+                if progress:
+                    print(f"rodstab reproduce: queued {' + '.join(task)}", file=sys.stderr,
+                          flush=True)
+                futures[pool.submit(_run_studies, task, quick, out)] = task
+            for fut in as_completed(futures):
+                for name, r in zip(futures[fut], fut.result()):
+                    done[name] = r
+                    report(names.index(name) + 1, name, r)
+    else:
+        for i, name in enumerate(names, 1):
+            if progress:
+                print(f"rodstab reproduce: [{i}/{len(names)}] {name} ...", file=sys.stderr,
+                      flush=True)
+            done[name] = _run_study(name, quick, out)
+            report(i, name, done[name])
+    results = {name: done[name] for name in names}          # the registry's order
+    outputs = [o for r in results.values() for o in r.get("outputs", [])]
     md = write_results_md(out / "results.md", results, quick, time.perf_counter() - t0)
     (out / "results.json").write_text(json.dumps(results, indent=1, default=_jsonable))
     outputs += [str(md), str(out / "results.json")]
     return {"studies": {n: {"runtime_s": r["runtime_s"], "claims": len(r["claims"]),
                             "error": r.get("error")} for n, r in results.items()},
             "runtime_s": time.perf_counter() - t0, "outputs": outputs, "quick": quick}
+
+
+#: studies that share `rodstab.studies.common.beating_runs` (a per-process cache of runs)
+SHARED_RUNS = ("shapes", "harmonics", "frequency")
+#: the order in which the parallel tasks are queued, longest first (a scheduling hint from the
+#: quick run's times: the shared group about 135 s, boundary and regimes3d about 95 s each)
+LONGEST_FIRST = ("frequency", "boundary", "regimes3d", "cycles", "workprecision")
+
+
+def _tasks(names: list[str]) -> list[list[str]]:
+    """The studies grouped into tasks (the shared-run group together), longest first."""
+    group = [n for n in names if n in SHARED_RUNS]
+    tasks = [[n] for n in names if n not in SHARED_RUNS]
+    if group:
+        tasks.append(group)
+
+    def rank(task):
+        hits = [LONGEST_FIRST.index(n) for n in task if n in LONGEST_FIRST]
+        return min(hits) if hits else len(LONGEST_FIRST)
+    return sorted(tasks, key=rank)
+
+
+def _run_studies(task: list[str], quick: bool, out: Path) -> list[dict]:
+    return [_run_study(name, quick, out) for name in task]
+
+
+def _run_study(name: str, quick: bool, out: Path) -> dict:
+    """One study's result, its claims as dicts (picklable across processes); a failure is
+    reported in it, not raised."""
+    t = time.perf_counter()
+    try:
+        r = available()[name].run(quick, out)
+    except Exception as exc:  # a failed study is reported, the others still run
+        r = {"name": name, "claims": [], "numbers": {}, "outputs": [],
+             "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}
+    r.setdefault("runtime_s", time.perf_counter() - t)
+    r["claims"] = [_claim_dict(c) for c in r.get("claims", [])]
+    return r
 
 
 def _claim_dict(c) -> dict:
