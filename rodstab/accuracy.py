@@ -156,7 +156,7 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     rtol = (scene.numerics.rtol or STATIC_RTOL) if rtol is None else rtol
     check_determinate_rest(scene)
     require_untwisted(scene, "static")
-    growth = _planar_out_of_plane_growth(scene)
+    growth, planar = _planar_out_of_plane_growth(scene)
     if growth is None or growth <= 0.0:
         if scene.numerics.nodes is not None:
             out = _grid_rest(scene, scene.numerics.nodes, rtol)
@@ -166,7 +166,8 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
                                    runtime_s=time.perf_counter() - t0)
     from .sim.static3d import NoRestState
     try:
-        out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, growth)
+        out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, growth,
+                            planar=planar)
     except NoRestState as exc:
         # the planar equilibrium, with the statement that the rod does not rest there
         out = (_grid_rest(scene, scene.numerics.nodes, rtol) if scene.numerics.nodes is not None
@@ -184,18 +185,20 @@ SPATIAL_MAX_NODES = 513
 CHECK_NODES = 65
 
 
-def _planar_out_of_plane_growth(scene: Scene) -> float | None:
-    """The planar state's largest real out-of-plane eigenvalue (1/s) on the simulator grid,
-    where a 3D rest state can replace it (left end clamped, right end held); else None."""
+def _planar_out_of_plane_growth(scene: Scene):
+    """(growth, state): the planar state's largest real out-of-plane eigenvalue (1/s) and that
+    state on `CHECK_NODES` points, where a 3D rest state can replace it (left end clamped,
+    right end held); else (None, None)."""
     from .model import end
     from .sim import static_state
     from .sim.static3d import out_of_plane_growth
     if scene.ends.left != "clamped" or not end(scene.ends.right).held:
-        return None
-    return out_of_plane_growth(scene, static_state(scene, CHECK_NODES).state_vector())[0]
+        return None, None
+    planar = static_state(scene, CHECK_NODES)
+    return out_of_plane_growth(scene, planar.state_vector())[0], planar
 
 
-def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth) -> RestState:
+def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) -> RestState:
     """The 3D rest state on the simulator grid (box scheme, O(h^2)), Richardson-extrapolated.
 
     Found on ``nodes`` + 1 points, then refined by Newton (from the interpolated state) on grids
@@ -208,7 +211,10 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth) -> RestState:
         comp = abs(float(st.state[0, 8]))          # the left clamp's frame is e1, e2, e3
         return np.array([comp, float(np.max(np.hypot(st.positions[:, 0], st.positions[:, 1])))])
 
-    states = [spatial_rest_state(scene, nodes + 1)]
+    # the planar state already solved on the first grid (by the stability check) is reused
+    reuse = planar is not None and planar.s.size == nodes + 1
+    states = [spatial_rest_state(scene, nodes + 1, planar=planar if reuse else None,
+                                 growth=growth if reuse else None)]
     values = [numbers(states[0])]
     extrapolated = []
     while True:

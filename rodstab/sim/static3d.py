@@ -148,7 +148,7 @@ def _out_of_plane_modes(scene: Scene, state: np.ndarray):
 
 
 def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: float = 0.5,
-                       planar=None) -> SpatialRest:
+                       planar=None, growth: float | None = None) -> SpatialRest:
     """The rest state of a scene in 3D: the planar one where it is stable out of its plane,
     else the non-planar one that branches from it.
 
@@ -166,6 +166,8 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
         Grid points (default ``scene.numerics.nodes``).
     planar : StaticState, optional
         The planar rest state, if already computed on this grid.
+    growth : float, optional
+        Its `out_of_plane_growth`, if already computed (with ``planar``).
 
     Returns
     -------
@@ -186,7 +188,8 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     base = planar if planar is not None else static_state(scene, nodes, space_weight=space_weight)
     problem = _Statics(scene, nodes, space_weight)
     y0 = base.state_vector()
-    growth, _ = out_of_plane_growth(scene, y0)
+    if growth is None or planar is None:
+        growth, _ = out_of_plane_growth(scene, y0)
     if growth <= 0.0:
         return problem.result(y0, growth, 0, t0)
     try:
