@@ -1,4 +1,6 @@
-"""Command line: ``rodstab COMMAND SCENE [options] [--json]`` (contract in shared/design.md).
+"""Command line: ``rodstab COMMAND SCENE [options] [--json]`` (contract in docs/commands.md).
+
+SCENE is a TOML file or the name of a shipped scene (``rodstab scenes`` lists them).
 
 Every command prints one JSON object on stdout with ``--json`` (a short text report otherwise).
 Bad input exits with status 2 and one line on stderr naming the key; a solver failure exits with
@@ -16,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ConvergenceError, RodstabError, SceneError
-from .scene import Scene, load_scene, with_numerics
+from . import __version__
+from .scene import Scene, load_scene, scene_summary, shipped_scenes, with_numerics
 
-DEFAULT_SCENE = Path(__file__).parent / "scenes" / "prestressed_stokes.toml"
+DEFAULT_SCENE = "prestressed_stokes"
 
 # Modules that add commands: each has ``register(subparsers, common)``, where ``common(parser)``
 # adds the SCENE argument and --json, and sets ``func`` on its parsers; ``func(args)`` returns
@@ -129,6 +132,11 @@ def _non_planar_critical(scene, param, planar: dict) -> dict:
     return {**spatial, "planar_state": planar}
 
 
+def cmd_scenes(args) -> dict:
+    """``rodstab scenes``: the shipped scenes, by name, with their descriptions."""
+    return {name: scene_summary(path) for name, path in shipped_scenes().items()}
+
+
 def _plain(value):
     """JSON form of numpy scalars and arrays."""
     if isinstance(value, np.ndarray):
@@ -138,11 +146,13 @@ def _plain(value):
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rodstab", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"rodstab {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp):
-        sp.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE),
-                        help="scene file (TOML); default: the pre-stressed rod with Stokes drag")
+        sp.add_argument("scene", nargs="?", default=DEFAULT_SCENE,
+                        help="scene file (TOML) or shipped scene name (`rodstab scenes`); "
+                             f"default: {DEFAULT_SCENE}, the pre-stressed rod with Stokes drag")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         return sp
 
@@ -164,7 +174,11 @@ def build_parser() -> argparse.ArgumentParser:
                                     "from its checkpoint file")
     s.set_defaults(func=cmd_simulate)
 
-    s = common(sub.add_parser("static", help="planar rest state of a scene"))
+    s = sub.add_parser("scenes", help="list the shipped scenes (usable by name on every command)")
+    s.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    s.set_defaults(func=cmd_scenes)
+
+    s = common(sub.add_parser("static", help="rest state of a scene (planar or 3D)"))
     s.add_argument("--nodes", type=int, help="the simulator's grid state at this many nodes "
                                              "(default: the Chebyshev equilibrium)")
     s.add_argument("--rtol", type=float, help="relative tolerance on the compression "

@@ -439,9 +439,45 @@ def read_table(path: str | Path, key: str) -> dict:
         raise SceneError(key, f"{path} is not valid {fmt}: {first}") from None
 
 
+SCENES_DIR = Path(__file__).resolve().parent / "scenes"
+
+
+def shipped_scenes() -> dict[str, Path]:
+    """The scenes that ship with rodstab, by name (the file stem): ``{"beck": Path(...), ...}``."""
+    return {p.stem: p for p in sorted(SCENES_DIR.glob("*.toml"))}
+
+
+def scene_summary(path: Path) -> str:
+    """A scene file's description: its leading comment lines joined into one sentence block."""
+    lines = []
+    for line in Path(path).read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line.lstrip("#").strip())
+    return " ".join(lines)
+
+
+def resolve_scene(name_or_path: str | Path, key: str = "scene") -> Path:
+    """The file of a scene given as a path or as the name of a shipped scene.
+
+    A path that exists wins over a shipped name, so a local ``beck.toml`` is read in place of
+    the shipped one.  Neither raises a one-line `SceneError` that lists the shipped names.
+    """
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = shipped_scenes()
+    name = path.stem if path.suffix == ".toml" and path.parent == Path(".") else str(name_or_path)
+    if name in shipped:
+        return shipped[name]
+    raise SceneError(key, f"no scene file {str(name_or_path)!r} and no shipped scene of that name; "
+                          f"shipped: {', '.join(shipped)} (`rodstab scenes` describes them)")
+
+
 def load_scene(path: str | Path) -> Scene:
-    """Read a TOML scene file (keys of ``shared/design.md``) and validate it."""
-    return scene_from_dict(read_table(path, "scene"))
+    """Read and validate a scene: a TOML file (keys of ``docs/scene_format.md``) or the name of a
+    shipped scene (`shipped_scenes`)."""
+    return scene_from_dict(read_table(resolve_scene(path), "scene"))
 
 
 def require_determinate(scene: Scene, consequence: str) -> None:

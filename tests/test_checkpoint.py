@@ -6,7 +6,7 @@ from rodstab.errors import RodstabError
 from rodstab.scene import load_scene
 from rodstab.sim import RecordSpec, simulate
 from rodstab.sim.checkpoint import load_checkpoint
-from rodstab.sweep.spec import SCENES_DIR
+from rodstab.scene import SCENES_DIR
 
 RECORD = RecordSpec(positions_at=(4.0,), shapes_at=(0.3, 0.95), energy=True, out_of_plane=True)
 KW = dict(t_end=1.0, nodes=16, dt=0.01, record=RECORD)

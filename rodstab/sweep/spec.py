@@ -4,7 +4,7 @@ A spec is a TOML (or JSON) file, or the same nested dict::
 
     name = "slack_load"               # optional; default: the file's stem
     quantity = "summary"              # summary | critical | onset | "package.module:function"
-    base = "prestressed_stokes"       # a scene file (relative to the spec), a bundled scene's
+    base = "prestressed_stokes"       # a scene file (relative to the spec), a shipped scene's
                                       # name, or an inline scene table; default: the defaults
     mode = "grid"                     # grid: every combination of the axes; zip: axes paired
     plot = "frequency_hz"             # optional: the result column to plot
@@ -38,9 +38,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import SceneError
-from ..scene import Scene, read_table, scene_from_dict
+from ..scene import SCENES_DIR, Scene, read_table, resolve_scene, scene_from_dict  # noqa: F401
 
-SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 SPEC_KEYS = ("name", "quantity", "base", "scene", "options", "axes", "points", "mode", "plot")
 MODES = ("grid", "zip")
 RANGE_KEYS = {"start", "stop", "num", "step", "log"}
@@ -238,19 +237,16 @@ def _base_scene(base: Any, root: Path | None) -> dict:
     if isinstance(base, Mapping):
         return {str(k): dict(v) if isinstance(v, Mapping) else v for k, v in base.items()}
     if not isinstance(base, str):
-        raise SceneError("spec.base", f"must be a scene file, a bundled scene name or a table, "
+        raise SceneError("spec.base", f"must be a scene file, a shipped scene name or a table, "
                                       f"got {base!r}")
     candidates = []
     path = Path(base)
     if not path.is_absolute() and root is not None:
         candidates.append(root / path)
-    candidates += [path, SCENES_DIR / base, SCENES_DIR / f"{base}.toml"]
     for c in candidates:
         if c.is_file():
             return read_table(c, "spec.base")
-    bundled = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.toml")))
-    raise SceneError("spec.base", f"no scene file {base!r} (relative to the spec) and no bundled "
-                                  f"scene of that name; bundled: {bundled}")
+    return read_table(resolve_scene(base, "spec.base"), "spec.base")
 
 
 def _merge(base: dict, over: Mapping) -> dict:

@@ -1,0 +1,62 @@
+"""The command line as a user meets it: shipped scenes by name, ``rodstab scenes``, ``--version``.
+
+References: Beck's column is straight at rest, so its compression is the tip load itself (closed
+form); the package metadata gives the version; the scene files on disk give the shipped names.
+"""
+import contextlib
+import io
+import json
+from importlib.metadata import version
+
+import pytest
+
+from rodstab.cli import main
+from rodstab.scene import SCENES_DIR, load_scene
+
+
+def run(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse's --version and usage errors
+            code = exc.code
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_static_by_shipped_name_is_the_closed_form():
+    code, out, _ = run(["static", "beck", "--json"])
+    assert code == 0
+    tip = load_scene(SCENES_DIR / "beck.toml").loads.tip_follower
+    assert json.loads(out)["compression"] == pytest.approx(tip, rel=1e-12)
+
+
+def test_scenes_lists_every_shipped_file_with_its_description():
+    code, out, _ = run(["scenes", "--json"])
+    listed = json.loads(out)
+    assert code == 0
+    assert sorted(listed) == sorted(p.stem for p in SCENES_DIR.glob("*.toml"))
+    assert all(len(text) > 20 for text in listed.values())
+    assert "Beck" in listed["beck"]
+
+
+def test_unknown_scene_is_one_line_naming_the_key_and_the_choices():
+    code, out, err = run(["static", "no_such_scene"])
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1
+    assert "scene:" in err and "prestressed_stokes" in err and "beck" in err
+
+
+def test_a_local_file_wins_over_a_shipped_name(tmp_path, monkeypatch):
+    text = (SCENES_DIR / "beck.toml").read_text().replace("tip_follower = 4.58",
+                                                          "tip_follower = 2.0")
+    assert "tip_follower = 2.0" in text
+    (tmp_path / "beck.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(["static", "beck.toml", "--json"])
+    assert code == 0 and json.loads(out)["compression"] == pytest.approx(2.0, rel=1e-12)
+
+
+def test_version_is_the_installed_package_version():
+    code, out, _ = run(["--version"])
+    assert code == 0 and out.strip() == f"rodstab {version('rodstab')}"
