@@ -66,9 +66,8 @@ def plot_modes(base, lam: Sequence[complex], modes: np.ndarray, path: str | Path
     L = base.s[-1]
     n1 = base.s.size
     fig, axes = plt.subplots(k, 2, figsize=(10, 2.2 * k), squeeze=False)
-    from ..stability import cheb
     s = np.linspace(0.0, L, 241)
-    P = cheb.interp_matrix(n1 - 1, L, s)          # smooth curves, not the collocation polygon
+    P = base.interpolation(s)          # smooth curves, not the collocation polygon
     th, xb, zb = P @ base.theta, P @ base.x, P @ base.z
     t1, t3 = np.sin(th), np.cos(th)
     for j in range(k):

@@ -33,10 +33,9 @@ def plot_sweep(result, path: str | Path, column: str | None = None) -> Path:
     column : str, optional
         Result column to plot (default: the spec's ``plot``, else the quantity's primary one).
     """
-    from ..sweep.quantities import get_quantity
     plt = _plt()
     spec = result.spec
-    column = column or spec.plot or get_quantity(spec.quantity).primary
+    column = column or result.plot_column
     keys = list(spec.axis_keys)
     y = result.column(column)
     bad = np.array([p.status != "ok" for p in result.points])

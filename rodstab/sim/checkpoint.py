@@ -22,11 +22,8 @@ killed while writing leaves the previous checkpoint intact.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -34,66 +31,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import RodstabError, SceneError
+from ..files import atomic_write_bytes, content_hash
 
 CHECKPOINT_VERSION = 2
-
-
-# -- canonical content hashing (shared with rodstab.sweep.store) ---------------------------------
-def _canonical(value: Any) -> Any:
-    """Plain JSON data of a value, with numbers made uniform so equal inputs hash equally.
-
-    Integers and floats are one kind (``8`` and ``8.0`` give the same result, so they must give
-    the same key); floats are written by ``float.hex`` (exact, no decimal rounding); mappings
-    are sorted by key; tuples become lists; arrays become their shape, dtype and bytes' digest.
-    """
-    if isinstance(value, bool) or value is None or isinstance(value, str):
-        return value
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        f = float(value)
-        if not math.isfinite(f):
-            raise ValueError(f"cannot hash a non-finite number {f!r}")
-        return {"float": f.hex()}
-    if isinstance(value, Mapping):
-        return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
-    if isinstance(value, (list, tuple)):
-        return [_canonical(v) for v in value]
-    if isinstance(value, np.ndarray):
-        a = np.ascontiguousarray(value)
-        return {"array": list(a.shape), "dtype": a.dtype.str,
-                "sha256": hashlib.sha256(a.tobytes()).hexdigest()}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _canonical(dataclasses.asdict(value))
-    raise TypeError(f"cannot hash a value of type {type(value).__name__}")
-
-
-def canonical_json(value: Any) -> str:
-    """The canonical JSON text of a value (see `_canonical`): the material of `content_hash`."""
-    return json.dumps(_canonical(value), sort_keys=True, separators=(",", ":"))
-
-
-def content_hash(value: Any) -> str:
-    """SHA-256 hex digest of the canonical JSON of a value (nested dicts, lists, numbers, arrays)."""
-    return hashlib.sha256(canonical_json(value).encode()).hexdigest()
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file and `os.replace` (never half a file)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
 
 
 # -- the checkpoint ------------------------------------------------------------------------------

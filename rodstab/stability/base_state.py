@@ -294,6 +294,12 @@ class BaseState:
     newton_iterations: int
     u: np.ndarray = field(repr=False)
 
+    def interpolation(self, s) -> np.ndarray:
+        """The matrix that evaluates a field given on this state's points (theta, a mode's
+        block, ...) at the arc lengths ``s`` (m): the collocation polynomial, not the polygon."""
+        from . import cheb
+        return cheb.interp_matrix(self.s.size - 1, self.s[-1], np.asarray(s, dtype=float))
+
 
 def _params_of(scene: Scene) -> dict[str, float]:
     return {"follower_density": scene.loads.follower_density,

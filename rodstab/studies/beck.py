@@ -30,7 +30,8 @@ from ..onset import find_onset, leading, matrix_pencil
 from ..onset.detect import load_scale
 from ..scene import load_scene
 from ..sim import RecordSpec, simulate
-from .common import SCENES, Claim, write_csv
+from ..files import write_csv
+from .common import SCENES, Claim
 
 NAME = "beck"
 

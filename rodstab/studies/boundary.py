@@ -21,7 +21,8 @@ import numpy as np
 
 from ..onset import find_onset
 from ..onset.detect import sweep_down
-from .common import Claim, paper_scene, run_many, write_csv
+from ..files import write_csv
+from .common import Claim, paper_scene, run_many
 
 NAME = "boundary"
 

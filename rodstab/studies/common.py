@@ -1,7 +1,6 @@
 """Helpers shared by the studies: claims, CSV tables, cached beating runs, steady-state windows."""
 from __future__ import annotations
 
-import csv
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -34,17 +33,6 @@ class Claim:
 
     def as_dict(self) -> dict:
         return asdict(self)
-
-
-def write_csv(path: Path, header: list[str], rows: list) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in r])
-    return path
 
 
 def paper_scene(end_to_end: float = 0.9, F: float = 15.0, drag: str = "stokes") -> Scene:

@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import load_scene
-from .common import SCENES, Claim, write_csv
+from ..files import write_csv
+from .common import SCENES, Claim
 
 NAME = "cycles"
 LOAD = 15.0                 # N/m, the shipped beating scene

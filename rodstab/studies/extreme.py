@@ -20,7 +20,8 @@ import numpy as np
 from ..analysis import dominant_frequency
 from ..errors import ConvergenceError
 from ..sim import RecordSpec, simulate, static_state
-from .common import Claim, paper_scene, run_many, write_csv
+from ..files import write_csv
+from .common import Claim, paper_scene, run_many
 
 NAME = "extreme"
 

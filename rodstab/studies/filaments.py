@@ -23,7 +23,8 @@ from ..errors import ConvergenceError
 from ..onset import find_onset
 from ..scene import load_scene, scene_from_dict
 from ..sim import RecordSpec, simulate
-from .common import SCENES, Claim, run_many, write_csv
+from ..files import write_csv
+from .common import SCENES, Claim, run_many
 from .frequency import power_fit
 
 NAME = "filaments"

@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import load_scene
-from .common import SCENES, Claim, beat_modes, beating_runs, run_many, write_csv
+from ..files import write_csv
+from .common import SCENES, Claim, beat_modes, beating_runs, run_many
 from .shapes import numerics
 
 NAME = "frequency"

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beating_runs, write_csv
+from ..files import write_csv
+from .common import Claim, beating_runs
 from .shapes import numerics
 
 NAME = "harmonics"

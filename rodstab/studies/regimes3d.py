@@ -40,7 +40,8 @@ import numpy as np
 from ..errors import ConvergenceError
 from ..motion import MOTIONS, classify_motion
 from ..sim import RecordSpec, simulate
-from .common import Claim, paper_scene, write_csv
+from ..files import write_csv
+from .common import Claim, paper_scene
 
 NAME = "regimes3d"
 FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
@@ -339,7 +340,6 @@ def _spectral_row(cp: dict, run: dict) -> dict:
 
 def _pinned_claim(cp: dict) -> Claim:
     past = [r for r in cp["runs"] if r["F"] > _spectral_row(cp, r)["fold"]]
-    between = [r for r in cp["runs"] if r["F"] <= _spectral_row(cp, r)["fold"]]
     planar = [r for r in past if r["planar"] and r["regime"] != "failed"]
     td = "; ".join(f"{r['pin']} {r['end_to_end']:g} at {r['F']:g} N/m: {r['regime']}"
                    + ("" if r["settled"] else " (not settled)")

@@ -8,6 +8,7 @@ import time
 import traceback
 from pathlib import Path
 
+from ..files import plain_json
 from . import available
 
 
@@ -64,7 +65,7 @@ def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
     results = {name: done[name] for name in names}          # the registry's order
     outputs = [o for r in results.values() for o in r.get("outputs", [])]
     md = write_results_md(out / "results.md", results, quick, time.perf_counter() - t0)
-    (out / "results.json").write_text(json.dumps(results, indent=1, default=_jsonable))
+    (out / "results.json").write_text(json.dumps(results, indent=1, default=plain_json))
     outputs += [str(md), str(out / "results.json")]
     return {"studies": {n: {"runtime_s": r["runtime_s"], "claims": len(r["claims"]),
                             "error": r.get("error")} for n, r in results.items()},
@@ -119,18 +120,6 @@ def _claim_dict(c) -> dict:
     if dataclasses.is_dataclass(c):
         return dataclasses.asdict(c)
     return {"claim": str(c), "paper": "", "time_domain": "", "spectral": "", "verdict": ""}
-
-
-def _jsonable(x):
-    try:
-        import numpy as np
-        if isinstance(x, np.ndarray):
-            return x.tolist()
-        if isinstance(x, np.generic):
-            return x.item()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(x)
 
 
 def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> Path:

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Claim, beating_runs, write_csv
+from ..files import write_csv
+from .common import Claim, beating_runs
 
 NAME = "shapes"
 

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..sim import RecordSpec, simulate
 from ..sim.static import static_branch_end
-from .common import Claim, beat_modes, paper_scene, run_many, write_csv
+from ..files import write_csv
+from .common import Claim, beat_modes, paper_scene, run_many
 
 NAME = "workprecision"
 

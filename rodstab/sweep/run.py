@@ -136,6 +136,13 @@ class SweepResult:
     def errors(self) -> int:
         return sum(p.status == "error" for p in self.points)
 
+    @property
+    def plot_column(self) -> str:
+        """The column a plot of this sweep shows: the spec's ``plot``, else its quantity's
+        primary result."""
+        from .quantities import get_quantity
+        return self.spec.plot or get_quantity(self.spec.quantity).primary
+
     def column(self, name: str) -> np.ndarray:
         """A result or swept column over the points (float; NaN where absent or not a number)."""
         out = np.full(len(self.points), np.nan)

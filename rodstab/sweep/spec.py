@@ -38,7 +38,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import SceneError
-from ..scene import SCENES_DIR, Scene, read_table, resolve_scene, scene_from_dict  # noqa: F401
+from ..scene import Scene, read_table, resolve_scene, scene_from_dict
 
 SPEC_KEYS = ("name", "quantity", "base", "scene", "options", "axes", "points", "mode", "plot")
 MODES = ("grid", "zip")

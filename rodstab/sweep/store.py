@@ -1,6 +1,6 @@
 """A content-keyed result store: one JSON file per finished point.
 
-The key of a point is the SHA-256 of the canonical JSON (`rodstab.sim.checkpoint.canonical_json`)
+The key of a point is the SHA-256 of the canonical JSON (`rodstab.files.canonical_json`)
 of everything that changes its result: the full validated scene (numerics included), the
 quantity's name and version, its options with every default filled in, and the rodstab
 version.  Two sweeps that share a point share its result; a sweep started again finds every
@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 from typing import Any, Iterator
 
-from ..sim.checkpoint import atomic_write_bytes, content_hash
+from ..files import atomic_write_bytes, content_hash
 
 STORE_VERSION = 1
 

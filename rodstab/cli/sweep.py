@@ -15,8 +15,8 @@ from ..errors import RodstabError
 
 
 def cmd_sweep(args) -> dict:
-    from .run import run_sweep, write_table
-    from .spec import load_spec
+    from ..sweep.run import run_sweep, write_table
+    from ..sweep.spec import load_spec
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path(f"{spec.name}_sweep")
     store = Path(args.store) if args.store else out / "store"

@@ -6,20 +6,19 @@ chosen by `rodstab.stability.bifurcation.resolution` (the base state's Chebyshev
 """
 from __future__ import annotations
 
-import csv
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..files import write_csv, write_json
 from ..scene import Scene, load_scene
-from .base_state import equilibrium
+from ..stability.base_state import equilibrium
 from ..model import UNITS
-from .bifurcation import AUTO_N, SECOND_KEYS, boundary, default_param, resolution
-from .eigen import spectrum
-from .paths import eigen_paths
+from ..stability.bifurcation import AUTO_N, SECOND_KEYS, boundary, default_param, resolution
+from ..stability.eigen import spectrum
+from ..stability.paths import eigen_paths
 
 LOADS = ("follower_density", "tip_follower")
 
@@ -95,7 +94,7 @@ def cmd_spectrum(args) -> dict:
         data = {"N": sp.N, "N2": sp.N2, "drift_tol": sp.drift_tol, "rate": sp.rate,
                 "trusted": [_pair(z) for z in lam],
                 "drift": [float(d) for d in sp.drift[sp.trusted]]}
-        (out / "spectrum.json").write_text(json.dumps(data, indent=1))
+        write_json(out / "spectrum.json", data, indent=1)
         outputs += [str(out / "spectrum.json"),
                     str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
     return {"N": sp.N, "N2": sp.N2, "count": int(lam.size), "trusted": [_pair(z) for z in lam],
@@ -136,14 +135,13 @@ def cmd_paths(args) -> dict:
     if out is not None:
         from ..plots.stability import plot_paths
         path = out / "paths.csv"
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow([f"{ep.param}_{ep.units.replace('/', '_per_')}", "branch", "max_growth"]
-                       + [f"{part}{j + 1}" for j in range(ep.eigenvalues.shape[1])
-                          for part in ("re", "im")])
-            for L, b, g, lam in zip(ep.load, ep.branch, ep.max_growth, ep.eigenvalues):
-                w.writerow([repr(float(L)), int(b), repr(float(g))]
-                           + [repr(float(x)) for z in lam for x in (z.real, z.imag)])
+        header = ([f"{ep.param}_{ep.units.replace('/', '_per_')}", "branch", "max_growth"]
+                  + [f"{part}{j + 1}" for j in range(ep.eigenvalues.shape[1])
+                     for part in ("re", "im")])
+        write_csv(path, header, ([repr(float(L)), int(b), repr(float(g))]
+                                 + [repr(float(x)) for z in lam for x in (z.real, z.imag)]
+                                 for L, b, g, lam in zip(ep.load, ep.branch, ep.max_growth,
+                                                         ep.eigenvalues)))
         outputs += [str(path), str(plot_paths(ep, out / "paths.png", title=Path(args.scene).stem))]
     unstable = ep.load[ep.max_growth > 1e-9]
     lower = ep.branch == 0
@@ -182,7 +180,7 @@ def _out_of_plane_of(curve: dict, second: str, values: np.ndarray, N) -> list:
     """The out-of-plane first loss (`critical_load_out_of_plane`) at each value of the second
     parameter, searched up to the in-plane critical load (and below its fold); None where the
     out-of-plane family does not cross first (the reason is kept)."""
-    from .outofplane import out_of_plane_before
+    from ..stability.outofplane import out_of_plane_before
     scene = load_scene(curve["scene"])
     out = []
     for v, ip in zip(values, curve["points"]):
@@ -214,24 +212,20 @@ def cmd_boundary(args) -> dict:
     if out is not None:
         from ..plots.stability import plot_boundary
         path = out / "boundary.csv"
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["scene", "drag", args.second, f"{param}_cr", "units", "kind",
-                        "frequency_rad_s", "error_estimate", "N", "method",
-                        "max_growth_at_0.98_per_s"]
-                       + (["out_of_plane_cr", "out_of_plane_kind", "first_family"] if both
-                          else []))
-            for c in curves:
-                for v, cp, m, g, o in zip(values, c["points"], c["method"], c["growth"],
-                                          c["out"]):
-                    row = [Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
-                           cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
-                           cp.N, m, repr(float(g))]
-                    if both:
-                        first = _first_family(cp, o)
-                        row += ["" if o["value"] is None else repr(o["value"]),
-                                o["kind"] or "", first]
-                    w.writerow(row)
+        header = (["scene", "drag", args.second, f"{param}_cr", "units", "kind",
+                   "frequency_rad_s", "error_estimate", "N", "method", "max_growth_at_0.98_per_s"]
+                  + (["out_of_plane_cr", "out_of_plane_kind", "first_family"] if both else []))
+        rows = []
+        for c in curves:
+            for v, cp, m, g, o in zip(values, c["points"], c["method"], c["growth"], c["out"]):
+                row = [Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
+                       cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
+                       cp.N, m, repr(float(g))]
+                if both:
+                    row += ["" if o["value"] is None else repr(o["value"]), o["kind"] or "",
+                            _first_family(cp, o)]
+                rows.append(row)
+        write_csv(path, header, rows)
         series = {}
         for c in curves:
             label = f"{Path(c['scene']).stem} ({c['drag']})"

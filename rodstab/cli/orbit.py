@@ -16,7 +16,7 @@ def _progress(args):
 
 
 def cmd_orbit(args) -> dict:
-    from .cycle import periodic_orbit
+    from ..orbit.cycle import periodic_orbit
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, rtol=args.rtol,
                           t_end=args.t_end)
     orbit = periodic_orbit(scene, check=not args.no_check, progress=_progress(args))
@@ -39,7 +39,7 @@ def cmd_orbit(args) -> dict:
 
 
 def cmd_orbits(args) -> dict:
-    from .continuation import continue_cycle
+    from ..orbit.continuation import continue_cycle
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, t_end=args.t_end)
     param = args.param or ("tip_follower" if scene.loads.tip_follower and
                            not scene.loads.follower_density else "follower_density")

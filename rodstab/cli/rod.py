@@ -1,51 +1,31 @@
-"""Command line: ``rodstab COMMAND SCENE [options] [--json]`` (contract in docs/commands.md).
-
-SCENE is a TOML file or the name of a shipped scene (``rodstab scenes`` lists them).
-
-Every command prints one JSON object on stdout with ``--json`` (a short text report otherwise).
-Bad input exits with status 2 and one line on stderr naming the key; a solver failure exits with
-status 3 and one line saying where it failed (and ``--out`` still receives what was computed).
-"""
+"""The rod's own commands: ``simulate``, ``static``, ``critical`` and ``scenes``."""
 from __future__ import annotations
 
-import argparse
-import importlib
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-from .errors import ConvergenceError, RodstabError, SceneError
-from . import __version__
-from .scene import Scene, load_scene, scene_summary, shipped_scenes, with_numerics
-
-DEFAULT_SCENE = "prestressed_stokes"
-
-# Modules that add commands: each has ``register(subparsers, common)``, where ``common(parser)``
-# adds the SCENE argument and --json, and sets ``func`` on its parsers; ``func(args)`` returns
-# the JSON-ready dict and raises rodstab errors on bad input or failure.
-COMMAND_MODULES = ("rodstab.stability.commands", "rodstab.sweep.commands",
-                   "rodstab.studies.commands", "rodstab.onset.commands",
-                   "rodstab.orbit.commands")
+from ..errors import ConvergenceError, RodstabError
+from ..files import plain_json, write_json
+from ..scene import Scene, load_scene, scene_summary, shipped_scenes, with_numerics
 
 
 def _write_outputs(out: Path, name: str, traj, summary: dict, scene: Scene) -> list[str]:
-    from . import plots
+    from .. import plots
     out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out / f"{name}.npz", t=traj.t, s=traj.s, state=traj.state,
                         **{k: v for k, v in traj.records.items()})
-    (out / f"{name}.json").write_text(json.dumps({"summary": summary, "scene": scene.to_dict()},
-                                                 indent=2, default=float))
+    write_json(out / f"{name}.json", {"summary": summary, "scene": scene.to_dict()})
     png = plots.plot_trajectory(traj, out / f"{name}.png", title=name)
     return [str(out / f"{name}.npz"), str(out / f"{name}.json"), str(png)]
 
 
 def cmd_simulate(args) -> dict:
-    from .accuracy import checked_simulate, default_dt
-    from .analysis import summary
-    from .sim import RecordSpec
+    from ..accuracy import checked_simulate, default_dt
+    from ..analysis import summary
+    from ..sim import RecordSpec
     scene = with_numerics(load_scene(args.scene), t_end=args.t_end, dt=args.dt, nodes=args.nodes,
                           rtol=args.rtol)
     num = scene.numerics
@@ -82,12 +62,12 @@ def cmd_simulate(args) -> dict:
 
 
 def cmd_static(args) -> dict:
-    from .accuracy import rest_state
+    from ..accuracy import rest_state
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, rtol=args.rtol)
     st = rest_state(scene)
     result = st.to_json()
     if args.out:
-        from . import plots
+        from .. import plots
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(out / "static.npz", s=st.s, x=st.x, z=st.z, theta=st.theta, f3=st.f3)
@@ -98,12 +78,12 @@ def cmd_static(args) -> dict:
 
 def cmd_critical(args) -> dict:
     try:
-        from .stability import critical_load
+        from ..stability import critical_load
     except ImportError as exc:  # pragma: no cover - depends on the installed modules
         raise RodstabError(f"critical: the spectral module is not available ({exc})") from None
     scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points,
                           rtol=args.rtol)
-    from .stability.outofplane import critical_load_3d, critical_load_out_of_plane
+    from ..stability.outofplane import critical_load_3d, critical_load_out_of_plane
     if args.family == "in-plane":
         d = {**critical_load(scene, args.param).to_json(), "family": "in-plane",
              "state": "planar"}
@@ -113,16 +93,16 @@ def cmd_critical(args) -> dict:
         d = critical_load_3d(scene, args.param).to_json()
         if d.get("stable_at_zero") is False and d.get("family") == "out-of-plane":
             d = _non_planar_critical(scene, args.param, d)
-    return json.loads(json.dumps(d, default=_plain))
+    return json.loads(json.dumps(d, default=plain_json))
 
 
 def _non_planar_critical(scene, param, planar: dict) -> dict:
     """Where the planar state is unstable out of its plane without load, the rod rests in 3D:
     the loss of stability of that state (`rodstab.sim.critical3d`), the planar analysis kept
     under ``planar_state``; the planar result alone where that is not computed."""
-    from .errors import SceneError
-    from .model import end
-    from .sim.critical3d import spatial_critical_load
+    from ..errors import SceneError
+    from ..model import end
+    from ..sim.critical3d import spatial_critical_load
     if scene.ends.left != "clamped" or not end(scene.ends.right).held:
         return planar
     try:
@@ -137,25 +117,7 @@ def cmd_scenes(args) -> dict:
     return {name: scene_summary(path) for name, path in shipped_scenes().items()}
 
 
-def _plain(value):
-    """JSON form of numpy scalars and arrays."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return value.item() if hasattr(value, "item") else str(value)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="rodstab", description=__doc__.splitlines()[0])
-    p.add_argument("--version", action="version", version=f"rodstab {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
-
-    def common(sp):
-        sp.add_argument("scene", nargs="?", default=DEFAULT_SCENE,
-                        help="scene file (TOML) or shipped scene name (`rodstab scenes`); "
-                             f"default: {DEFAULT_SCENE}, the pre-stressed rod with Stokes drag")
-        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-        return sp
-
+def register(sub, common) -> None:
     s = common(sub.add_parser("simulate", help="integrate a scene in time"))
     s.add_argument("--t-end", type=float, dest="t_end")
     s.add_argument("--dt", type=float)
@@ -194,40 +156,3 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--family", choices=["both", "in-plane", "out-of-plane"], default="both",
                    help="perturbation family: the first loss over both (default), or one")
     s.set_defaults(func=cmd_critical)
-    for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            # an area not installed in this build; any other missing import is a real error
-            if not (exc.name and name.startswith(exc.name)):
-                raise
-            continue
-        module.register(sub, common)
-    return p
-
-
-def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    t0 = time.perf_counter()
-    try:
-        result = args.func(args)
-    except SceneError as exc:
-        print(f"rodstab {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except (ConvergenceError, RodstabError) as exc:
-        print(f"rodstab {args.command}: {exc}", file=sys.stderr)
-        return 3
-    except ValueError as exc:  # e.g. a numerics override out of range
-        print(f"rodstab {args.command}: {str(exc).splitlines()[0]}", file=sys.stderr)
-        return 2
-    # a command that finished but wants a failure status (e.g. a study of `reproduce` failed,
-    # everything else written) says so by "exit_status"
-    status = int(result.pop("exit_status", 0)) if isinstance(result, dict) else 0
-    if args.json:
-        print(json.dumps(result, default=float))
-    else:
-        for k, v in result.items():
-            if k != "settings":
-                print(f"{k:>24}: {v}")
-        print(f"{'wall time':>24}: {time.perf_counter() - t0:.2f} s")
-    return status

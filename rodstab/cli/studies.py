@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def cmd_reproduce(args) -> dict:
-    from .reproduce import reproduce
+    from ..studies.reproduce import reproduce
     only = [n for item in (args.only or []) for n in item.split(",") if n]
     result = reproduce(Path(args.out), quick=args.quick, only=only or None)
     failed = [n for n, r in result["studies"].items() if r["error"]]

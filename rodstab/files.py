@@ -1,0 +1,109 @@
+"""Files and content hashes: the one place rodstab writes to disk and fingerprints inputs.
+
+* `content_hash` / `canonical_json`: a SHA-256 key of nested data (scenes, numerics, arrays)
+  that equal inputs share whatever their spelling (``8`` and ``8.0``); the sweep store keys its
+  points and a checkpoint its run by it.
+* `atomic_write_bytes`: a file is replaced whole or not at all (a killed run leaves the previous
+  one intact).
+* `write_csv`, `write_json`, `plain_json`: the tables and JSON files of commands and studies.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+
+def _canonical(value: Any) -> Any:
+    """Plain JSON data of a value, with numbers made uniform so equal inputs hash equally.
+
+    Integers and floats are one kind (``8`` and ``8.0`` give the same result, so they must give
+    the same key); floats are written by ``float.hex`` (exact, no decimal rounding); mappings
+    are sorted by key; tuples become lists; arrays become their shape, dtype and bytes' digest.
+    """
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        f = float(value)
+        if not math.isfinite(f):
+            raise ValueError(f"cannot hash a non-finite number {f!r}")
+        return {"float": f.hex()}
+    if isinstance(value, Mapping):
+        return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, np.ndarray):
+        a = np.ascontiguousarray(value)
+        return {"array": list(a.shape), "dtype": a.dtype.str,
+                "sha256": hashlib.sha256(a.tobytes()).hexdigest()}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _canonical(dataclasses.asdict(value))
+    raise TypeError(f"cannot hash a value of type {type(value).__name__}")
+
+
+def canonical_json(value: Any) -> str:
+    """The canonical JSON text of a value (see `_canonical`): the material of `content_hash`."""
+    return json.dumps(_canonical(value), sort_keys=True, separators=(",", ":"))
+
+
+def content_hash(value: Any) -> str:
+    """SHA-256 hex digest of the canonical JSON of a value (nested dicts, lists, numbers, arrays)."""
+    return hashlib.sha256(canonical_json(value).encode()).hexdigest()
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file and `os.replace` (never half a file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def plain_json(value: Any) -> Any:
+    """``default=`` for `json.dumps`: numpy arrays and scalars as lists and numbers, the rest as
+    text."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
+
+
+def write_json(path: str | Path, value: Any, indent: int | None = 2) -> Path:
+    """Write ``value`` as JSON (numpy values made plain), creating the folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(value, indent=indent, default=plain_json))
+    return path
+
+
+def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence]) -> Path:
+    """Write a table as CSV, creating the folder; floats with 10 significant digits."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in r])
+    return path
