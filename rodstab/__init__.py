@@ -1,8 +1,13 @@
 """rodstab: nonlinear dynamics and stability of slender elastic rods under follower forces.
 
-Layers (each imports only from lower ones)::
+Layers (each imports only from its own and lower ones; ``tests/test_layers.py`` enforces it)::
 
-    model (scene, drag, galpha, errors)  <-  sim, stability  <-  analysis  <-  cli, plots, studies
+    model         errors, files, drag, galpha, model, scene, reference
+    solvers       sim, stability
+    analysis      analysis, motion, accuracy, onset, orbit, calibration
+    plots         plots (the only importer of matplotlib; draws result objects)
+    applications  sweep, studies
+    command line  cli
 
 Front door: `load_scene` / `scene_from_dict` build a validated `Scene`; `simulate` integrates it
 in time; `static_state` gives its planar rest state.

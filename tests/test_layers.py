@@ -1,0 +1,89 @@
+"""The written layer order of the package, enforced on every import (function-level ones too).
+
+Each top-level module or subpackage of `rodstab` belongs to one layer, and imports only from its
+own layer or lower ones.  matplotlib is imported only by `rodstab.plots`.  The order is the one
+`docs/architecture.md` and the package docstring describe.
+"""
+import ast
+from pathlib import Path
+
+import rodstab
+
+LAYERS = (
+    ("model", {"errors", "files", "drag", "galpha", "model", "scene", "reference"}),
+    ("solvers", {"sim", "stability"}),
+    ("analysis", {"analysis", "motion", "accuracy", "onset", "orbit", "calibration"}),
+    ("plots", {"plots"}),
+    ("applications", {"sweep", "studies"}),
+    ("command line", {"cli", "__main__"}),
+)
+ROOT = Path(rodstab.__file__).parent
+RANK = {unit: rank for rank, (_, units) in enumerate(LAYERS) for unit in units}
+
+
+def unit_of(path: Path, root: Path = ROOT) -> str:
+    return path.relative_to(root).with_suffix("").parts[0]
+
+
+def imported_units(path: Path, root: Path = ROOT):
+    """(line, rodstab unit) of every import of another part of rodstab, and every matplotlib
+    import as (line, "matplotlib")."""
+    package = list(path.relative_to(root).parent.parts)
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package[:len(package) - node.level + 1]
+            target = base + (node.module.split(".") if node.module else [])
+            names = target[:1] if target else [a.name for a in node.names]
+            for name in names:
+                yield node.lineno, name
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            yield from _absolute(node.lineno, node.module)
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                yield from _absolute(node.lineno, alias.name)
+
+
+def _absolute(line, module):
+    parts = module.split(".")
+    if parts[0] == "rodstab" and len(parts) > 1:
+        yield line, parts[1]
+    elif parts[0] == "matplotlib":
+        yield line, "matplotlib"
+
+
+def modules(root: Path = ROOT):
+    return [p for p in sorted(root.rglob("*.py")) if p != root / "__init__.py"]
+
+
+def violations(root: Path = ROOT) -> list[str]:
+    wrong = []
+    for path in modules(root):
+        here, where = unit_of(path, root), path.relative_to(root)
+        for line, target in imported_units(path, root):
+            if target == "matplotlib":
+                if here != "plots":
+                    wrong.append(f"{where}:{line} imports matplotlib")
+            elif target in RANK and RANK[target] > RANK[here]:
+                wrong.append(f"{where}:{line} ({LAYERS[RANK[here]][0]}) imports "
+                             f"{target} ({LAYERS[RANK[target]][0]})")
+    return wrong
+
+
+def test_every_module_has_a_layer():
+    assert sorted({unit_of(p) for p in modules()} - set(RANK)) == []
+
+
+def test_no_import_against_the_layer_order():
+    assert violations() == []
+
+
+def test_the_check_finds_each_kind_of_violation(tmp_path):
+    (tmp_path / "sim").mkdir()
+    (tmp_path / "sim" / "step.py").write_text(
+        "import numpy\n\ndef f():\n    from ..plots import sim\n    from rodstab.cli import main\n")
+    (tmp_path / "model.py").write_text("import matplotlib.pyplot as plt\nfrom .scene import x\n")
+    (tmp_path / "plots").mkdir()
+    (tmp_path / "plots" / "a.py").write_text("import matplotlib\nfrom ..sim import step\n")
+    assert violations(tmp_path) == ["model.py:1 imports matplotlib",
+                                    "sim/step.py:4 (solvers) imports plots (plots)",
+                                    "sim/step.py:5 (solvers) imports cli (command line)"]
