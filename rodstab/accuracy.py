@@ -192,7 +192,7 @@ def _planar_out_of_plane_growth(scene: Scene):
     from .model import end
     from .sim import static_state
     from .sim.static3d import out_of_plane_growth
-    if scene.ends.left != "clamped" or not end(scene.ends.right).held:
+    if not end(scene.ends.left).clamps or not end(scene.ends.right).held:
         return None, None
     planar = static_state(scene, CHECK_NODES)
     return out_of_plane_growth(scene, planar.state_vector())[0], planar

@@ -30,6 +30,16 @@ class DragLaw:
     jacobian: Callable[[np.ndarray, tuple[float, float]], np.ndarray]
     linear: bool
 
+    @property
+    def acts(self) -> bool:
+        """It exerts a force on a moving rod (every law but ``none``)."""
+        return self.name != "none"
+
+    @property
+    def damps_at_rest(self) -> bool:
+        """Its linearisation about a rod at rest is not zero (Stokes; Morrison's is)."""
+        return self.acts and self.linear
+
 
 def _stokes_force(v, c):
     cn, ct = c

@@ -46,6 +46,33 @@ class EndCondition:
     orientation: str
     meaning: str
 
+    # The solvers ask an end these questions instead of comparing its name, so that a new kind
+    # registered below is handled everywhere its answers fit.
+    @property
+    def free(self) -> bool:
+        """Nothing holds it: force and moment given (where a tip follower load can act)."""
+        return not self.held
+
+    @property
+    def clamps(self) -> bool:
+        """Its position and its whole frame are held."""
+        return self.held and self.orientation == "all"
+
+    @property
+    def pins(self) -> bool:
+        """Its position is held and it turns freely about every axis (a ball joint)."""
+        return self.held and self.orientation == "none"
+
+    @property
+    def in_plane_end(self) -> EndCondition:
+        """The condition it imposes on motion in the plane of the rod."""
+        return ENDS[self.in_plane]
+
+    @property
+    def out_of_plane_end(self) -> EndCondition:
+        """The condition it imposes on motion out of the plane of the rod."""
+        return ENDS[self.out_of_plane]
+
 
 ENDS: dict[str, EndCondition] = {
     "clamped": EndCondition("clamped", True, "clamped", "clamped", (0, 1, 2, 3, 4, 5), "all",
@@ -71,6 +98,21 @@ def end(kind: str, key: str = "ends") -> EndCondition:
         raise SceneError(key, f"must be one of {' | '.join(ENDS)}, got {kind!r}") from None
 
 
+def ends_of(scene) -> tuple[EndCondition, EndCondition]:
+    """(left, right) end conditions of a scene."""
+    return end(scene.ends.left, "ends.left"), end(scene.ends.right, "ends.right")
+
+
+def in_plane_ends(scene) -> tuple[EndCondition, EndCondition]:
+    """(left, right) end conditions as motion in the plane of the rod sees them."""
+    return tuple(e.in_plane_end for e in ends_of(scene))
+
+
+def out_of_plane_ends(scene) -> tuple[EndCondition, EndCondition]:
+    """(left, right) end conditions as motion out of the plane of the rod sees them."""
+    return tuple(e.out_of_plane_end for e in ends_of(scene))
+
+
 def in_plane_kinds(scene) -> tuple[str, str]:
     """(left, right) end kinds as motion in the plane of the rod sees them."""
     return end(scene.ends.left).in_plane, end(scene.ends.right).in_plane
@@ -92,19 +134,23 @@ class Load:
     units : str
     exponent : int
         One dimensionless unit of the load is EI / L^exponent.
+    distributed : bool
+        It acts along the whole rod (a force per length), else at the free right end.
     meaning : str
     """
 
     key: str
     units: str
     exponent: int
+    distributed: bool
     meaning: str
 
 
 LOADS: dict[str, Load] = {
-    "follower_density": Load("follower_density", "N/m", 3,
+    "follower_density": Load("follower_density", "N/m", 3, True,
                              "compressive tangential force per unit length"),
-    "tip_follower": Load("tip_follower", "N", 2, "compressive tangential force at a free end"),
+    "tip_follower": Load("tip_follower", "N", 2, False,
+                         "compressive tangential force at a free end"),
 }
 
 #: units of each load, by key

@@ -216,6 +216,11 @@ class Drag:
     Cn: float = 0.1
     Ct: float = 0.01
 
+    @property
+    def model(self):
+        """The registered `rodstab.drag.DragLaw` of ``law``."""
+        return _DRAG_REGISTRY[self.law]
+
     def __post_init__(self):
         _choice("drag.law", self.law, DRAG_LAWS)
         _number("drag.fluid_density", self.fluid_density, low=0.0)

@@ -87,3 +87,41 @@ def test_the_check_finds_each_kind_of_violation(tmp_path):
     assert violations(tmp_path) == ["model.py:1 imports matplotlib",
                                     "sim/step.py:4 (solvers) imports plots (plots)",
                                     "sim/step.py:5 (solvers) imports cli (command line)"]
+
+
+def _names_compared(path: Path, names: set[str]):
+    """(line, name) of each comparison of a value with one of ``names`` written as a literal
+    (``kind == "free"``, ``law in ("stokes", "none")``); a key looked up in a mapping
+    (``"stokes" in curves``) is not a comparison."""
+    literal = (ast.Tuple, ast.List, ast.Set)
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, ast.Compare):
+            continue
+        sides = [node.left, *node.comparators]
+        for op, left, right in zip(node.ops, sides, sides[1:]):
+            if isinstance(op, (ast.Eq, ast.NotEq)):
+                candidates = [left, right]
+            elif isinstance(op, (ast.In, ast.NotIn)) and isinstance(right, literal):
+                candidates = right.elts
+            else:
+                continue
+            for e in candidates:
+                if isinstance(e, ast.Constant) and e.value in names:
+                    yield node.lineno, e.value
+
+
+def test_model_names_are_compared_only_in_the_model_layer():
+    # end kinds, loads and drag laws are asked of their registries (rodstab.model, rodstab.drag)
+    from rodstab.drag import DRAG_LAWS
+    from rodstab.model import ENDS, LOADS
+    names = set(ENDS) | set(LOADS) | set(DRAG_LAWS)
+    found = [f"{p.relative_to(ROOT)}:{line} compares {name!r}"
+             for p in modules() if RANK[unit_of(p)] > RANK["errors"]
+             for line, name in _names_compared(p, names)]
+    assert found == []
+
+
+def test_the_comparison_check_finds_one(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text('if scene.ends.left == "clamped" or law in ("stokes", "x"):\n    pass\n')
+    assert list(_names_compared(probe, {"clamped", "stokes"})) == [(1, "clamped"), (1, "stokes")]

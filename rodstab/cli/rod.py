@@ -103,7 +103,7 @@ def _non_planar_critical(scene, param, planar: dict) -> dict:
     from ..errors import SceneError
     from ..model import end
     from ..sim.critical3d import spatial_critical_load
-    if scene.ends.left != "clamped" or not end(scene.ends.right).held:
+    if not end(scene.ends.left).clamps or not end(scene.ends.right).held:
         return planar
     try:
         spatial = spatial_critical_load(scene, param or "follower_density").to_json()

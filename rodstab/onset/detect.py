@@ -42,7 +42,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
-from ..model import UNITS, time_scale
+from ..model import UNITS, load, time_scale
 from ..scene import Scene
 from ..sim import RecordSpec, simulate
 from ..stability.base_state import load_scale  # noqa: F401 (used by the studies too)
@@ -196,7 +196,7 @@ def probe(scene: Scene, param: str, value: float, *, start: float, ramp_time: fl
     sc_start = scene.with_values(**{key: float(start)})
     ramp = (lambda t: start + (value - start) * min(t / ramp_time, 1.0)) if ramp_time > 0 else \
         (lambda t: value)
-    kw = {"follower_load" if param == "follower_density" else "tip_load": ramp}
+    kw = {"follower_load" if load(param).distributed else "tip_load": ramp}
     # at least ~16 samples per period of modes up to ~100 / T (no aliasing of fast onsets)
     record_dt = record_dt or max(dt, min(0.02, 0.002 * time_scale(scene)))
     every = max(1, int(round(record_dt / dt)))
@@ -381,7 +381,7 @@ def _classify(scene, probes, lo, hi):
     f_s = stable[0].frequency if stable and np.isfinite(stable[0].frequency) else np.nan
     ref = f_u if np.isfinite(f_u) else f_s
     # "real" when the leading exponent turns less than a tenth of a radian over the hold
-    undamped = scene.drag.law == "none" and scene.rod.mass_per_length > 0
+    undamped = not scene.drag.model.acts and scene.rod.mass_per_length > 0
     T = time_scale(scene)
     real = not np.isfinite(ref) or ref < 0.2 / T
     # a Hopf or flutter pair keeps its frequency across the onset; a departing probe whose

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..model import load
 from ..scene import Scene
 from . import floquet
 from .period_map import PeriodMap, mid_span_amplitude
@@ -273,8 +274,7 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
     """
     from .cycle import periodic_orbit
     t_wall = time.perf_counter()
-    if param not in ("follower_density", "tip_follower"):
-        raise SceneError("param", f"{param!r}: allowed follower_density, tip_follower")
+    load(param)  # a registered load, or a SceneError naming them
     p0 = float(getattr(scene.loads, param))
     if to == p0:
         raise SceneError("to", f"= {to:g} is the scene's own {param}; give another value")

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..model import end, load
 from ..scene import Scene
 from ..sim.integrator import DIFFERENTIAL, _Stepper
 from ..sim.kinematics import reconstruct_planar
@@ -45,7 +46,7 @@ def mid_span_amplitude(shapes: np.ndarray) -> float:
 
 def require_orbit_scene(scene: Scene) -> None:
     """Reject scenes whose period map this module does not build, naming the key."""
-    if scene.ends.left != "clamped":
+    if not end(scene.ends.left).clamps:
         raise SceneError("ends.left", f"= {scene.ends.left!r}: periodic orbits need a clamped "
                                       "left end (a turning end's frame is not part of their "
                                       "state yet); allowed: clamped")
@@ -112,14 +113,12 @@ class PeriodMap:
     def set_param(self, name: str, value: float) -> None:
         """Hold the load ``name`` (``follower_density`` N/m, or ``tip_follower`` N) at value."""
         st = self.stepper
-        if name == "follower_density":
+        if load(name).distributed:
             st.follower_load = lambda t: value
-        elif name == "tip_follower":
-            if self.scene.ends.right != "free":
-                raise SceneError("param", "tip_follower needs a free right end")
-            st.tip_load = lambda t: value
         else:
-            raise SceneError("param", f"{name!r}: allowed follower_density, tip_follower")
+            if not end(self.scene.ends.right).free:
+                raise SceneError("param", f"{name} needs a free right end")
+            st.tip_load = lambda t: value
         self.param, self.value = name, float(value)
         st.factors = None
 
@@ -129,10 +128,10 @@ class PeriodMap:
         st = self.stepper
         out = np.zeros(st.system.n)
         nb = self.nc // 2
-        if self.param == "follower_density":
+        if load(self.param).distributed:
             row = int(np.flatnonzero(self.comps == 2)[0])
             out[nb + row:st.system.n - nb:self.nc] = 1.0
-        elif self.param == "tip_follower":
+        else:
             out[st.system.n - nb + int(np.flatnonzero(st.rcols3 == 8)[0])] = 1.0
         return out * st.row_scale
 

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model import load
 from .style import save, style as _plt
 
 FAMILY_MARKERS = {"in-plane": ("o", "C0"), "out-of-plane": ("s", "C3")}
@@ -73,7 +74,7 @@ def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -
         ax2.axvline(crit, color="0.5", lw=0.8)
         ax2.annotate(f"rest: {rest_critical.kind} {crit:.4g}", (crit, 0), fontsize=8,
                      xytext=(4, 8), textcoords="offset points")
-    unit = "N/m" if branch.param == "follower_density" else "N"
+    unit = load(branch.param).units
     for ax, lab in ((ax1, "frequency (Hz)"), (ax2, "amplitude (m)")):
         ax.set_xlabel(f"{branch.param} ({unit})")
         ax.set_ylabel(lab)

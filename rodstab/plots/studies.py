@@ -5,7 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..drag import DRAG_LAWS
 from .style import style as _plt
+
+#: one colour per drag law across the studies' figures
+DRAG_COLORS = {"stokes": "C3", "morrison": "C2", "none": "C0"}
 
 
 def _save(fig, path) -> Path:
@@ -51,12 +55,13 @@ def plot_boundary(curve_x, curves: dict, points: list, path) -> Path:
         ax[0].plot(curve_x, y, st, label=f"spectral {label}")
     marks = {"stokes": "o", "morrison": "s"}
     for p in points:
+        color = DRAG_COLORS[p["drag"]]
         ax[0].errorbar(p["end_to_end"], p["time_domain"],
                        yerr=0.5 * (p["hi"] - p["lo"]),
-                       fmt=marks[p["drag"]], mfc="none", color="C3" if p["drag"] == "stokes" else "C2",
+                       fmt=marks[p["drag"]], mfc="none", color=color,
                        label=f"time domain [{p['drag'][0].upper()}]")
         ax[1].plot(p["end_to_end"], 100 * (p["time_domain"] / p["spectral"] - 1), marks[p["drag"]],
-                   mfc="none", color="C3" if p["drag"] == "stokes" else "C2")
+                   mfc="none", color=color)
     h, l = ax[0].get_legend_handles_labels()
     keep = dict(zip(l, h))
     ax[0].legend(keep.values(), keep.keys(), fontsize=7)
@@ -74,7 +79,7 @@ def plot_shapes(runs: list, path) -> Path:
     slacks = sorted({r["end_to_end"] for r in runs}, reverse=True)
     fig, ax = plt.subplots(2, len(slacks), figsize=(3.2 * len(slacks), 5.5), squeeze=False)
     for r in runs:
-        i = 0 if r["drag"] == "stokes" else 1
+        i = {"stokes": 0, "morrison": 1}[r["drag"]]  # Stokes top row
         j = slacks.index(r["end_to_end"])
         a = ax[i, j]
         colors = plt.cm.viridis(np.linspace(0, 1, len(r["shapes"])))
@@ -121,7 +126,7 @@ def plot_harmonics(cases: list, path) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(2, 2, figsize=(10, 6), squeeze=False)
     for c in cases:
-        i = 0 if c["drag"] == "morrison" else 1
+        i = {"morrison": 0, "stokes": 1}[c["drag"]]  # Morrison top row, as the paper's Fig. 4
         j = 0 if c["end_to_end"] < 0.8 else 1
         a = ax[i, j]
         a.semilogy(c["freq"], c["mag"], lw=0.8)
@@ -170,7 +175,7 @@ def plot_frequency(rows: list, fits: dict, path, scan: list | None = None,
             F, f = np.array(pts).T
             ax[0].plot(F, f, st, color=f"C{j}", mfc="none", ms=4,
                        label=f"[{drag[0].upper()}] {e}")
-            if drag == "morrison":
+            if not DRAG_LAWS[drag].linear:  # the power law of the quadratic drag
                 ax[1].loglog(F, f, "s", color=f"C{j}", mfc="none", ms=4, label=f"{e}")
     for e, fit in fits.items():
         F = np.array(fit["F"])

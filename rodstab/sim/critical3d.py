@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SceneError
-from ..model import UNITS, load_scale
+from ..model import UNITS, load, load_scale
 from ..scene import Scene
 from .static3d import SpatialRest, _Statics, spatial_rest_state, turns_freely
 
@@ -112,7 +112,7 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
         the load is not a follower density (the only load of a rod held at both ends).
     """
     t0 = time.perf_counter()
-    if param != "follower_density":
+    if not load(param).distributed:
         raise SceneError("param", f"a rod held at both ends carries follower_density only, "
                                   f"got {param!r}")
     unloaded = scene.with_values(**{f"loads.{param}": 0.0})

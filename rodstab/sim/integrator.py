@@ -23,7 +23,7 @@ import numpy as np
 from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..galpha import GeneralizedAlpha
-from ..model import end, out_of_plane_kinds, time_scale
+from ..model import end, out_of_plane_ends, time_scale
 from ..scene import Scene, require_untwisted
 from .banded import BandedSystem, SingularJacobian
 from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
@@ -151,6 +151,7 @@ class _Stepper:
         self.nc = self.comps.size
         self.nodes = nodes
         lk, rk = scene.ends.left, scene.ends.right
+        self.left_end = end(lk)
         lcols3, rcols3 = boundary_components(lk, planar), boundary_components(rk, planar)
         pos = {c: j for j, c in enumerate(self.comps)}
         self.pos = pos
@@ -177,10 +178,10 @@ class _Stepper:
         self.z_clamp = scene.prestress.end_to_end * L
         # geometric holding of the right end (see rodstab.sim.closure)
         self.clamp = None
-        left_end, right_end = end(lk), end(rk)
+        left_end, right_end = self.left_end, end(rk)
         if left_end.held and right_end.held:
             if planar:
-                self.clamp = PlanarClamp(self.op.h, space_weight, right_end.in_plane == "clamped")
+                self.clamp = PlanarClamp(self.op.h, space_weight, right_end.in_plane_end.clamps)
             else:
                 self.clamp = SpatialClamp(self.op.h, space_weight, right_end.orientation)
             self.geo_local = np.flatnonzero(rcols3 < 6)          # replaced rows within right BCs
@@ -194,7 +195,7 @@ class _Stepper:
         """Values of the boundary components at time t (left, right), 3D component order."""
         def values(kind, cols, right):
             out = np.zeros(cols.size)
-            if right and kind == "free":
+            if right and end(kind).free:
                 out[cols == 8] = -self.tip_load(t)
             if right and end(kind).held and self.end_speed is not None:
                 out[cols == 2] = -self.end_speed(t)
@@ -224,12 +225,12 @@ class _Stepper:
         return dt * ga.gamma * ga.alpha_f / ga.alpha_m
 
     def _left_theta(self, y0, y1, dt, ga=None):
-        if self.scene.ends.left == "clamped":
+        if self.left_end.clamps:
             return self.theta0
         return self.theta0 + self._left_increment(y0, y1, ga or self.ga, dt)[0][1]
 
     def _left_frame(self, y0, y1, dt, ga=None):
-        if self.scene.ends.left == "clamped":
+        if self.left_end.clamps:
             return self.frame0
         dphi = self._left_increment(y0, y1, ga or self.ga, dt)[0]
         return self.frame0 @ rotation_exp(dphi[None])[0]
@@ -289,7 +290,7 @@ class _Stepper:
         """Scaled dense rows of the geometric conditions, shape (rows, n)."""
         n = self.system.n
         D = np.zeros((self.clamp.rows, n))
-        turning = self.scene.ends.left != "clamped"
+        turning = not self.left_end.clamps
         if self.planar:
             dk, d0 = self.clamp.jacobian(y1[:, 10], self._left_theta(y0, y1, dt, ga))
             D[:, self.pos[10]::self.nc] = dk
@@ -403,10 +404,10 @@ class _Stepper:
 
     def accept(self, y0, y1, dt, t1):
         """Carry the left-end frame and the right end's travel to the new step."""
-        if self.scene.ends.left != "clamped":
+        if not self.left_end.clamps:
             w = 0.5 * (y0[0, W] + y1[0, W])
             half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
-            if self.scene.ends.left == "free":
+            if self.left_end.free:
                 self.r0 = self.r0 + dt * half @ (0.5 * (y0[0, V] + y1[0, V]))
             dphi, rate1 = self._left_increment(y0, y1, self.ga, dt)
             self.theta0 = self.theta0 + dphi[1]
@@ -453,7 +454,7 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
     L = scene.rod.length
     if pert.amplitude == 0.0:
         return y0
-    if pert.plane in ("in", "both") and scene.ends.left != "clamped":
+    if pert.plane in ("in", "both") and not end(scene.ends.left).clamps:
         # a pinned (or free) end turns freely under follower loads: no static shape holds the
         # disturbance, so give it as a bending velocity field instead (see `Perturbation`)
         s = base.s
@@ -472,7 +473,7 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
     if pert.plane in ("out", "both"):
         s = base.s
         speed = pert.amplitude * _reference_speed(scene)
-        if out_of_plane_kinds(scene) == ("pinned", "pinned"):
+        if all(e.pins for e in out_of_plane_ends(scene)):
             w1 = -speed * (np.pi / L) * np.cos(np.pi * s / L)
         else:
             w1 = -speed * (np.pi / L) * np.sin(2 * np.pi * s / L)
@@ -555,7 +556,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     if contact not in ("stop", "ignore"):
         raise SceneError("contact", f"must be stop or ignore, got {contact!r}")
     require_untwisted(scene, "simulate")
-    if scene.rod.mass_per_length == 0 and scene.drag.law == "none":
+    if scene.rod.mass_per_length == 0 and not scene.drag.model.acts:
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
     t_wall = time.perf_counter()
     stepper = _Stepper(scene, nodes, dt, rho_inf, planar, space_weight, tip_load, follower_load,

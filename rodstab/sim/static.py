@@ -23,22 +23,30 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError, SelfContactError
-from ..model import in_plane_kinds
+from ..model import ends_of, in_plane_ends
 from ..scene import Scene, require_determinate
 from .banded import BandedSystem, SingularJacobian
 from .contact import closest_approach
 
 F1, F3, K2, TH, X, Z = range(6)
 
-_BC_COLS = {"clamped": [TH, X, Z], "pinned": [X, Z, K2], "free": [F1, F3, K2]}
+
+
+def _fixed_columns(cond) -> list[int]:
+    """The unknowns an end condition (as the plane sees it) fixes: position (x, z) where it is
+    held, else the force (f1, f3); the angle where it clamps, else the curvature (no moment)."""
+    cols = [X, Z] if cond.held else [F1, F3]
+    return [TH] + cols if cond.clamps else cols + [K2]
+
 
 # First buckling mode of the straight rod (tangent angle shape, compression in units EI/L^2)
-# for the supports that can be pre-stressed; only the starting guess of the continuation.
+# for the supports that can be pre-stressed, by whether (left, right) clamp; only the starting
+# guess of the continuation.
 _FIRST_MODE = {
-    ("clamped", "clamped"): (lambda x: np.sin(2 * np.pi * x), 4 * np.pi ** 2),
-    ("pinned", "pinned"): (lambda x: np.cos(np.pi * x), np.pi ** 2),
-    ("clamped", "pinned"): (lambda x: np.sin(4.4934 * x), 20.19),
-    ("pinned", "clamped"): (lambda x: np.sin(4.4934 * (1 - x)), 20.19),
+    (True, True): (lambda x: np.sin(2 * np.pi * x), 4 * np.pi ** 2),
+    (False, False): (lambda x: np.cos(np.pi * x), np.pi ** 2),
+    (True, False): (lambda x: np.sin(4.4934 * x), 20.19),
+    (False, True): (lambda x: np.sin(4.4934 * (1 - x)), 20.19),
 }
 
 
@@ -101,14 +109,14 @@ class _PlanarStatics:
         self.s = np.linspace(0.0, self.L, nodes)
         self.s_bar = (1 - self.a) * self.s[:-1] + self.a * self.s[1:]
         # the planar problem sees a hinge (free to turn in the plane) as a pin
-        left, right = self.kinds = in_plane_kinds(scene)
+        left, right = self.ends = in_plane_ends(scene)
         # A pin with a free far end: every load follows the rod, so a rigid turn about the pin is
         # again an equilibrium and the angle there is a free gauge.  Fix it (theta_0 = 0) in place
         # of the pin's moment condition, which an equilibrium then satisfies by itself (checked
         # after the solve: the net moment of the loads about the pin must vanish).
-        self.gauge = left == "pinned" and right == "free"
-        left_cols = _BC_COLS["clamped"] if self.gauge else _BC_COLS[left]
-        self.system = BandedSystem(nodes, 6, left_cols, _BC_COLS[right])
+        self.gauge = left.pins and right.free
+        left_cols = [TH, X, Z] if self.gauge else _fixed_columns(left)
+        self.system = BandedSystem(nodes, 6, left_cols, _fixed_columns(right))
         L, EI = self.L, self.EI
         col = np.array([EI / L ** 2, EI / L ** 2, 1 / L, 1.0, L, L])
         row = np.array([EI / L ** 3, EI / L ** 3, EI / L ** 2, 1 / L, 1.0, 1.0])
@@ -118,14 +126,13 @@ class _PlanarStatics:
         self.row_scale = np.concatenate([1 / bc_row[:nb], np.tile(1 / row, self.N), 1 / bc_row[nb:]])
 
     def bc_values(self, end_to_end: float, tip: float) -> tuple[np.ndarray, np.ndarray]:
-        kind_left, kind_right = self.kinds
-        vals = {"clamped": lambda zl: [0.0, 0.0, zl], "pinned": lambda zl: [0.0, zl, 0.0]}
-        left = np.array(vals["clamped" if self.gauge else kind_left](0.0), float)
-        if kind_right == "free":
-            right = np.array([0.0, -tip, 0.0])
-        else:
-            right = np.array(vals[kind_right](end_to_end * self.L), float)
-        return left, right
+        """The values of the fixed unknowns at each end: the held position (the right end at
+        the chord's length), the tip load on a free right end, zero for the rest."""
+        def values(cols, z_end, tip_end):
+            given = {Z: z_end, F3: -tip_end}
+            return np.array([given.get(c, 0.0) for c in cols], float)
+        return (values(self.system.left_cols, 0.0, 0.0),
+                values(self.system.right_cols, end_to_end * self.L, tip))
 
     def residual(self, u, F, tip, end_to_end, normal_load):
         a, h = self.a, self.h
@@ -187,17 +194,16 @@ class _PlanarStatics:
 
     def straight(self, F, tip):
         u = np.zeros((self.N + 1, 6))
-        u[:, F3] = -F * (self.L - self.s) - tip if self.kinds[1] == "free" else 0.0
+        u[:, F3] = -F * (self.L - self.s) - tip if self.ends[1].free else 0.0
         u[:, Z] = self.s
         return u
 
     def first_mode_guess(self, end_to_end):
-        ends = self.kinds
-        if ends not in _FIRST_MODE:
+        if not all(e.held for e in self.ends):
             raise SceneError("prestress.end_to_end", f"< 1 needs both ends held (clamped, pinned "
                                                      f"or hinged), got {self.scene.ends.left}-"
                                                      f"{self.scene.ends.right}")
-        shape, p = _FIRST_MODE[ends]
+        shape, p = _FIRST_MODE[tuple(e.clamps for e in self.ends)]
         xi = self.s / self.L
         phi = shape(xi)
         mean_sq = np.trapezoid(phi ** 2, xi)
@@ -281,7 +287,7 @@ def static_state(scene: Scene, nodes: int | None = None, *, normal_load=None,
         u, it, res = _march(solver, u, rs, lambda r: (0.0, 0.0, r, 0.0 * p_bar), tol, max_iter,
                             "prestress.end_to_end")
         total += it
-    elif "free" not in (scene.ends.left, scene.ends.right) and (F_target or normal_load is not None):
+    elif all(e.held for e in ends_of(scene)) and (F_target or normal_load is not None):
         raise SceneError("prestress.end_to_end",
                          "= 1 with both ends held leaves the tension of the inextensible straight "
                          "rod undetermined; use end_to_end < 1 or free one end")

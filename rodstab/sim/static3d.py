@@ -123,7 +123,7 @@ def turns_freely(scene: Scene) -> bool:
     ball joint.  A hinge holds the turn."""
     rod, right = scene.rod, end(scene.ends.right)
     return (abs(rod.EI1 - rod.EI2) <= 1e-12 * rod.EI2 and right.held
-            and right.orientation in ("all", "none"))
+            and (right.clamps or right.pins))
 
 
 def _out_of_plane_modes(scene: Scene, state: np.ndarray):
@@ -180,7 +180,7 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
         (iteration, residual), the planar state kept in ``partial``.
     """
     t0 = time.perf_counter()
-    if scene.ends.left != "clamped":
+    if not end(scene.ends.left).clamps:
         raise SceneError("ends.left", f"= {scene.ends.left!r}: 3D rest states need a clamped "
                                       "left end")
     require_untwisted(scene, "the 3D statics")
@@ -293,7 +293,7 @@ class _Statics:
         right = end(scene.ends.right)
         self.fixed = [c for c in right.fixed if c >= 6]
         self.values = np.zeros(len(self.fixed))
-        if right.kind == "free":
+        if right.free:
             self.values[self.fixed.index(8)] = -scene.loads.tip_follower
         self.clamp = (SpatialClamp(self.op.h, space_weight, right.orientation)
                       if right.held else None)

@@ -32,7 +32,7 @@ import numpy as np
 import scipy.special as ssp
 
 from ..errors import ConvergenceError, SceneError
-from ..model import LOADS, in_plane_kinds
+from ..model import LOADS, in_plane_ends
 from ..model import load_scale as model_load_scale
 from ..scene import Scene, require_untwisted
 from . import cheb
@@ -42,7 +42,6 @@ __all__ = ["BaseState", "Discretization", "equilibrium", "continuation", "solve_
 
 #: continuation parameters and their dimensionless scale exponent (value * L**k / EI)
 PARAMETERS = {**{k: v.exponent for k, v in LOADS.items()}, "end_to_end": None}
-_SUPPORTED = ("clamped", "pinned")
 
 
 def load_scale(scene: Scene, param: str) -> float:
@@ -95,7 +94,7 @@ class Discretization:
         # rows overwritten by end conditions (see module docstring)
         self.bc_rows = np.array([0, N, n1, 2 * n1, 3 * n1 + N, 4 * n1 + N])
         # the planar problem sees a hinge (free to turn in the plane) as a pin
-        self.left, self.right = in_plane_kinds(scene)
+        self.left_end, self.right_end = in_plane_ends(scene)
 
     # -- helpers ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray):
@@ -120,27 +119,27 @@ class Discretization:
         G = np.zeros((6, self.size))
         col = {b: self.sl[b].start for b in self.BLOCKS}
         # theta conditions
-        for k, (kind, i) in enumerate(((self.left, 0), (self.right, N))):
-            if kind == "clamped":
+        for k, (cond, i) in enumerate(((self.left_end, 0), (self.right_end, N))):
+            if cond.clamps:
                 r[k] = th[i]
                 G[k, col["theta"] + i] = 1.0
             else:  # pinned or free: zero moment
                 r[k] = self.D[i] @ th
                 G[k, self.sl["theta"]] = self.D[i]
         # left end, two rows
-        if self.left in _SUPPORTED:
+        if self.left_end.held:
             r[2], r[3] = x[0], z[0]
             G[2, col["x"]] = G[3, col["z"]] = 1.0
         else:
             r[2], r[3] = nx[0], nz[0]
             G[2, col["nx"]] = G[3, col["nz"]] = 1.0
         # right end, two rows
-        if self.right in _SUPPORTED and self.left in _SUPPORTED and e >= 1.0:
+        if self.right_end.held and self.left_end.held and e >= 1.0:
             # straight between supports: z(1) = 1 holds by inextensibility, and the axial
             # reaction is indeterminate; fix it by a stress-free left end, nz(0) = 0
             r[4], r[5] = x[N], nz[0]
             G[4, col["x"] + N] = G[5, col["nz"]] = 1.0
-        elif self.right in _SUPPORTED:
+        elif self.right_end.held:
             r[4], r[5] = x[N], z[N] - e
             G[4, col["x"] + N] = G[5, col["z"] + N] = 1.0
         else:
@@ -197,7 +196,7 @@ class Discretization:
         for k, coef in enumerate((s_ * vt, c * vt, q * s_ * vt, q * c * vt), start=1):
             H[k * n1 + d, T + d] = coef
         H[self.bc_rows] = 0.0
-        if self.right == "free":
+        if self.right_end.free:
             N = self.N
             H[self.bc_rows[4], T + N] = -P * s_[N] * vt[N]
             H[self.bc_rows[5], T + N] = -P * c[N] * vt[N]
@@ -209,11 +208,12 @@ class Discretization:
         th = self.split(u)[0]
         vt = self.split(v)[0]
         out = np.zeros(self.size)
-        if param == "follower_density":
+        distributed = param in LOADS and LOADS[param].distributed
+        if distributed:
             out[self.sl["nx"]] = -np.cos(th) * vt
             out[self.sl["nz"]] = np.sin(th) * vt
             out[self.bc_rows] = 0.0
-        elif param == "tip_follower" and self.right == "free":
+        elif param in LOADS and self.right_end.free:
             out[self.bc_rows[4]] = np.cos(th[-1]) * vt[-1]
             out[self.bc_rows[5]] = -np.sin(th[-1]) * vt[-1]
         return out
@@ -222,16 +222,16 @@ class Discretization:
         """dR/d(dimensionless param), shape (size,)."""
         th = self.split(u)[0]
         out = np.zeros(self.size)
-        if param == "follower_density":
+        if param in LOADS and LOADS[param].distributed:
             out[self.sl["nx"]] = -np.sin(th)
             out[self.sl["nz"]] = -np.cos(th)
             out[self.bc_rows] = 0.0
-        elif param == "tip_follower":
-            if self.right == "free":
+        elif param in LOADS:  # the tip load
+            if self.right_end.free:
                 out[self.bc_rows[4]] = np.sin(th[-1])
                 out[self.bc_rows[5]] = np.cos(th[-1])
         elif param == "end_to_end":
-            if self.right in _SUPPORTED:
+            if self.right_end.held:
                 out[self.bc_rows[5]] = -1.0
         else:
             raise SceneError("param", f"must be one of {' | '.join(PARAMETERS)}, got {param!r}")
@@ -380,7 +380,7 @@ def _newton(disc: Discretization, u: np.ndarray, q: float, P: float, e: float, t
 def _straight_guess(disc: Discretization, q: float, P: float, e: float) -> np.ndarray:
     s = disc.s
     zero = np.zeros_like(s)
-    if disc.right == "free":
+    if disc.right_end.free:
         nz = -P - q * (1.0 - s)
     else:
         # left free, or both supported at end_to_end = 1 (nz(0) = 0 convention, see _bc)
@@ -391,7 +391,7 @@ def _straight_guess(disc: Discretization, q: float, P: float, e: float) -> np.nd
 def _buckled_guess(disc: Discretization, e: float) -> np.ndarray:
     """First symmetric buckling mode scaled so that z(1) = J0(A) matches the end-to-end ratio."""
     s = disc.s
-    if disc.left == "pinned" and disc.right == "pinned":
+    if disc.left_end.pins and disc.right_end.pins:
         shape, load = np.cos(np.pi * s), np.pi ** 2
     else:
         shape, load = np.sin(2 * np.pi * s), 4 * np.pi ** 2
@@ -608,11 +608,11 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     disc = Discretization(scene, N)
     pars = _params_of(scene)
     q, P, e = disc.dimensionless(pars)
-    if "free" not in (disc.left, disc.right) and e >= 1.0 and (q != 0.0 or P != 0.0):
+    if disc.left_end.held and disc.right_end.held and e >= 1.0 and (q != 0.0 or P != 0.0):
         raise SceneError("prestress.end_to_end",
                          "= 1 with both ends held and a load: the axial force of the straight "
                          "inextensible rod is indeterminate; use end_to_end < 1 or free one end")
-    if "free" in (disc.left, disc.right) or e >= 1.0:
+    if disc.left_end.free or disc.right_end.free or e >= 1.0:
         u, res, its = _newton(disc, _straight_guess(disc, q, P, e), q, P, e, tol, 30)
         return _make_state(disc, u, pars, res, its)
     e0 = max(e, 0.995)

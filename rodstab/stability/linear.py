@@ -42,7 +42,7 @@ __all__ = ["Operators", "operators", "drag_coefficients"]
 def drag_coefficients(scene: Scene) -> tuple[float, float]:
     """Linear (Stokes) drag per unit length (N s/m^2): (zeta_n, zeta_t); zeros for none/morrison."""
     drag = scene.drag
-    if drag.law != "stokes":
+    if not drag.model.damps_at_rest:
         return 0.0, 0.0
     half = 0.5 * drag.fluid_density * scene.rod.diameter
     return half * drag.Cn, half * np.pi * drag.Ct

@@ -62,7 +62,7 @@ from .bifurcation import _real_vector, _unstable
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
-from ..model import UNITS, end, out_of_plane_kinds, time_scale
+from ..model import UNITS, end, out_of_plane_ends, time_scale
 from .linear import Operators, drag_coefficients
 
 __all__ = ["OutOfPlaneDiscretization", "operators", "neutral_mode", "has_neutral_mode",
@@ -95,7 +95,7 @@ class OutOfPlaneDiscretization:
         self.b1 = rod.EI1 / rod.EI2
         self.g = rod.GJ / rod.EI2
         # out of the plane a hinge holds the turn like a clamp
-        self.left, self.right = out_of_plane_kinds(scene)
+        self.left_end, self.right_end = out_of_plane_ends(scene)
 
     def split(self, v: np.ndarray):
         """The four fields (u2, phi1, phi3, n2) of a vector, each (N+1,) (views)."""
@@ -141,9 +141,8 @@ class OutOfPlaneDiscretization:
         G = np.zeros((6, self.size))
         col = {b: self.sl[b].start for b in BLOCKS}
         # rows: u2@0, phi1@0, phi1@N, phi3@0, phi3@N, n2@N (same order as bc_rows)
-        for end, i, (r_a, r_b) in (("left", 0, (1, 3)), ("right", N, (2, 4))):
-            kind = self.left if end == "left" else self.right
-            if kind == "clamped":
+        for cond, i, (r_a, r_b) in ((self.left_end, 0, (1, 3)), (self.right_end, N, (2, 4))):
+            if cond.clamps:
                 G[r_a, col["phi1"] + i] = 1.0
                 G[r_b, col["phi3"] + i] = 1.0
             else:  # pinned or free: curvature change zero (moment-free about a1 and a3)
@@ -151,11 +150,11 @@ class OutOfPlaneDiscretization:
                 G[r_a, col["phi3"] + i] = kap[i]
                 G[r_b, self.sl["phi3"]] = self.D[i]
                 G[r_b, col["phi1"] + i] = -kap[i]
-        if self.left == "free":
+        if self.left_end.free:
             G[0, col["n2"]] = 1.0
         else:
             G[0, col["u2"]] = 1.0
-        if self.right == "free":
+        if self.right_end.free:
             G[5, col["n2"] + N] = 1.0
             G[5, col["phi1"] + N] = -P
         else:
@@ -207,15 +206,15 @@ def has_neutral_mode(scene: Scene, base: BaseState) -> bool:
     for an isotropic section (EI1 = EI2) whose clamped end tangents lie on the chord.  A hinged
     end holds its turn out of the plane as a clamp does (`rodstab.model.ENDS`).
     """
-    ends = out_of_plane_kinds(scene)
-    if any(k not in ("clamped", "pinned") for k in ends):
+    ends = out_of_plane_ends(scene)
+    if any(e.free for e in ends):
         return False
-    if ends == ("pinned", "pinned"):
+    if all(e.pins for e in ends):
         return True
     rod = scene.rod
     if abs(rod.EI1 - rod.EI2) > 1e-12 * rod.EI2:
         return False
-    ok = [abs(th) < 1e-9 for th, k in zip((base.theta[0], base.theta[-1]), ends) if k == "clamped"]
+    ok = [abs(th) < 1e-9 for th, e in zip((base.theta[0], base.theta[-1]), ends) if e.clamps]
     return all(ok)
 
 
@@ -237,7 +236,7 @@ def neutral_mode(scene: Scene, base: BaseState, N: int | None = None) -> np.ndar
     x = dbase.split(base.u)[1]
     if base.N != disc.N:
         x = cheb.interp_matrix(base.N, 1.0, disc.s) @ x
-    if out_of_plane_kinds(scene) == ("pinned", "pinned"):
+    if all(e.pins for e in out_of_plane_ends(scene)):
         phi3 = np.cos(th)  # plain rigid rotation: nothing holds the end frames
     else:
         # rigid rotation, then each section back about its own tangent (restores the clamps)

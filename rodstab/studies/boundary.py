@@ -22,7 +22,7 @@ import numpy as np
 from ..onset import find_onset
 from ..onset.detect import sweep_down
 from ..files import write_csv
-from .common import Claim, paper_scene, run_many
+from .common import Claim, paper_scene, run_many, where
 
 NAME = "boundary"
 
@@ -116,15 +116,14 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     drag_diff = (float(np.max(np.abs(curves["morrison"] / curves["stokes"] - 1)))
                  if "morrison" in curves else
                  max(abs(a["time_domain"] / b["time_domain"] - 1)
-                     for a in points for b in points
-                     if a["end_to_end"] == b["end_to_end"] and a["drag"] == "stokes"
-                     and b["drag"] == "morrison"))
+                     for a in where(points, drag="stokes")
+                     for b in where(points, drag="morrison", end_to_end=a["end_to_end"])))
     h0 = hyst[0]
     claims = [
         Claim("F_cr rises as L_ee/L falls (more pre-stress, larger F_cr)",
               "Fig. 2: increasing with pre-stress",
-              " ".join(f"{p['end_to_end']}:{p['time_domain']:.3f}" for p in points
-                       if p["drag"] == "stokes"),
+              " ".join(f"{p['end_to_end']}:{p['time_domain']:.3f}"
+                       for p in where(points, drag="stokes")),
               " ".join(f"{e}:{v:.3f}" for e, v in zip(curve_x, curves["stokes"])),
               "confirmed" if rising else "refuted", "N/m, Stokes").as_dict(),
         Claim("F_cr nearly the same for Stokes and Morrison drag", "discrepancies +-0.1 %",

@@ -35,6 +35,14 @@ class Claim:
         return asdict(self)
 
 
+def where(rows, **match) -> list:
+    """The rows (dicts or objects) whose fields equal every ``name=value`` given, in order:
+    ``where(runs, drag="stokes", end_to_end=0.9)``."""
+    def field(row, name):
+        return row[name] if isinstance(row, dict) else getattr(row, name)
+    return [r for r in rows if all(field(r, k) == v for k, v in match.items())]
+
+
 def paper_scene(end_to_end: float = 0.9, F: float = 15.0, drag: str = "stokes") -> Scene:
     """The paper's rod (Table 1), clamped-clamped, at a slack, load and drag law."""
     return load_scene(SCENES / "prestressed_stokes.toml").with_values(

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..scene import load_scene
 from ..files import write_csv
-from .common import SCENES, Claim, beat_modes, beating_runs, run_many
+from .common import SCENES, Claim, beat_modes, beating_runs, run_many, where
 from .shapes import numerics
 
 NAME = "frequency"
@@ -124,9 +124,9 @@ def first_jumps(rows, below: float = 28.0) -> dict:
     """
     out = {}
     for e in sorted({w["end_to_end"] for w in rows}):
-        pts = sorted((w["F"], w["frequency_hz"], w["modes"]["dominant_mode"]) for w in rows
-                     if w["end_to_end"] == e and w["drag"] == "stokes" and w["frequency_hz"]
-                     and w["F"] < below)
+        pts = sorted((w["F"], w["frequency_hz"], w["modes"]["dominant_mode"])
+                     for w in where(rows, end_to_end=e, drag="stokes")
+                     if w["frequency_hz"] and w["F"] < below)
         step = largest_step([f for _, f, _ in pts])
         if step is not None and step[0] > 1.25:
             (Fa, fa, ma), (Fb, fb, mb) = pts[step[1]], pts[step[1] + 1]
@@ -324,8 +324,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             "verdict on alpha +- 2 s.e.").as_dict())
     spread = {}
     for F in loads:
-        fs = [w["frequency_hz"] for w in rows if w["drag"] == "morrison" and w["F"] == F
-              and w["frequency_hz"]]
+        fs = [w["frequency_hz"] for w in where(rows, drag="morrison", F=F) if w["frequency_hz"]]
         if len(fs) == len(slacks):
             spread[F] = (max(fs) - min(fs)) / np.mean(fs)
     # the same on the dense grid: each slack's f(F) interpolated (log-log) at common loads

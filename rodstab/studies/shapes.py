@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import write_csv
-from .common import Claim, beating_runs
+from .common import Claim, beating_runs, where
 
 NAME = "shapes"
 
@@ -63,15 +63,15 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
         if ten is not None:
             panels.append({"end_to_end": r.end_to_end, "drag": r.drag, "shapes": ten,
                            "frequency_hz": r.frequency_hz})
-            if r.end_to_end == 0.9 and r.drag == "stokes":
+            if where([r], end_to_end=0.9, drag="stokes"):
                 gif = animate_beat(dense, out / "beat_0.9_stokes.gif",
                                    f"one beat, L_ee/L = 0.9, Stokes, {r.frequency_hz:.3f} Hz")
     write_csv(out / "shapes.csv", ["L_ee_over_L", "drag", "frequency_hz", "steady_from_s",
                                    "midspan_amplitude_m", "runtime_s", "newton_mean", "failure"],
               rows)
     png = plot_shapes(panels, out / "shapes.png")
-    fS = {r.end_to_end: r.frequency_hz for r in runs if r.drag == "stokes"}
-    fM = {r.end_to_end: r.frequency_hz for r in runs if r.drag == "morrison"}
+    fS = {r.end_to_end: r.frequency_hz for r in where(runs, drag="stokes")}
+    fM = {r.end_to_end: r.frequency_hz for r in where(runs, drag="morrison")}
     differ = all(fS[e] and fM[e] and abs(fS[e] / fM[e] - 1) > 0.05 for e in slacks)
     claims = [Claim("Beating configurations differ significantly between Stokes and Morrison",
                     "Fig. 3 (qualitative)",

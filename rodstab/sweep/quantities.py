@@ -21,6 +21,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..model import LOADS
 from ..scene import Scene
 
 
@@ -141,9 +142,8 @@ def _resolve_critical(scene: Scene, options: dict) -> dict:
     from ..stability import default_param
     opts = _check_options("critical", options, {"param": None, "N": None, "N_refine": None})
     param = opts.get("param") or default_param(scene)
-    if param not in ("follower_density", "tip_follower"):
-        raise SceneError("spec.options.param", f"must be follower_density | tip_follower, "
-                                               f"got {param!r}")
+    if param not in LOADS:
+        raise SceneError("spec.options.param", f"must be {' | '.join(LOADS)}, got {param!r}")
     out = {"param": param, "N": opts.get("N", scene.numerics.chebyshev_degree)}
     out["N_refine"] = opts.get("N_refine", out["N"] + 16)
     for k in ("N", "N_refine"):
