@@ -48,7 +48,7 @@ def dominant_frequency(t: np.ndarray, signal: np.ndarray, *, rel_floor: float = 
 
 
 def summary(traj: Trajectory) -> dict:
-    """The `simulate` JSON summary of a trajectory (keys of shared/design.md).
+    """The `simulate` JSON summary of a trajectory (keys of docs/commands.md).
 
     ``frequency_hz`` is the dominant frequency of the mid-span in-plane shear force over the
     second half of the run (None when it does not oscillate); ``amplitude`` is half the

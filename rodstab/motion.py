@@ -16,6 +16,7 @@ body-frame force (the force at a material point is steady in a whirl).  Its deci
    between samples, weighted by their distances from the axis (it stays defined when one point
    passes through the axis).  Its reversals are the turning points of Theta that are preceded and
    followed by at least `FLIP_ANGLE` (half a turn) of travel:
+
    * one reversal or more: **swirl-flip** (count, times, mean interval, the twist around a flip);
    * none, and at least half a net turn: **whirling** when the motion is a rigid rotation (each
      point's distance from the axis and the angular rate steady to `RIGID_TOL`: a relative

@@ -3,7 +3,7 @@
 A scene is the rod, its end conditions, the pre-stress, the loads, the drag law and the initial
 disturbance; `Numerics` says how it is solved.  Scenes are frozen dataclasses built from a TOML
 file (`load_scene`) or a nested dict (`scene_from_dict`) whose keys are those of
-``shared/design.md``.  Every value is validated before any work starts; a bad value raises a
+``docs/scene_format.md``.  Every value is validated before any work starts; a bad value raises a
 `SceneError` naming the dotted key and what is allowed.
 
 Conventions

@@ -153,7 +153,7 @@ class Onset:
     settings: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        """The `rodstab onset` JSON (keys of shared/design.md and a few more)."""
+        """The `rodstab onset` JSON (keys of docs/commands.md and a few more)."""
         d = {"param": self.param, "value": self.value, "bracket": list(self.bracket),
              "kind": self.kind, "runtime_s": self.runtime_s, "units": self.units,
              "frequency": self.frequency, "extrapolated": self.extrapolated,

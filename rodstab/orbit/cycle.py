@@ -160,7 +160,7 @@ class PeriodicOrbit:
         return bool(abs(mod - 1.0) > err)
 
     def to_json(self) -> dict:
-        """The `orbit` command's JSON (keys of shared/design.md)."""
+        """The `orbit` command's JSON (keys of docs/commands.md)."""
         trusted = self.trusted()
         return {
             "period": self.period,

@@ -362,7 +362,14 @@ def _newton(disc: Discretization, u: np.ndarray, q: float, P: float, e: float, t
         r0 = r if r0 is None else r0
         if not np.isfinite(r) or r > 1e6 * max(r0, 1.0):
             break  # diverging: let the caller fall back to continuation
-        du = np.linalg.solve(disc.jacobian(u, q, P, e), -R)
+        J = disc.jacobian(u, q, P, e)
+        try:
+            du = np.linalg.solve(J, -R)
+        except np.linalg.LinAlgError:
+            # exactly singular: a gauge of the state (a pinned-free rod under follower loads
+            # turned rigidly about its pin is again an equilibrium); the least-norm step
+            # leaves that turn where it is
+            du = np.linalg.lstsq(J, -R, rcond=None)[0]
         u = u + du
         # relative step test: loads of a few hundred EI/L^3 make the forces O(100)
         size = max(1.0, np.max(np.abs(u)))

@@ -471,45 +471,83 @@ def _without_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:
     return lam[not_neutral(lam, neutral, rate)]
 
 
+def _kernel(K: np.ndarray, gap: float = 1e-9):
+    """Orthonormal bases (R right, L left) of the numerical kernel of K: the singular vectors
+    whose singular values lie below ``gap`` times the largest (at least one)."""
+    U, sv, Vh = np.linalg.svd(K)
+    k = max(1, int(np.sum(sv < gap * sv[0])))
+    return Vh[-k:].T, U[:, -k:]
+
+
+def _dynamic_kernel(K: np.ndarray, B: np.ndarray, gap: float = 1e-9):
+    """`_kernel` of K without the directions that B annihilates as well.
+
+    A direction with K r = 0 and B r = 0 makes the pencil lambda B + K singular and carries no
+    eigenvalue: the uniform twist of an overdamped straight rod with no rotational drag is one.
+    Only the rest can gain a Jordan chain.
+    """
+    R, L = _kernel(K, gap)
+    scale = gap * max(np.abs(B).max(), 1e-300)
+    _, sr, Vh = np.linalg.svd(B @ R)
+    R = R @ Vh[:int(np.sum(sr > scale))].T
+    U, sl, _ = np.linalg.svd(L.T @ B)
+    L = L @ U[:, :int(np.sum(sl > scale))]
+    return R, L
+
+
+def _aligned(Q: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """The basis of span(Q) closest to ``ref`` (orthogonal Procrustes), so that quantities
+    built on it vary smoothly with the load although the SVD picks any basis of the kernel."""
+    W, _, Zt = np.linalg.svd(Q.T @ ref)
+    return Q @ (W @ Zt)
+
+
 def _drift(branch: "_Branch", neutral: int, rate: float, p_a: float, p_b: float,
            tol: float = 1e-11, max_iter: int = 40):
-    """A real eigenvalue through zero next to a symmetry's neutral mode (kind ``drift``).
+    """A real eigenvalue through zero next to a symmetry's neutral modes (kind ``drift``).
 
-    K(p) r = 0 for every load (the symmetry mode, e.g. the rigid rotation about a pin), so the
-    bordered system K x = 0, c.x = 1 is singular at every p.  Another eigenvalue reaches zero
-    where lambda = 0 becomes double: the Jordan chain K y = -C r (undamped: -M r) is solvable,
-    i.e. g(p) = l^T C r = 0 with l the left null vector.  g is smooth in p; its root is found
-    by the secant method (r, l from the SVD of K, signs kept continuous).
+    K(p) R = 0 for every load, R the symmetry modes (e.g. the rigid rotations about a pin), so
+    the bordered system K x = 0, c.x = 1 is singular at every p.  Another eigenvalue reaches
+    zero where lambda = 0 gains a Jordan chain: K y = -B R c (B = C damped, else M) is solvable
+    for some c, i.e. g(p) = det(L^T B R) = 0 with L the left kernel.  With one symmetry mode
+    this is l^T B r.  Directions that B annihilates too are left out (`_dynamic_kernel`); where
+    more than one remain, the SVD returns any basis of the kernel, so the bases are aligned to
+    those of the first load and g is smooth in p.  Its root is found by the secant method.
     """
     ref = {}
 
     def g(p):
         o = branch.ops(p)
-        U, _, Vh = np.linalg.svd(o.K)
-        r, l = Vh[-1], U[:, -1]
-        if not ref:
-            ref["r"], ref["l"] = r, l
-        r = r * np.sign(r @ ref["r"])
-        l = l * np.sign(l @ ref["l"])
         B = o.C if o.damped else o.M
-        return float(l @ B @ r), r
+        R, L = _dynamic_kernel(o.K, B)
+        if R.shape[1] != L.shape[1] or R.shape[1] == 0:
+            raise ConvergenceError(f"drift: the symmetry modes at {p:.6g} span {R.shape[1]} "
+                                   f"right and {L.shape[1]} left directions",
+                                   time=None, iteration=0, residual=np.inf)
+        if not ref or ref["R"].shape != R.shape:
+            ref["R"], ref["L"] = R, L
+        R, L = _aligned(R, ref["R"]), _aligned(L, ref["L"])
+        return float(np.linalg.det(L.T @ B @ R)), (R, L, B)
 
     fa, _ = g(p_a)
-    fb, r = g(p_b)
+    fb, parts = g(p_b)
     for it in range(1, max_iter + 1):
         p_new = p_b - fb * (p_b - p_a) / (fb - fa)
         p_a, fa, p_b = p_b, fb, p_new
-        fb, r = g(p_b)
+        fb, parts = g(p_b)
         if abs(p_b - p_a) < tol * max(1.0, abs(p_b)):
             break
     else:
         raise ConvergenceError("drift secant did not converge", time=None, iteration=max_iter,
                                residual=abs(fb))
-    # the crossing mode is the Jordan vector: K y = -C r (y orthogonal to r)
+    # the crossing mode is the Jordan vector: K y = -B r with r = R c, c the null vector of
+    # L^T B R (y orthogonal to the kernel)
+    R, L, B = parts
     o = branch.ops(p_b)
-    B = o.C if o.damped else o.M
+    c = np.linalg.svd(L.T @ B @ R)[2][-1]
+    r = R @ c
     y = np.linalg.lstsq(o.K, -B @ r, rcond=None)[0]
-    y -= (y @ r) * r
+    y -= R @ (R.T @ y)
     return {"p": p_b, "frequency": 0.0, "mode": y / np.linalg.norm(y), "iterations": it,
             "residual": abs(fb), "kind": "drift", "neutral": neutral}
 
