@@ -3,7 +3,9 @@
 `SceneError` is raised for bad input before any work starts; its message is one line that names
 the offending key, the value given and what is allowed.  `ConvergenceError` is raised by a solver
 that cannot continue; it says where (time, iteration, residual) and carries what was computed up
-to that point, so that a long run is never lost to one bad step.
+to that point, so that a long run is never lost to one bad step.  Two kinds of it end a
+computation without a failed iteration: `NothingFound` (a search ran its course) and
+`UnresolvedSpectrum` (no eigenvalue is trusted at the resolutions tried).
 """
 from __future__ import annotations
 
@@ -31,28 +33,62 @@ class SceneError(RodstabError, ValueError):
 
 
 class ConvergenceError(RodstabError, RuntimeError):
-    """A nonlinear solve failed.
+    """A solver could not produce its answer.
+
+    Raised as such for a Newton (or other iterative) solve that failed; its message says where
+    (the simulated time, the iteration, the residual).  Its subclasses are the other ways a
+    computation ends without its answer: `NothingFound` (a search ran its course) and
+    `UnresolvedSpectrum` (no eigenvalue is trusted at the resolutions tried), whose messages
+    carry no iteration or residual because none failed.
 
     Attributes
     ----------
     time : float or None
         Simulated time of the step that failed (s), None for a static solve.
-    iteration : int
-        Newton iteration at which the solver gave up.
-    residual : float
+    iteration : int or None
+        Iteration at which the solver gave up; None where no iteration failed.
+    residual : float or None
         Scaled residual norm at that iteration.
     partial : Any
         The result computed until the failure (a `Trajectory` for a time run), or None.
     """
 
-    def __init__(self, message: str, *, time: float | None, iteration: int, residual: float,
-                 partial: Any = None):
+    def __init__(self, message: str, *, time: float | None = None, iteration: int | None = None,
+                 residual: float | None = None, partial: Any = None):
         self.time = time
         self.iteration = iteration
         self.residual = residual
         self.partial = partial
-        where = f"t = {time:.6g} s, " if time is not None else ""
-        super().__init__(f"{message} ({where}Newton iteration {iteration}, residual {residual:.3e})")
+        where = []
+        if time is not None:
+            where.append(f"t = {time:.6g} s")
+        if iteration is not None:
+            where.append(f"Newton iteration {iteration}")
+        if residual is not None:
+            where.append(f"residual {residual:.3e}")
+        super().__init__(f"{message} ({', '.join(where)})" if where else message)
+
+
+class NothingFound(ConvergenceError):
+    """A search ended without finding what it looks for: no instability up to the largest load
+    searched, no sign change over a grid, the probes exhausted.  Often a physical answer (the
+    rod is stable there), which no change of resolution alters.  ``partial`` holds what the
+    search computed."""
+
+    def __init__(self, message: str, *, partial: Any = None):
+        super().__init__(message, partial=partial)
+
+
+class UnresolvedSpectrum(ConvergenceError):
+    """No eigenvalue agrees between the two resolutions compared: the spectrum is not resolved.
+
+    Attributes ``N`` (the resolution, or None) and ``partial``, beside those of
+    `ConvergenceError`.
+    """
+
+    def __init__(self, message: str, *, N: int | None = None, partial: Any = None):
+        self.N = N
+        super().__init__(message, partial=partial)
 
 
 class SelfContactError(ConvergenceError):
@@ -72,6 +108,6 @@ class SelfContactError(ConvergenceError):
                                     f"{distance:.3g} m apart, diameter {diameter:.3g} m); "
                                     f"the model has no contact forces, so the run stops")
         self.time = time
-        self.iteration = 0
-        self.residual = float("nan")
+        self.iteration = None
+        self.residual = None
         self.partial = partial

@@ -386,13 +386,15 @@ def _cheb(N):
     return D, x
 
 
-def collocation_eigenvalues(p: float = 0.0, q: float = 0.0, N: int = 48) -> np.ndarray:
+def collocation_eigenvalues(p: float = 0.0, q: float = 0.0, N: int = 24) -> np.ndarray:
     """Eigenvalues ``mu`` of the clamped-free ``w'''' + (p + q(1-s)) w'' = mu w`` (collocation).
 
     Chebyshev collocation on ``N + 1`` Gauss-Lobatto points with the four boundary conditions
-    replacing the collocation equations next to the ends; a double-precision approximation
-    (relative error of the first few eigenvalues ~1e-8) used to seed the high-precision
-    solvers and as a coarse independent check.
+    replacing the collocation equations next to the ends; a double-precision approximation used
+    to seed the high-precision solvers and as a coarse independent check.  The fourth
+    derivative's matrix grows as N^8, so rounding, not truncation, limits the lowest
+    eigenvalue beyond N ~ 24: its relative error (unloaded, against the exact beam roots) is
+    1.2e-9 at N = 24, 2e-7 at 32 and 4e-7 at 48 (modes 2 and 3: 3e-11 and 7e-12 at 24).
 
     Returns
     -------

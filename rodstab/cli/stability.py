@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, SceneError, UnresolvedSpectrum
 from ..files import write_csv, write_json
 from ..scene import Scene, load_scene
 from ..stability.base_state import equilibrium
@@ -83,8 +83,8 @@ def cmd_spectrum(args) -> dict:
     scene = _scene(args)
     _, sp = _resolved_spectrum(scene, args.chebyshev_points)
     if not sp.trusted.any():
-        raise ConvergenceError(f"no eigenvalue agrees between N = {sp.N} and {sp.N2}, the finest "
-                               f"resolutions tried", time=None, iteration=0, residual=np.inf)
+        raise UnresolvedSpectrum(f"no eigenvalue agrees between N = {sp.N} and {sp.N2}, the "
+                                 f"finest resolutions tried", N=sp.N, partial=sp)
     lam = sp.trusted_eigenvalues
     least, _ = sp.least_stable()
     outputs = []

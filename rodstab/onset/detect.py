@@ -41,7 +41,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, NothingFound, SceneError
 from ..model import UNITS, load, time_scale
 from ..scene import Scene
 from ..sim import RecordSpec, simulate
@@ -220,8 +220,7 @@ def probe(scene: Scene, param: str, value: float, *, start: float, ramp_time: fl
                          hold_time=hold_time, nodes=nodes, dt=0.5 * dt, rho_inf=rho_inf,
                          jump_tol=jump_tol, lin_tol=lin_tol, sigma_tol=sigma_tol,
                          record_dt=record_dt, retry=False)
-        raise ConvergenceError(f"onset probe at {param} = {value:g}: {failure}", time=None,
-                               iteration=0, residual=float("nan"))
+        raise ConvergenceError(f"onset probe at {param} = {value:g}: {failure}")
     # exponents over the small-amplitude part of the hold
     small = np.flatnonzero(dev > lin_tol)
     i1 = i0 + (int(small[0]) if small.size else dev.size)
@@ -345,8 +344,8 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
         p = 2.0 * scale
         while hi is None:
             if len(probes) >= max_probes:
-                raise ConvergenceError(f"onset: stable up to {param} = {lo:g} after {max_probes} "
-                                       "probes", time=None, iteration=0, residual=0.0)
+                raise NothingFound(f"onset: stable up to {param} = {lo:g} after {max_probes} "
+                                   "probes")
             pr = run(p, lo)
             if pr.unstable:
                 hi = p

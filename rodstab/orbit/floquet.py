@@ -57,12 +57,10 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
         vals, vecs = exc.eigenvalues, exc.eigenvectors
         if vals.size < 2:
             raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers did "
-                                   f"not converge ({vals.size} of {k})", time=None,
-                                   iteration=0, residual=float("nan")) from None
+                                   f"not converge ({vals.size} of {k})") from None
     except ArpackError as exc:
         raise ConvergenceError(f"the Arnoldi iteration for the {family} multipliers failed "
-                               f"({exc})", time=None, iteration=0,
-                               residual=float("nan")) from None
+                               f"({exc})") from None
     order = np.argsort(-np.abs(vals))
     vals, vecs = vals[order], vecs[:, order]
     trivial = None

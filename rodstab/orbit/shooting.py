@@ -183,7 +183,7 @@ def bordered_solve(pmap: PeriodMap, columns: list, rows: list, rhs: np.ndarray,
     sol, info = gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=4)
     if info < 0:
         raise ConvergenceError("the Krylov solve of a Newton correction broke down",
-                               time=None, iteration=0, residual=float(np.max(np.abs(rhs))))
+                               residual=float(np.max(np.abs(rhs))))
     return sol, count[0]
 
 

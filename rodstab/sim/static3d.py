@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, NothingFound, SceneError
 from ..model import end
 from ..scene import Scene, require_untwisted
 from .closure import SpatialClamp
@@ -42,7 +42,7 @@ OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
 PLANAR_TOL = 1e-8
 
 
-class NoRestState(ConvergenceError):
+class NoRestState(NothingFound):
     """The planar state is unstable out of its plane and the rod does not come to rest (it
     drifts: turns steadily about its chord)."""
 
@@ -201,8 +201,7 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     if out.planar and turns_freely(scene):
         raise NoRestState(f"the planar state is unstable out of its plane (growth {growth:.4g} "
                           f"1/s) and the rod, free to turn about its chord, came back to a turned "
-                          f"copy of it: no rest state", time=None, iteration=its,
-                          residual=out.residual, partial=out)
+                          f"copy of it: no rest state", partial=out)
     if out.planar and min(out.plane_angle, 180.0 - out.plane_angle) < 1e-3:
         raise ConvergenceError(f"3D statics: the planar state is unstable out of its plane "
                                f"(growth {growth:.4g} 1/s) but the relaxed rod returned to it",
@@ -244,8 +243,7 @@ def _relaxed(scene: Scene, y0: np.ndarray, nodes: int, space_weight: float, *,
             if turning >= 2:
                 raise NoRestState(f"the planar state is unstable out of its plane (growth "
                                   f"{growth:.4g} 1/s overdamped) and the rod turns steadily "
-                                  f"about its chord instead: no rest state", time=None,
-                                  iteration=0, residual=0.0)
+                                  f"about its chord instead: no rest state")
         previous = shape
     return y
 

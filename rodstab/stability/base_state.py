@@ -553,8 +553,7 @@ def continuation(scene: Scene, param: str, target: float, start: BaseState | Non
             if p_turn is not None else False
         if back:
             raise ConvergenceError(f"the static branch turns at {param} = {p_turn * scale:.10g} "
-                                   f"(a fold) before reaching {target:g}", time=None,
-                                   iteration=0, residual=0.0)
+                                   f"(a fold) before reaching {target:g}")
         if keep_path:
             pars_k = dict(pars)
             pars_k[param] = p_new * scale
@@ -568,8 +567,8 @@ def continuation(scene: Scene, param: str, target: float, start: BaseState | Non
             state = _make_state(disc, u_fin, pars, res, its)
             return (state, path + [state]) if keep_path else state
         u, p = u_new, p_new
-    raise ConvergenceError(f"continuation in {param} did not reach {target:g}", time=None,
-                           iteration=max_steps, residual=0.0)
+    raise ConvergenceError(f"continuation in {param} did not reach {target:g} in {max_steps} "
+                           "steps")
 
 
 def solve_at(scene: Scene, params: Mapping[str, float], guess: BaseState, *, N: int | None = None,

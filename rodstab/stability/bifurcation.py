@@ -40,7 +40,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, NothingFound, SceneError, UnresolvedSpectrum
 from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
@@ -54,8 +54,6 @@ __all__ = ["CriticalPoint", "critical_load", "stability_boundary", "default_para
 
 
 
-class UnresolvedSpectrum(ConvergenceError):
-    """No eigenvalue of a spectrum passed the drift test: the resolution N is too low."""
 KINDS = ("hopf", "flutter", "fold", "divergence", "drift")
 
 
@@ -449,8 +447,7 @@ class _Tracker:
             raise UnresolvedSpectrum(f"no eigenvalue agrees between N = {self.lo.N} and "
                                      f"{self.hi.N} at {self.lo.param} = "
                                      f"{p * self.lo.scale:.6g} {UNITS[self.lo.param]} "
-                                     f"(unresolved at this N)",
-                                     time=None, iteration=0, residual=np.inf)
+                                     f"(unresolved at this N)", N=self.lo.N)
         k = int(np.argmax(lam.real + 1e-12 * np.abs(lam.imag) * self.rate))
         # the mode of that one eigenvalue only (all vectors cost as much as the spectrum)
         return lam[k].real / self.rate, lam[k], _LazyMode(self.lo, p, lam[k])
@@ -521,9 +518,9 @@ def _drift(branch: "_Branch", neutral: int, rate: float, p_a: float, p_b: float,
         B = o.C if o.damped else o.M
         R, L = _dynamic_kernel(o.K, B)
         if R.shape[1] != L.shape[1] or R.shape[1] == 0:
-            raise ConvergenceError(f"drift: the symmetry modes at {p:.6g} span {R.shape[1]} "
-                                   f"right and {L.shape[1]} left directions",
-                                   time=None, iteration=0, residual=np.inf)
+            raise UnresolvedSpectrum(f"drift: the symmetry modes at {p:.6g} span "
+                                     f"{R.shape[1]} right and {L.shape[1]} left directions",
+                                     N=getattr(branch, "N", None))
         if not ref or ref["R"].shape != R.shape:
             ref["R"], ref["L"] = R, L
         R, L = _aligned(R, ref["R"]), _aligned(L, ref["L"])
@@ -650,14 +647,10 @@ AUTO_N = (24, 32, 40, 48, 56, 64, 80, 96)
 TAIL_TOL = 1e-9
 
 
-class NoInstability(ConvergenceError):
+class NoInstability(NothingFound):
     """A search that ended with a physical answer other than a critical point (stable up to the
     largest load searched, the branch ends first): no resolution change can alter that.  Its
-    message is that answer alone (no Newton iteration or residual: none failed)."""
-
-    def __init__(self, message: str, *, time=None, iteration: int = 0, residual: float = 0.0):
-        super().__init__(message, time=time, iteration=iteration, residual=residual)
-        self.args = (message,)
+    message is that answer alone."""
 
     def __str__(self) -> str:
         return self.args[0]
@@ -674,7 +667,7 @@ class UnstableAtRest(NoInstability):
     def __init__(self, message: str, eigenvalue: complex, N: int):
         self.eigenvalue = complex(eigenvalue)
         self.N = N
-        super().__init__(message, time=None, iteration=0, residual=float(self.eigenvalue.real))
+        super().__init__(message)
 
 
 #: relative accuracy `critical_load` aims at when neither N nor ``numerics.rtol`` is given
@@ -728,8 +721,8 @@ def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
     if best is not None:
         return best
     if isinstance(last_error, np.linalg.LinAlgError):
-        raise ConvergenceError(f"the stability operators stay singular up to N = {AUTO_N[-1]}",
-                               time=None, iteration=0, residual=np.inf) from None
+        raise UnresolvedSpectrum(f"the stability operators stay singular up to "
+                                 f"N = {AUTO_N[-1]}", N=AUTO_N[-1]) from None
     raise last_error
 
 
@@ -842,7 +835,7 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
         p_new = p + h
         if p_new > load_max:
             raise NoInstability(f"stable up to {param} = {load_max * tracker.lo.scale:g} "
-                                f"{UNITS[param]}", time=None, iteration=0, residual=0.0)
+                                f"{UNITS[param]}")
         try:
             g_new, _, _ = tracker.growth(p_new)
         except UnresolvedSpectrum:

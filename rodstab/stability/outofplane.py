@@ -55,7 +55,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..errors import ConvergenceError, SceneError
+from ..errors import ConvergenceError, SceneError, UnresolvedSpectrum
 from ..scene import Scene
 from . import bifurcation, cheb
 from .bifurcation import _real_vector, _unstable
@@ -543,9 +543,9 @@ class _OutTracker:
         """
         lam, V, near = self.spectrum(p, with_fine=True)
         if lam.size == 0:
-            raise ConvergenceError(f"no out-of-plane eigenvalue agrees between N = "
-                                   f"{self.lo.N} and {self.hi.N} (unresolved at this N)",
-                                   time=None, iteration=0, residual=np.inf)
+            raise UnresolvedSpectrum(f"no out-of-plane eigenvalue agrees between N = "
+                                     f"{self.lo.N} and {self.hi.N} (unresolved at this N)",
+                                     N=self.lo.N)
         g = (np.minimum(lam.real, near.real) - ROUNDING_GUARD * np.abs(lam)) / self.rate
         k = int(np.argmax(g))
         return g[k], lam[k], V[:, k]
@@ -722,7 +722,7 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
         reason += f"; stable out of plane up to {NEAR_FOLD_GAPS[-1]:g} below the fold"
     if p_b is None:
         # a physical outcome (stable up to load_max, or the planar branch ends first)
-        raise bifurcation.NoInstability(reason, time=None, iteration=0, residual=0.0)
+        raise bifurcation.NoInstability(reason)
     found = _locate_out(tracker, p_a, p_b)
     # refinement: the same search at N_refine in the sweep's bracket, whose ends the planar
     # branch is known to reach (a bracket widened upwards can pass an in-plane fold)
@@ -743,8 +743,7 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
         lo = max(lo - max(p_b - p_a, 1e-3 * max(1.0, p_a)), 0.0)
     if not _unstable(fine_tr.growth(p_b)[0]):
         raise ConvergenceError(f"out-of-plane crossing in [{p_a:.6g}, {p_b:.6g}] (x "
-                               f"{scale:.4g}) at N = {N} but not at N = {N_refine}",
-                               time=None, iteration=0, residual=0.0)
+                               f"{scale:.4g}) at N = {N} but not at N = {N_refine}")
     fine = _locate_out(fine_tr, lo, p_b)
     return _point(param, found, fine, N, N_refine, scale, t0)
 
@@ -753,7 +752,7 @@ def _point(param, found, fine, N, N_refine, scale, t0) -> CriticalPoint3D:
     """The out-of-plane critical point from the searches at N (``found``) and N_refine."""
     if fine["kind"] != found["kind"]:
         raise ConvergenceError(f"{found['kind']} at N = {N} but {fine['kind']} at "
-                               f"N = {N_refine}", time=None, iteration=0, residual=0.0)
+                               f"N = {N_refine}")
     return CriticalPoint3D(param=param, value=float(fine["p"] * scale),
                            units=UNITS[param], kind=found["kind"],
                            family="out-of-plane", frequency=float(fine["frequency"]),

@@ -54,7 +54,7 @@ def _case(name, overrides, kw, t_end, refine):
         if dmin < d:
             raise ConvergenceError(f"self-contact in the pre-stressed state (closest approach "
                                    f"{dmin / d:.2f} d): the model has no contact forces",
-                                   time=0.0, iteration=0, residual=float("nan"))
+                                   time=0.0)
         tr = simulate(sc, t_end=t_end, record=spec, **kw)
         dist = [self_distance(sh, s, 2 * d) for sh in tr.records.get("shapes", [])]
         if dist:
@@ -63,7 +63,7 @@ def _case(name, overrides, kw, t_end, refine):
             if hit:
                 raise ConvergenceError(f"self-contact at t = {hit[0]:.2f} s (closest approach "
                                        f"{min(dist) / d:.2f} d): results past it are not physical",
-                                       time=hit[0], iteration=0, residual=float("nan"))
+                                       time=hit[0])
         half = tr.t.size // 2
         out["frequency_hz"] = dominant_frequency(tr.t[half:], tr.records["shear_midspan"][half:])
         out["newton_mean"] = tr.newton_iterations_mean

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, NothingFound
 from ..motion import MOTIONS, classify_motion
 from ..sim import RecordSpec, simulate
 from ..files import write_csv
@@ -207,8 +207,8 @@ def crossover(lo: float, hi: float, N: int, bisections: int, known=()) -> dict:
     for e, want in ((lo, -1), (hi, 1)):
         d = _difference(rows[e]) if e in rows else -fold_growth(e, N)[1]
         if np.sign(d) != want:
-            raise ConvergenceError(f"F_out - F_in does not change sign between L_ee/L = {lo} "
-                                   f"and {hi}", time=None, iteration=0, residual=0.0)
+            raise NothingFound(f"F_out - F_in does not change sign between L_ee/L = {lo} "
+                               f"and {hi}")
     folds = {e: rows[e]["inplane"] for e in (lo, hi) if e in rows}
     points = []
     for _ in range(bisections):
@@ -257,8 +257,7 @@ def boundary(end_to_end, N: int, bracket=None, bisections: int = 6) -> dict:
         bracket = pairs[0] if pairs else None
     try:
         if bracket is None:
-            raise ConvergenceError("the first family does not change over the grid", time=None,
-                                   iteration=0, residual=0.0)
+            raise NothingFound("the first family does not change over the grid")
         cross = crossover(bracket[0], bracket[1], N, bisections, known=rows)
     except ConvergenceError as exc:
         cross = {"end_to_end": None, "error": str(exc), "rows": []}
