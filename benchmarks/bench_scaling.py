@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from rodstab.scene import scene_from_dict  # noqa: E402
 from rodstab.sim import RecordSpec, simulate  # noqa: E402
-from rodstab.sim.integrator import _Stepper  # noqa: E402
+from rodstab.sim.integrator import Stepper  # noqa: E402
 
 SCENES = {
     "beck": {"ends": {"left": "clamped", "right": "free"}, "loads": {"tip_follower": 4.58}},
@@ -32,7 +32,7 @@ SCENES = {
 def per_step(scene, nodes, planar, steps=200, dt=0.01):
     warm = simulate(scene, t_end=1.0, dt=dt, nodes=nodes, planar=planar,
                     record=RecordSpec(shear_midspan=False, closure=False))
-    stepper = _Stepper(scene, nodes, dt, scene.numerics.rho_inf, planar, 0.5, None, None, None)
+    stepper = Stepper(scene, nodes, dt, rho_inf=scene.numerics.rho_inf, planar=planar)
     y, yd = stepper.start(warm.state, 1e-10, 25)
     tol, it = scene.numerics.newton_tol, scene.numerics.newton_max_iter
     t0 = time.perf_counter()

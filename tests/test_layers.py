@@ -125,3 +125,38 @@ def test_the_comparison_check_finds_one(tmp_path):
     probe = tmp_path / "probe.py"
     probe.write_text('if scene.ends.left == "clamped" or law in ("stokes", "x"):\n    pass\n')
     assert list(_names_compared(probe, {"clamped", "stokes"})) == [(1, "clamped"), (1, "stokes")]
+
+
+#: the longest function body allowed in rodstab/ (docstring not counted); a longer one needs a
+#: comment on the line above its ``def`` that starts with ``# long:`` and says why
+MAX_FUNCTION_LINES = 80
+
+
+def long_functions(root: Path = ROOT) -> list[str]:
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        lines = path.read_text().splitlines()
+        for node in ast.walk(ast.parse("\n".join(lines))):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            body = node.body
+            has_doc = (len(body) > 1 and isinstance(body[0], ast.Expr)
+                       and isinstance(body[0].value, ast.Constant)
+                       and isinstance(body[0].value.value, str))
+            size = node.end_lineno - (body[1] if has_doc else body[0]).lineno + 1
+            first = min([d.lineno for d in node.decorator_list] + [node.lineno])
+            reason = lines[first - 2].strip() if first >= 2 else ""
+            if size > MAX_FUNCTION_LINES and not reason.startswith("# long:"):
+                found.append(f"{path.relative_to(root)}:{node.lineno} {node.name} ({size} lines)")
+    return found
+
+
+def test_no_function_is_longer_than_the_limit():
+    assert long_functions() == []
+
+
+def test_the_length_check_finds_one(tmp_path):
+    body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES + 1))
+    (tmp_path / "model.py").write_text(f'def f():\n    """Doc."""\n{body}\n\n'
+                                       f'# long: one table\ndef g():\n{body}')
+    assert long_functions(tmp_path) == [f"model.py:1 f ({MAX_FUNCTION_LINES + 1} lines)"]

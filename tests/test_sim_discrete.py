@@ -4,7 +4,7 @@ import pytest
 
 from conftest import unit_rod
 from rodstab.sim.discrete import FULL, PLANAR
-from rodstab.sim.integrator import _Stepper, operator_for
+from rodstab.sim.integrator import Stepper, operator_for
 
 
 def random_states(planar, n=9, seed=0):
@@ -24,7 +24,7 @@ def test_step_jacobian_matches_finite_differences(law, planar):
     """d(residual)/d(y_{n+1}) as assembled for Newton, including the held right end."""
     scene = unit_rod(prestress={"end_to_end": 0.9}, loads={"follower_density": 5.0},
                      drag={"law": law, "Cn": 2.0, "Ct": 0.5})
-    st = _Stepper(scene, 9, 0.01, 0.5, planar, 0.5, None, None, None)
+    st = Stepper(scene, 9, 0.01, rho_inf=0.5, planar=planar)
     y0, yd0, y1 = random_states(planar)
     res, _, yb = st.residual(y1, y0, yd0, 0.0, st.ga, st.dt)
     st.refactor(yb, y1, y0, st.ga, st.dt)

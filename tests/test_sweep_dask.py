@@ -1,9 +1,9 @@
-"""The Dask path (optional extra): a LocalCluster on loopback gives the local results exactly."""
+"""The Dask path (optional extra, part of the test extra: never skipped): a LocalCluster on
+loopback gives the local results exactly."""
+import distributed  # noqa: F401  (fails, not skips, when the test extra is incomplete)
 import pytest
 
-distributed = pytest.importorskip("distributed")
-
-from rodstab.sweep import DaskExecutor, LocalExecutor, run_sweep  # noqa: E402
+from rodstab.sweep import DaskExecutor, LocalExecutor, run_sweep
 
 SPEC = {"name": "dask", "quantity": "summary", "base": "prestressed_stokes",
         "scene": {"numerics": {"nodes": 16, "t_end": 1.0}},

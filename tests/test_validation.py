@@ -13,12 +13,11 @@ import sys
 
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # a test dependency: never skipped
+from hypothesis import strategies as st
 
-from rodstab.errors import SceneError  # noqa: E402
-from rodstab.scene import (DRAG_LAWS, END_KINDS, MAX_NODES, PLANES, SECTIONS,  # noqa: E402
+from rodstab.errors import SceneError
+from rodstab.scene import (DRAG_LAWS, END_KINDS, MAX_NODES, PLANES, SECTIONS,
                            scene_from_dict)
 
 POSITIVE = ["rod.length", "rod.diameter", "rod.youngs_modulus", "rod.shear_modulus", "rod.I1",

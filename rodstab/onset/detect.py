@@ -320,37 +320,10 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
         return [run(v, start) for v in values]
 
     # --- bracket ---------------------------------------------------------------------------
-    lo, hi = 0.0, None
     if guess is not None:
-        a, b = guess * 0.97, guess * 1.03
-        pa, pb = run_pair([a, b], 0.9 * a)
-        while pa.unstable:
-            hi, b = a, a
-            a = 0.94 * a
-            pa = run(a, 0.9 * a)
-        lo = a
-        if pb.unstable:
-            hi = b if hi is None else min(hi, b)
-        while hi is None:
-            lo_pr = run(b * 1.06, lo)
-            if lo_pr.unstable:
-                hi = b * 1.06
-            else:
-                lo, b = b * 1.06, b * 1.06
-        # the largest stable and smallest unstable probe so far
-        lo = max([p.value for p in probes if not p.unstable], default=lo)
-        hi = min([p.value for p in probes if p.unstable])
+        lo, hi = _bracket_around(guess, run, run_pair, probes)
     else:
-        p = 2.0 * scale
-        while hi is None:
-            if len(probes) >= max_probes:
-                raise NothingFound(f"onset: stable up to {param} = {lo:g} after {max_probes} "
-                                   "probes")
-            pr = run(p, lo)
-            if pr.unstable:
-                hi = p
-            else:
-                lo, p = p, 1.3 * p
+        lo, hi = _bracket_upwards(2.0 * scale, run, probes, max_probes, param)
     # --- bisect ----------------------------------------------------------------------------
     while hi - lo > rel_tol * hi and len(probes) < max_probes:
         mid = 0.5 * (lo + hi)
@@ -367,6 +340,38 @@ def find_onset(scene: Scene, param: str | None = None, *, guess: float | None = 
                  frequency=freq, extrapolated=extrap, probes=tuple(probes), hysteresis=hyst,
                  runtime_s=time.perf_counter() - t_wall, settings=settings)
 
+
+def _bracket_around(guess: float, run, run_pair, probes) -> tuple[float, float]:
+    """(largest stable, smallest unstable) probe value, starting from guess (1 -+ 3 %) and
+    widening (6 % steps) until the bracket holds the onset."""
+    hi = None
+    a, b = guess * 0.97, guess * 1.03
+    pa, pb = run_pair([a, b], 0.9 * a)
+    while pa.unstable:
+        hi, b = a, a
+        a = 0.94 * a
+        pa = run(a, 0.9 * a)
+    lo = a
+    if pb.unstable:
+        hi = b if hi is None else min(hi, b)
+    while hi is None:
+        if run(b * 1.06, lo).unstable:
+            hi = b * 1.06
+        else:
+            lo, b = b * 1.06, b * 1.06
+    return (max([p.value for p in probes if not p.unstable], default=lo),
+            min([p.value for p in probes if p.unstable]))
+
+
+def _bracket_upwards(start: float, run, probes, max_probes: int, param: str):
+    """(last stable, first unstable) load of a geometric scan (x 1.3) from ``start``."""
+    lo, p = 0.0, start
+    while True:
+        if len(probes) >= max_probes:
+            raise NothingFound(f"onset: stable up to {param} = {lo:g} after {max_probes} probes")
+        if run(p, lo).unstable:
+            return lo, p
+        lo, p = p, 1.3 * p
 
 
 def _classify(scene, probes, lo, hi):

@@ -7,7 +7,7 @@ both belong to the map.  Every component is scaled by the solver's own unknown s
 times the scene's time scale), so that x is O(1).
 
 The tangent of one step follows from differentiating the step's residual
-R(y1; y0, yd0, dt) = 0 (`_Stepper.residual`)::
+R(y1; y0, yd0, dt) = 0 (`Stepper.residual`)::
 
     yd1 = (y1 - y0) / (gamma dt) - (1 - gamma) / gamma yd0
     R   = r(avg(yd0 + alpha_m (yd1 - yd0)), avg and diff of y0 + alpha_f (y1 - y0))
@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..model import end, load
 from ..scene import Scene
-from ..sim.integrator import DIFFERENTIAL, _Stepper
+from ..sim.integrator import DIFFERENTIAL, Stepper
 from ..sim.kinematics import reconstruct_planar
 
 #: components of the out-of-plane family at a planar state (v2, w1, w3, f2, k1, k3)
@@ -92,7 +92,7 @@ class PeriodMap:
         require_orbit_scene(scene)
         num = scene.numerics
         self.scene, self.nodes, self.steps = scene, nodes, int(steps)
-        self.stepper = _Stepper(scene, nodes, 1.0, num.rho_inf, planar, 0.5, None, None, None)
+        self.stepper = Stepper(scene, nodes, 1.0, rho_inf=num.rho_inf, planar=planar)
         st = self.stepper
         self.comps = st.comps
         self.nc = st.nc

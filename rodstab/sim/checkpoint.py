@@ -174,7 +174,7 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
 # -- glue used by the time loop --------------------------------------------------------------------
 def capture(stepper, recorder, step: int, t: float, y, yd, initial_state: str,
             fingerprint: str) -> Checkpoint:
-    """A checkpoint of a running `_Stepper` / `_Recorder` pair after ``step`` steps."""
+    """A checkpoint of a running `Stepper` / `_Recorder` pair after ``step`` steps."""
     records = {k: np.asarray(v) for k, v in recorder.data.items()}
     return Checkpoint(step=step, t=t, y=np.array(y), ydot=np.array(yd),
                       theta0=float(stepper.theta0), frame0=np.array(stepper.frame0),
@@ -185,7 +185,7 @@ def capture(stepper, recorder, step: int, t: float, y, yd, initial_state: str,
 
 
 def restore(ck: Checkpoint, stepper, recorder, fingerprint: str, path) -> None:
-    """Put a checkpoint's state back into a fresh `_Stepper` / `_Recorder` pair."""
+    """Put a checkpoint's state back into a fresh `Stepper` / `_Recorder` pair."""
     if ck.fingerprint != fingerprint:
         raise RodstabError(f"checkpoint {path} was written by a run with other inputs (scene, "
                            f"nodes, dt, rho_inf, record selection or initial state differ); "

@@ -7,8 +7,8 @@ contraction rate exceeds ``REFACTOR_RATE``: small-amplitude runs factor a handfu
 
 The algebraic unknown f (no time derivative in E1-E4) is weighted like the others; the initial
 rates ydot_0 and the initial f are made consistent with the initial state by one backward-Euler
-sub-step (`_Stepper.start`).  A step whose Newton solve fails is retried as two half steps
-(`_Stepper.advance`); a held right end is held by its reconstructed position
+sub-step (`Stepper.start`).  A step whose Newton solve fails is retried as two half steps
+(`Stepper.advance`); a held right end is held by its reconstructed position
 (`rodstab.sim.closure`).
 """
 from __future__ import annotations
@@ -137,11 +137,36 @@ class _BackwardEuler:
     alpha_m = alpha_f = gamma = 1.0
 
 
-class _Stepper:
-    """Newton solve of one generalized-alpha step for a fixed grid and scene."""
+class Stepper:
+    """The time-step solver: one generalized-alpha step of the discrete rod, solved by Newton
+    on all nodes at once (band matrix, factorisation kept while Newton contracts).
 
-    def __init__(self, scene: Scene, nodes: int, dt: float, rho_inf: float, planar: bool,
-                 space_weight: float, tip_load, follower_load, end_speed):
+    `simulate` drives one; the periodic orbits (`rodstab.orbit`) use its step and its exact
+    tangent as their period map.
+
+    Parameters
+    ----------
+    scene : Scene
+    nodes : int
+        Grid nodes.
+    dt : float
+        Time step (s).
+    rho_inf : float
+        Spectral radius of the generalized-alpha scheme at infinite frequency.
+    planar : bool, optional
+        Solve the six in-plane unknowns only (default: ``scene.is_planar``).
+    space_weight : float
+        Where in each interval the box scheme evaluates its equations (0.5: the midpoint).
+    tip_load, follower_load : callable of t, optional
+        Time-dependent loads replacing the scene's (N and N/m).
+    end_speed : callable of t, optional
+        Speed at which the right end moves towards the left (m/s), for pre-stress in time.
+    """
+
+    def __init__(self, scene: Scene, nodes: int, dt: float, *, rho_inf: float = 0.5,
+                 planar: bool | None = None, space_weight: float = 0.5, tip_load=None,
+                 follower_load=None, end_speed=None):
+        planar = scene.is_planar if planar is None else planar
         self.scene = scene
         self.op = operator_for(scene, nodes, space_weight)
         self.ga = GeneralizedAlpha.from_rho_inf(rho_inf)
@@ -559,97 +584,147 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     if scene.rod.mass_per_length == 0 and not scene.drag.model.acts:
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
     t_wall = time.perf_counter()
-    stepper = _Stepper(scene, nodes, dt, rho_inf, planar, space_weight, tip_load, follower_load,
-                       end_speed)
-    # --- checkpoint / resume (rodstab.sim.checkpoint) ---------------------------------------
-    from . import checkpoint as _ck
-    ck_steps = fingerprint = resumed = None
-    if checkpoint_every is not None or resume_from is not None:
-        if checkpoint_every is not None:
-            ck_steps = _ck.interval_steps(checkpoint_every, dt)
-            if checkpoint_path is None:
-                raise SceneError("checkpoint_path", "is needed with checkpoint_every")
-        fingerprint = _ck.run_fingerprint(
-            scene, nodes=nodes, dt=dt, rho_inf=rho_inf, planar=planar, space_weight=space_weight,
-            record=record, initial=initial,
-            callables=dict(tip_load=tip_load, follower_load=follower_load, end_speed=end_speed))
-        if resume_from is not None:
-            resumed = _ck.load_checkpoint(resume_from)
-    # --- end checkpoint / resume -------------------------------------------------------------
-    start = "given"
-    if resumed is not None:
-        start = resumed.initial_state
-    elif initial is None:
-        base_scene = scene
-        if base is None:
-            check_determinate_rest(scene)
-            try:
-                base = static_state(scene, nodes, space_weight=space_weight)
-                start = "static state under the scene's loads"
-            except ConvergenceError:
-                # past a fold there is no loaded rest state: start as the paper does, from the
-                # unloaded pre-stressed rod, with the loads applied at t = 0
-                base_scene = scene.with_values(**{"loads.follower_density": 0.0,
-                                                  "loads.tip_follower": 0.0})
-                base = static_state(base_scene, nodes, space_weight=space_weight)
-                start = "unloaded static state (no rest state under the full load), loads from t = 0"
-        initial = _perturbed_initial_state(base_scene, base, nodes, planar)
-        # a pinned left end of a buckled rod is turned: the shape hangs from that angle
-        stepper.set_left_angle(float(base.theta[0]))
+    loads = dict(tip_load=tip_load, follower_load=follower_load, end_speed=end_speed)
+    stepper = Stepper(scene, nodes, dt, rho_inf=rho_inf, planar=planar, space_weight=space_weight,
+                      **loads)
+    ck = _Checkpointing.of(scene, dt, checkpoint_every, checkpoint_path, resume_from,
+                           dict(nodes=nodes, dt=dt, rho_inf=rho_inf, planar=planar,
+                                space_weight=space_weight, record=record, initial=initial,
+                                callables=loads))
+    if ck.resumed is not None:
+        start = ck.resumed.initial_state
+    else:
+        initial, start = _initial_state(scene, stepper, initial, base, nodes, planar,
+                                        space_weight)
     n_steps = int(round(t_end / dt))
     recorder = _Recorder(scene, stepper, record, n_steps, dt)
-    first = 0
-    if resumed is not None:
-        # --- resume (rodstab.sim.checkpoint) ---
-        if resumed.step > n_steps:
-            raise SceneError("t_end", f"= {t_end:g} s ends before the checkpoint at "
-                                      f"t = {resumed.t:g} s")
-        _ck.restore(resumed, stepper, recorder, fingerprint, resume_from)
-        y, yd, first = np.array(resumed.y), np.array(resumed.ydot), resumed.step
+
+    def settings(t_reached: float) -> dict:
+        # the same keys whether the run finished or stopped early
+        out = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t_reached,
+                   space_weight=space_weight, planar=bool(planar),
+                   newton_tol=num.newton_tol, initial_state=start)
+        if ck.steps:
+            out["checkpoint_every_steps"] = ck.steps
+        if ck.resumed is not None:
+            out["resumed_from_step"] = ck.resumed.step
+        return out
+
+    def partial(t_reached: float, failure: str | None = None) -> Trajectory:
+        return recorder.result(y, stepper, time.perf_counter() - t_wall, settings(t_reached),
+                               failure=failure)
+
+    if ck.resumed is not None:
+        y, yd, first = ck.restore(stepper, recorder, n_steps, t_end)
     else:
         y, yd = stepper.start(np.asarray(initial, float), num.newton_tol, num.newton_max_iter)
         recorder.add(0, 0.0, y)
+        first = 0
     tol, max_iter = num.newton_tol, num.newton_max_iter
     report = _progress_printer(progress)
     for n in range(first, n_steps):
-        t0 = n * dt
+        t0, t1 = n * dt, (n + 1) * dt
         try:
             y, yd = stepper.advance(y, yd, t0, dt, tol, max_iter, max_halvings)
         except ConvergenceError as exc:
-            exc.partial = recorder.result(y, stepper, time.perf_counter() - t_wall,
-                                          dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t0),
-                                          failure=str(exc))
+            exc.partial = partial(t0, failure=str(exc))
             raise
         if contact == "stop" and (n + 1) % CONTACT_EVERY == 0:
-            dist, i, j = closest_approach(recorder._positions(y), scene.rod.diameter, stepper.op.h)
-            if dist < scene.rod.diameter:
-                recorder.add(n + 1, (n + 1) * dt, y, force=True)
-                h = stepper.op.h
-                raise SelfContactError(
-                    time=(n + 1) * dt, distance=dist, s_pair=((i + 0.5) * h, (j + 0.5) * h),
-                    diameter=scene.rod.diameter,
-                    partial=recorder.result(y, stepper, time.perf_counter() - t_wall,
-                                            dict(nodes=nodes, dt=dt, rho_inf=rho_inf,
-                                                 t_end=(n + 1) * dt)))
-        recorder.add(n + 1, (n + 1) * dt, y)
-        if ck_steps and (n + 1) % ck_steps == 0 and n + 1 < n_steps:
-            # --- checkpoint (rodstab.sim.checkpoint) ---
-            _ck.save_checkpoint(checkpoint_path, _ck.capture(stepper, recorder, n + 1,
-                                                             (n + 1) * dt, y, yd, start,
-                                                             fingerprint))
-            # no factorisation is saved: drop it here too, so that the next step is the same
-            # arithmetic whether this run goes on or a resumed one starts from the file
-            stepper.factors = None
+            hit = _self_contact(scene, stepper, recorder, y, t1)
+            if hit is not None:
+                recorder.add(n + 1, t1, y, force=True)
+                hit.partial = partial(t1)
+                raise hit
+        recorder.add(n + 1, t1, y)
+        if ck.due(n + 1, n_steps):
+            ck.save(stepper, recorder, n + 1, t1, y, yd, start)
         if report and (n + 1) % max(1, n_steps // 20) == 0:
             report((n + 1) / n_steps)
-    settings = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=n_steps * dt,
-                    space_weight=space_weight, planar=bool(planar),
-                    newton_tol=tol, initial_state=start)
-    if ck_steps:  # (checkpoint)
-        settings["checkpoint_every_steps"] = ck_steps
-    if resumed is not None:  # (resume)
-        settings["resumed_from_step"] = resumed.step
-    return recorder.result(y, stepper, time.perf_counter() - t_wall, settings)
+    return recorder.result(y, stepper, time.perf_counter() - t_wall, settings(n_steps * dt))
+
+
+def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, planar: bool,
+                   space_weight: float):
+    """The initial nodal state and how it was made: the one given, or a rest state (the one
+    given, else the scene's under its loads, else the unloaded one past a fold) plus the
+    scene's perturbation."""
+    if initial is not None:
+        return initial, "given"
+    base_scene = scene
+    if base is None:
+        check_determinate_rest(scene)
+        try:
+            base = static_state(scene, nodes, space_weight=space_weight)
+            start = "static state under the scene's loads"
+        except ConvergenceError:
+            # past a fold there is no loaded rest state: start as the paper does, from the
+            # unloaded pre-stressed rod, with the loads applied at t = 0
+            base_scene = scene.with_values(**{"loads.follower_density": 0.0,
+                                              "loads.tip_follower": 0.0})
+            base = static_state(base_scene, nodes, space_weight=space_weight)
+            start = "unloaded static state (no rest state under the full load), loads from t = 0"
+    else:
+        start = "given"
+    initial = _perturbed_initial_state(base_scene, base, nodes, planar)
+    # a pinned left end of a buckled rod is turned: the shape hangs from that angle
+    stepper.set_left_angle(float(base.theta[0]))
+    return initial, start
+
+
+def _self_contact(scene: Scene, stepper: Stepper, recorder, y, t: float):
+    """A `SelfContactError` when two non-neighbouring segments are closer than the diameter."""
+    d = scene.rod.diameter
+    dist, i, j = closest_approach(recorder._positions(y), d, stepper.op.h)
+    if dist >= d:
+        return None
+    h = stepper.op.h
+    return SelfContactError(time=t, distance=dist, s_pair=((i + 0.5) * h, (j + 0.5) * h),
+                            diameter=d)
+
+
+@dataclass
+class _Checkpointing:
+    """A run's checkpoints (`rodstab.sim.checkpoint`): the interval in steps, the file, the
+    fingerprint of the run's inputs, the checkpoint resumed from."""
+
+    steps: int | None = None
+    path: object = None
+    fingerprint: str | None = None
+    resumed: object = None
+    resume_from: object = None
+
+    @classmethod
+    def of(cls, scene, dt, every, path, resume_from, inputs) -> "_Checkpointing":
+        if every is None and resume_from is None:
+            return cls()
+        from . import checkpoint as ck
+        steps = None
+        if every is not None:
+            steps = ck.interval_steps(every, dt)
+            if path is None:
+                raise SceneError("checkpoint_path", "is needed with checkpoint_every")
+        fingerprint = ck.run_fingerprint(scene, **inputs)
+        resumed = ck.load_checkpoint(resume_from) if resume_from is not None else None
+        return cls(steps, path, fingerprint, resumed, resume_from)
+
+    def restore(self, stepper, recorder, n_steps: int, t_end: float):
+        from . import checkpoint as ck
+        if self.resumed.step > n_steps:
+            raise SceneError("t_end", f"= {t_end:g} s ends before the checkpoint at "
+                                      f"t = {self.resumed.t:g} s")
+        ck.restore(self.resumed, stepper, recorder, self.fingerprint, self.resume_from)
+        return np.array(self.resumed.y), np.array(self.resumed.ydot), self.resumed.step
+
+    def due(self, step: int, n_steps: int) -> bool:
+        return bool(self.steps) and step % self.steps == 0 and step < n_steps
+
+    def save(self, stepper, recorder, step, t, y, yd, start) -> None:
+        from . import checkpoint as ck
+        ck.save_checkpoint(self.path, ck.capture(stepper, recorder, step, t, y, yd, start,
+                                                 self.fingerprint))
+        # no factorisation is saved: drop it here too, so that the next step is the same
+        # arithmetic whether this run goes on or a resumed one starts from the file
+        stepper.factors = None
 
 
 def _progress_printer(progress):

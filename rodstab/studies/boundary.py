@@ -15,6 +15,7 @@ bracket of the finer grid.  Hysteresis: from a beating state the load is lowered
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,8 @@ from ..files import write_csv
 from .common import Claim, paper_scene, run_many, where
 
 NAME = "boundary"
+#: Chebyshev degree of the spectral curves (converged to 1e-12, docs/studies.md)
+SPECTRAL_N = 40
 
 
 def _onset_case(end_to_end, drag, nodes, guess, rel_tol):
@@ -44,103 +47,128 @@ def _hysteresis_case(end_to_end, drag, nodes, lo, hi, stages=6, refine=0):
             "loop": h.loop, "amplitudes": h.amplitudes, "runtime_s": h.runtime_s}
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
+@dataclass(frozen=True)
+class BoundaryResult:
+    """The numbers of the study: the spectral curves, the time-domain points, the hysteresis."""
+
+    curve_x: np.ndarray
+    curves: dict            # drag law -> spectral F_cr over curve_x (N/m)
+    spectral_runtime_s: dict
+    points: list            # one per (slack, drag): time-domain and spectral F_cr
+    grids: tuple
+    hysteresis: list
+    runtime_s: float
+
+    @property
+    def worst(self) -> float:
+        return max(abs(p["time_domain"] / p["spectral"] - 1) for p in self.points)
+
+    @property
+    def worst_fine(self) -> float:
+        return max(abs(p["fine"] / p["spectral"] - 1) for p in self.points)
+
+    @property
+    def drag_difference(self) -> float:
+        """Largest relative difference of F_cr between the drag laws: of the spectral curves
+        where both were computed, else of the time-domain points at the shared slacks."""
+        if "morrison" in self.curves:
+            return float(np.max(np.abs(self.curves["morrison"] / self.curves["stokes"] - 1)))
+        return max(abs(a["time_domain"] / b["time_domain"] - 1)
+                   for a in where(self.points, drag="stokes")
+                   for b in where(self.points, drag="morrison", end_to_end=a["end_to_end"]))
+
+
+def compute(quick: bool, workers: int = 2) -> BoundaryResult:
     t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    from ..stability import stability_boundary
     curve_x = np.array([0.98, 0.9, 0.7, 0.5]) if quick else \
         np.array([0.98, 0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5])
-    N = 40
-    curves, spec_time = {}, {}
-    for drag in ("stokes",) if quick else ("stokes", "morrison"):
-        t0 = time.perf_counter()
-        v, kinds, _ = stability_boundary(paper_scene(0.9, 0.0, drag), "follower_density",
-                                         "end_to_end", values=curve_x, N=N)
-        curves[drag] = v
-        spec_time[drag] = time.perf_counter() - t0
-    spec = lambda e: float(np.interp(-e, -curve_x, curves["stokes"]))
+    curves, spec_time = _spectral_curves(curve_x, ("stokes",) if quick else ("stokes", "morrison"))
     # time-domain onset at every slack of the curve (Stokes); Morrison at fewer slacks, since
     # the fold is drag-independent and the Morrison points only confirm that
     morrison_x = (0.9,) if quick else (0.98, 0.9, 0.8, 0.7, 0.6, 0.5)
     td = [(float(e), "stokes") for e in curve_x] + [(e, "morrison") for e in morrison_x]
     grids = (32, 64) if quick else (64, 128)
     rel_tol = 2e-3 if quick else 1e-3
+    spec = lambda e: float(np.interp(-e, -curve_x, curves["stokes"]))  # noqa: E731
     # the guess only saves probes: the box scheme puts the fold ~0.4 % high at 64 nodes
     cases = [(e, d, n, spec(e) * (1 + 0.004 * (64 / n) ** 2), rel_tol)
              for e, d in td for n in grids]
-    res = run_many(_onset_case, cases, workers)
-    by = {(r["end_to_end"], r["drag"], r["nodes"]): r for r in res}
-    points, rows = [], []
-    for e, d in td:
-        a, b = by[(e, d, grids[0])], by[(e, d, grids[1])]
-        rich = b["value"] + (b["value"] - a["value"]) / ((grids[1] / grids[0]) ** 2 - 1)
-        # the spectral value exactly at this slack (the curve's grid may not hold it)
-        sv = (float(np.interp(-e, -curve_x, curves[d])) if d in curves and e in curve_x
-              else None)
-        if sv is None:
-            from ..stability import critical_load
-            sv = critical_load(paper_scene(e, 0.0, d), "follower_density", N=N).value
-        p = {"end_to_end": e, "drag": d, "time_domain": rich, "lo": b["lo"], "hi": b["hi"],
-             "spectral": sv, "kind": b["kind"], "coarse": a["value"], "fine": b["value"]}
-        points.append(p)
-        rows.append((e, d, sv, a["value"], b["value"], rich, b["lo"], b["hi"],
-                     100 * (rich / sv - 1), 100 * (b["value"] / sv - 1), b["kind"],
-                     a["runtime_s"], b["runtime_s"], a["failures"] + b["failures"]))
-    write_csv(out / "boundary.csv",
-              ["L_ee_over_L", "drag", "F_cr_spectral", f"F_td_{grids[0]}", f"F_td_{grids[1]}",
-               "F_td_richardson", "bracket_lo", "bracket_hi", "diff_richardson_pct",
-               f"diff_{grids[1]}_pct", "kind_td", f"runtime_{grids[0]}_s",
-               f"runtime_{grids[1]}_s", "probes_newton_failed"], rows)
-    write_csv(out / "boundary_spectral.csv", ["L_ee_over_L"] + [f"F_cr_{d}" for d in curves],
-              list(zip(curve_x, *curves.values())))
+    by = {(r["end_to_end"], r["drag"], r["nodes"]): r
+          for r in run_many(_onset_case, cases, workers)}
+    points = [_point(e, d, by[(e, d, grids[0])], by[(e, d, grids[1])], grids, curve_x, curves)
+              for e, d in td]
     # hysteresis at L_ee/L = 0.9; the full run lowers the load (3 % steps) until the beating
     # dies, then brackets the lower end of the bistable window to 0.12 % of the fold
     stages, refine = (6, 0) if quick else (30, 2)
-    hcases = [(0.9, "stokes", grids[0], by[(0.9, "stokes", grids[0])]["lo"],
-               by[(0.9, "stokes", grids[0])]["hi"], stages, refine)]
-    if not quick:
-        hcases.append((0.9, "morrison", grids[0], by[(0.9, "morrison", grids[0])]["lo"],
-                       by[(0.9, "morrison", grids[0])]["hi"], stages, refine))
+    hcases = [(0.9, d, grids[0], by[(0.9, d, grids[0])]["lo"], by[(0.9, d, grids[0])]["hi"],
+               stages, refine) for d in (("stokes",) if quick else ("stokes", "morrison"))]
     hyst = run_many(_hysteresis_case, hcases, workers)
-    write_csv(out / "hysteresis.csv", ["L_ee_over_L", "drag", "beating_persists_at", "dies_at",
-                                       "loop", "runtime_s"],
-              [(h["end_to_end"], h["drag"], " ".join(f"{v:.3f}" for v in h["persists"]),
-                h["dies"], h["loop"], h["runtime_s"]) for h in hyst])
-    from ..plots.studies import plot_boundary
-    png = plot_boundary(curve_x, curves, points, out / "boundary.png")
-    worst = max(abs(p["time_domain"] / p["spectral"] - 1) for p in points)
-    worst_fine = max(abs(p["fine"] / p["spectral"] - 1) for p in points)
-    all_fold = all(p["kind"] == "fold" for p in points)
-    rising = bool(np.all(np.diff(curves["stokes"]) > 0))      # curve_x decreasing
-    drag_diff = (float(np.max(np.abs(curves["morrison"] / curves["stokes"] - 1)))
-                 if "morrison" in curves else
-                 max(abs(a["time_domain"] / b["time_domain"] - 1)
-                     for a in where(points, drag="stokes")
-                     for b in where(points, drag="morrison", end_to_end=a["end_to_end"])))
-    h0 = hyst[0]
-    claims = [
+    return BoundaryResult(curve_x, curves, spec_time, points, grids, hyst,
+                          time.perf_counter() - t_all)
+
+
+def _spectral_curves(curve_x: np.ndarray, drags) -> tuple[dict, dict]:
+    from ..stability import stability_boundary
+    curves, runtime = {}, {}
+    for drag in drags:
+        t0 = time.perf_counter()
+        curves[drag] = stability_boundary(paper_scene(0.9, 0.0, drag), "follower_density",
+                                          "end_to_end", values=curve_x, N=SPECTRAL_N)[0]
+        runtime[drag] = time.perf_counter() - t0
+    return curves, runtime
+
+
+def _point(e, d, a, b, grids, curve_x, curves) -> dict:
+    """One time-domain point: the Richardson value of the two grids against the spectral F_cr
+    at exactly this slack."""
+    rich = b["value"] + (b["value"] - a["value"]) / ((grids[1] / grids[0]) ** 2 - 1)
+    if d in curves and e in curve_x:
+        sv = float(np.interp(-e, -curve_x, curves[d]))
+    else:
+        from ..stability import critical_load
+        sv = critical_load(paper_scene(e, 0.0, d), "follower_density", N=SPECTRAL_N).value
+    return {"end_to_end": e, "drag": d, "time_domain": rich, "lo": b["lo"], "hi": b["hi"],
+            "spectral": sv, "kind": b["kind"], "coarse": a["value"], "fine": b["value"],
+            "runtime_coarse_s": a["runtime_s"], "runtime_fine_s": b["runtime_s"],
+            "failures": a["failures"] + b["failures"]}
+
+
+def claims(r: BoundaryResult) -> list[dict]:
+    """The paper's claims against the numbers; every verdict is computed from them."""
+    rising = bool(np.all(np.diff(r.curves["stokes"]) > 0))      # curve_x decreasing
+    all_fold = all(p["kind"] == "fold" for p in r.points)
+    any_fold = any(p["kind"] == "fold" for p in r.points)
+    drag_diff = r.drag_difference
+    # the paper's bound on the drag difference; the spectral curves (a fold is static) differ
+    # by rounding, the time-domain points by their own error (their brackets)
+    drag_bound = 1e-3
+    h0 = r.hysteresis[0]
+    g0, g1 = r.grids
+    return [
         Claim("F_cr rises as L_ee/L falls (more pre-stress, larger F_cr)",
               "Fig. 2: increasing with pre-stress",
               " ".join(f"{p['end_to_end']}:{p['time_domain']:.3f}"
-                       for p in where(points, drag="stokes")),
-              " ".join(f"{e}:{v:.3f}" for e, v in zip(curve_x, curves["stokes"])),
+                       for p in where(r.points, drag="stokes")),
+              " ".join(f"{e}:{v:.3f}" for e, v in zip(r.curve_x, r.curves["stokes"])),
               "confirmed" if rising else "refuted", "N/m, Stokes").as_dict(),
         Claim("F_cr nearly the same for Stokes and Morrison drag", "discrepancies +-0.1 %",
-              f"max |M/S - 1| = {100 * drag_diff:.3f} %" if "morrison" not in curves else
+              f"max |M/S - 1| = {100 * drag_diff:.3f} %" if "morrison" not in r.curves else
               "see boundary.csv", f"max |M/S - 1| = {100 * drag_diff:.2e} %",
-              "confirmed",
+              "confirmed" if drag_diff < drag_bound else "refuted",
               "exactly drag-independent: the loss of stability is a fold of the static branch, "
               "and drag vanishes at rest").as_dict(),
         Claim("Kind of the onset", "oscillations emerge when |F| > F_cr (onset of beating)",
               "fold (jump to a distant beating state) at every slack" if all_fold else
-              "not all fold: see boundary.csv", "fold of the static branch", "partly",
+              "not all fold: see boundary.csv", "fold of the static branch",
+              # beating starts past F_cr either way; from a fold, not a Hopf point, it is
+              # not born there with a small amplitude
+              "confirmed" if not any_fold else "partly",
               "the beating is not born at F_cr by a Hopf bifurcation: past the fold there is no "
               "rest state nearby and the rod jumps to large-amplitude beating").as_dict(),
         Claim("Time-domain onset agrees with the spectral F_cr within 0.5 %",
-              "-", f"worst {100 * worst:.3f} % (Richardson {grids[0]}/{grids[1]} nodes); "
-              f"{100 * worst_fine:.3f} % at {grids[1]} nodes alone", "reference",
-              "confirmed" if worst < 5e-3 else "refuted").as_dict(),
+              "-", f"worst {100 * r.worst:.3f} % (Richardson {g0}/{g1} nodes); "
+              f"{100 * r.worst_fine:.3f} % at {g1} nodes alone", "reference",
+              "confirmed" if r.worst < 5e-3 else "refuted").as_dict(),
         Claim("Hysteresis at L_ee/L = 0.9 (Stokes)", "not discussed",
               f"beating persists down to {min(h0['persists']):.3f} N/m, "
               + (f"dies at {h0['dies']:.3f} N/m" if h0["dies"] is not None else
@@ -149,10 +177,42 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               "new" if h0["loop"] else "not checked",
               "bistable window below the fold: the onset is subcritical").as_dict(),
     ]
-    return {"name": NAME, "claims": claims,
-            "numbers": {"points": points, "spectral_curve": {d: list(v) for d, v in curves.items()},
-                        "curve_x": list(curve_x), "spectral_runtime_s": spec_time,
-                        "hysteresis": hyst, "worst_rel_diff": worst, "grids": grids},
-            "outputs": [str(out / f) for f in ("boundary.csv", "boundary_spectral.csv",
-                                                "hysteresis.csv")] + [str(png)],
-            "runtime_s": time.perf_counter() - t_all}
+
+
+def write(r: BoundaryResult, out: Path) -> list[str]:
+    """The study's tables: boundary.csv, boundary_spectral.csv, hysteresis.csv."""
+    g0, g1 = r.grids
+    rows = [(p["end_to_end"], p["drag"], p["spectral"], p["coarse"], p["fine"],
+             p["time_domain"], p["lo"], p["hi"], 100 * (p["time_domain"] / p["spectral"] - 1),
+             100 * (p["fine"] / p["spectral"] - 1), p["kind"], p["runtime_coarse_s"],
+             p["runtime_fine_s"], p["failures"]) for p in r.points]
+    paths = [
+        write_csv(out / "boundary.csv",
+                  ["L_ee_over_L", "drag", "F_cr_spectral", f"F_td_{g0}", f"F_td_{g1}",
+                   "F_td_richardson", "bracket_lo", "bracket_hi", "diff_richardson_pct",
+                   f"diff_{g1}_pct", "kind_td", f"runtime_{g0}_s", f"runtime_{g1}_s",
+                   "probes_newton_failed"], rows),
+        write_csv(out / "boundary_spectral.csv",
+                  ["L_ee_over_L"] + [f"F_cr_{d}" for d in r.curves],
+                  list(zip(r.curve_x, *r.curves.values()))),
+        write_csv(out / "hysteresis.csv",
+                  ["L_ee_over_L", "drag", "beating_persists_at", "dies_at", "loop", "runtime_s"],
+                  [(h["end_to_end"], h["drag"], " ".join(f"{v:.3f}" for v in h["persists"]),
+                    h["dies"], h["loop"], h["runtime_s"]) for h in r.hysteresis])]
+    return [str(p) for p in paths]
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers)
+    from ..plots.studies import plot_boundary
+    png = plot_boundary(r.curve_x, r.curves, r.points, out / "boundary.png")
+    return {"name": NAME, "claims": claims(r),
+            "numbers": {"points": r.points,
+                        "spectral_curve": {d: list(v) for d, v in r.curves.items()},
+                        "curve_x": list(r.curve_x), "spectral_runtime_s": r.spectral_runtime_s,
+                        "hysteresis": r.hysteresis, "worst_rel_diff": r.worst,
+                        "grids": r.grids},
+            "outputs": write(r, out) + [str(png)], "runtime_s": time.perf_counter() - t_all}

@@ -24,7 +24,7 @@ from ..onset import find_onset
 from ..scene import load_scene, scene_from_dict
 from ..sim import RecordSpec, simulate
 from ..files import write_csv
-from .common import SCENES, Claim, run_many
+from .common import SCENES, Claim, run_many, where
 from .frequency import power_fit
 
 NAME = "filaments"
@@ -159,66 +159,129 @@ def _pinned_free(quick, workers: int = 2):
     return rows, fit
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
-    t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+#: the literature's critical load of the fixed-free filament that the paper quotes, to its
+#: three figures (a discrete bead model)
+PAPER_BETA_CR = 75.5
+
+
+def _overdamped_onset(quick: bool) -> dict:
+    """beta_cr of the overdamped fixed-free filament: mpmath, the spectral module, and the time
+    domain on two grids with their Richardson value."""
     from ..stability import critical_load
     beta_ref, omega_ref = (float(v) for v in reference.overdamped_follower_filament())
-    rows = []
-    # overdamped: spectral and time domain
     sc = overdamped_rod(0.0)
     cp = critical_load(sc, "follower_density", N=24)
-    rows.append(("overdamped", "spectral", cp.value, cp.frequency, cp.kind, cp.runtime_s,
-                 cp.value - beta_ref))
     grids = (16, 32) if quick else (32, 64)
-    td = {}
-    for n in grids:
-        o = find_onset(sc, "follower_density", guess=76.1, nodes=n, dt=2 * np.pi / omega_ref / 60,
-                       rel_tol=2e-3, ramp_time=0.05, hold_time=0.6)
-        td[n] = o
-        rows.append(("overdamped", f"time domain {n} nodes", o.value, o.frequency, o.kind,
-                     o.runtime_s, o.value - beta_ref))
+    td = {n: find_onset(sc, "follower_density", guess=76.1, nodes=n,
+                        dt=2 * np.pi / omega_ref / 60, rel_tol=2e-3, ramp_time=0.05,
+                        hold_time=0.6) for n in grids}
     a, b = td[grids[0]].value, td[grids[1]].value
-    rich = b + (b - a) / 3
-    rows.append(("overdamped", "time domain Richardson", rich, float("nan"), "-", 0.0,
-                 rich - beta_ref))
-    # large-load scaling
+    return {"beta_ref": beta_ref, "omega_ref": omega_ref, "spectral": cp, "grids": grids,
+            "td": td, "richardson": b + (b - a) / 3}
+
+
+def _inertial_onset(nodes: int) -> dict:
+    """The Table 1 cantilever with Stokes drag: spectral onset and time-domain onset."""
+    from ..stability import critical_load
+    inert = load_scene(SCENES / "cantilever_follower.toml")
+    cp = critical_load(inert, "follower_density")
+    o = find_onset(inert, "follower_density", guess=cp.value, nodes=nodes, dt=0.01, rel_tol=2e-3)
+    return {"spectral": cp, "time_domain": o, "nodes": nodes}
+
+
+def compute(quick: bool, workers: int = 2) -> dict:
+    """Every number of the study (no files)."""
+    t_all = time.perf_counter()
+    od = _overdamped_onset(quick)
     betas = (200.0, 400.0, 800.0) if quick else (150.0, 300.0, 600.0, 1200.0, 2400.0)
-    freq = run_many(_overdamped_frequency, [(bb, 32, omega_ref, beta_ref) for bb in betas], workers)
+    freq = run_many(_overdamped_frequency, [(bb, 32, od["omega_ref"], od["beta_ref"])
+                                            for bb in betas], workers)
     good = [(bb, w) for bb, w, _, _ in freq if w]
     fit = power_fit(*np.array(good).T) if len(good) >= 2 else None
-    write_csv(out / "filament_scaling.csv", ["beta", "omega_zeta_L4_over_EI", "runtime_s", "failure"],
-              [(bb, w, rt, fl or "") for bb, w, rt, fl in freq])
-    # inertial cantilever
-    inert = load_scene(SCENES / "cantilever_follower.toml")
-    cpi = critical_load(inert, "follower_density")
-    oi = find_onset(inert, "follower_density", guess=cpi.value, nodes=grids[-1], dt=0.01,
-                    rel_tol=2e-3)
-    rows.append(("inertial (Table 1, Stokes)", "spectral", cpi.value, cpi.frequency, cpi.kind,
-                 cpi.runtime_s, float("nan")))
-    rows.append(("inertial (Table 1, Stokes)", f"time domain {grids[-1]} nodes", oi.value,
-                 oi.frequency, oi.kind, oi.runtime_s, oi.value - cpi.value))
-    write_csv(out / "filaments.csv", ["filament", "method", "critical_load", "frequency_rad_s",
-                                      "kind", "runtime_s", "error"], rows)
+    inertial = _inertial_onset(od["grids"][-1])
     t_pf = time.perf_counter()
     pf_rows, pf_fit = _pinned_free(quick, workers)
-    t_pf = time.perf_counter() - t_pf
-    pf_keys = list(pf_rows[0])
-    write_csv(out / "pinned_free.csv", pf_keys, [[r[k] if r[k] is not None else "" for k in pf_keys]
-                                                 for r in pf_rows])
-    png = None
-    if fit is not None:
-        from ..plots.studies import plot_scaling
-        png = plot_scaling([g[0] for g in good], [g[1] for g in good], fit,
-                           out / "filament_scaling.png", r"$\beta = F L^3/EI$",
-                           "overdamped cantilever, frequency above onset")
-    claims = [
-        Claim("Fixed-free filament: single critical point beta_cr", "75.5 EI/L^3 (literature)",
-              f"{rich:.3f} (Richardson {grids[0]}/{grids[1]}), kind {td[grids[-1]].kind}",
-              f"{cp.value:.4f} ({cp.kind})",
-              "partly", f"exact {beta_ref:.4f} (mpmath): 75.5 is 0.8 % low (the literature's "
-              "model has equal normal and tangential drag and a coarser discretisation)").as_dict(),
+    from ..stability import critical_load
+    # the spectral onset of the pinned-free rod's steady rotation (a drift: the turn about
+    # the pin is a symmetry)
+    drift = critical_load(overdamped_rod(1.0).with_values(**{"ends.left": "pinned"}),
+                          "follower_density")
+    return {"quick": quick, "overdamped": od, "betas": betas, "frequencies": freq,
+            "scaling_points": good, "scaling": fit, "inertial": inertial,
+            "pinned_free": pf_rows, "pinned_free_fit": pf_fit, "pinned_free_drift": drift,
+            "pinned_free_runtime_s": time.perf_counter() - t_pf,
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def _onset_rows(r: dict) -> list[tuple]:
+    od, inert = r["overdamped"], r["inertial"]
+    cp, ref = od["spectral"], od["beta_ref"]
+    rows = [("overdamped", "spectral", cp.value, cp.frequency, cp.kind, cp.runtime_s,
+             cp.value - ref)]
+    rows += [("overdamped", f"time domain {n} nodes", o.value, o.frequency, o.kind, o.runtime_s,
+              o.value - ref) for n, o in od["td"].items()]
+    rows.append(("overdamped", "time domain Richardson", od["richardson"], float("nan"), "-",
+                 0.0, od["richardson"] - ref))
+    ci, oi = inert["spectral"], inert["time_domain"]
+    rows.append(("inertial (Table 1, Stokes)", "spectral", ci.value, ci.frequency, ci.kind,
+                 ci.runtime_s, float("nan")))
+    rows.append(("inertial (Table 1, Stokes)", f"time domain {inert['nodes']} nodes", oi.value,
+                 oi.frequency, oi.kind, oi.runtime_s, oi.value - ci.value))
+    return rows
+
+
+def _describe(row: dict) -> str:
+    if row["rate"] is None:
+        return f"beta {row['beta']:g}: {row['state']}"
+    unit = "rad/s" if row["rod"] != "overdamped unit" else "rad"
+    return (f"beta {row['beta']:g}: {row['state']}, {row['rate']:.4g} {unit}, "
+            f"cv {row['rate_cv']:.1e}, {abs(row['turns']):.1f} turns")
+
+
+def _pinned_free_claim(r: dict) -> dict:
+    rows, pf_fit, quick = r["pinned_free"], r["pinned_free_fit"], r["quick"]
+    od = where(rows, rod="overdamped unit")
+    ti = [row for row in rows if row["rod"] != "overdamped unit"]
+    above = [row for row in od if row["beta"] >= 50]
+    rot_all = above and all(row["state"] == "rotating" for row in above)
+    ti_ok = [row for row in ti if row["failure"] is None]
+    drift = r["pinned_free_drift"]
+    return Claim(
+        "Pinned-free rod rotates (a rotating spiral) instead of beating", "a rotating spiral",
+        "overdamped unit rod (rates in rad per zeta L^4/EI): " + "; ".join(map(_describe, od))
+        + (f"; |rate| ~ beta^{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} over beta >= 100" if pf_fit else "")
+        + ". Table 1 rod (Stokes): " + "; ".join(map(_describe, ti)),
+        f"onset of steady rotation (kind {drift.kind}) at beta = {drift.value:.6g} +- "
+        f"{drift.error_estimate:.1e}",
+        "confirmed" if rot_all and any(row["state"] == "rotating" for row in ti_ok) else
+        ("partly" if rot_all else "refuted"),
+        f"chord pin -> free end, unwrapped; rate = least-squares slope over the second half, "
+        f"cv = std(dphi/dt)/|rate|; rotating = >= 1 turn, cv < 0.05, chord length constant to "
+        f"2 %; {od[0]['nodes']} nodes, dt = T/80 (overdamped, 40 periods), dt 0.01 s "
+        f"(Table 1 rod, {40 if quick else 120} s runs)"
+        + "".join(f"; the beta = {row['beta']:g} Table 1 run stops at t = {row['t_end']:.2f} s "
+                  "at self-contact: the spiral winds onto itself (the model has no contact "
+                  "forces)" for row in ti if row["failure"] and "self-contact" in row["failure"])
+    ).as_dict()
+
+
+def claims(r: dict) -> list[dict]:
+    """The paper's claims against the numbers of `compute`; every verdict computed from them."""
+    od, fit, pf_fit = r["overdamped"], r["scaling"], r["pinned_free_fit"]
+    ref, grids, cp = od["beta_ref"], od["grids"], od["spectral"]
+    single = cp.kind == "hopf" and od["td"][grids[-1]].kind == "hopf"
+    # the quoted value to its three figures, against the exact one
+    matches = abs(PAPER_BETA_CR - ref) <= 0.05
+    betas = r["betas"]
+    return [
+        Claim("Fixed-free filament: single critical point beta_cr",
+              f"{PAPER_BETA_CR} EI/L^3 (literature)",
+              f"{od['richardson']:.3f} (Richardson {grids[0]}/{grids[1]}), kind "
+              f"{od['td'][grids[-1]].kind}", f"{cp.value:.4f} ({cp.kind})",
+              "confirmed" if single and matches else "partly" if single else "refuted",
+              f"exact {ref:.4f} (mpmath): {PAPER_BETA_CR} is "
+              f"{100 * abs(PAPER_BETA_CR / ref - 1):.1f} % low (the literature's model has equal "
+              "normal and tangential drag and a coarser discretisation)").as_dict(),
         Claim("Fixed-free: Omega ~ |F|^(4/3) far above onset", "exponent 4/3",
               f"exponent {fit[0]:.3f} +- {fit[2]:.3f} over beta = {betas[0]:g}-{betas[-1]:g}"
               if fit else "no fit", "-",
@@ -227,47 +290,59 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
               (f"the pinned-free rod's rotation rate does follow it: |rate| ~ beta^"
                f"{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} (overdamped, beta >= 100)" if pf_fit else "")
               ).as_dict(),
+        _pinned_free_claim(r),
     ]
-    od = [r for r in pf_rows if r["rod"] == "overdamped unit"]
-    ti = [r for r in pf_rows if r["rod"] != "overdamped unit"]
-    above = [r for r in od if r["beta"] >= 50]
-    rot_all = above and all(r["state"] == "rotating" for r in above)
-    ti_ok = [r for r in ti if r["failure"] is None]
 
-    def desc(r):
-        if r["rate"] is None:
-            return f"beta {r['beta']:g}: {r['state']}"
-        unit = "rad/s" if r["rod"] != "overdamped unit" else "rad"
-        return (f"beta {r['beta']:g}: {r['state']}, {r['rate']:.4g} {unit}, cv {r['rate_cv']:.1e}, "
-                f"{abs(r['turns']):.1f} turns")
-    claims.append(Claim(
-        "Pinned-free rod rotates (a rotating spiral) instead of beating", "a rotating spiral",
-        "overdamped unit rod (rates in rad per zeta L^4/EI): " + "; ".join(desc(r) for r in od)
-        + (f"; |rate| ~ beta^{pf_fit[0]:.3f}+-{pf_fit[2]:.3f} over beta >= 100" if pf_fit else "")
-        + ". Table 1 rod (Stokes): " + "; ".join(desc(r) for r in ti),
-        "spectral module fails for pinned-free (defining-system Newton)",
-        "confirmed" if rot_all and any(r["state"] == "rotating" for r in ti_ok) else
-        ("partly" if rot_all else "refuted"),
-        f"chord pin -> free end, unwrapped; rate = least-squares slope over the second half, "
-        f"cv = std(dphi/dt)/|rate|; rotating = >= 1 turn, cv < 0.05, chord length constant to "
-        f"2 %; {od[0]['nodes']} nodes, dt = T/80 (overdamped, 40 periods), dt 0.01 s "
-        f"(Table 1 rod, {40 if quick else 120} s runs)"
-        + "".join(f"; the beta = {r['beta']:g} Table 1 run stops at t = {r['t_end']:.2f} s at "
-                  "self-contact: the spiral winds onto itself (the model has no contact forces)"
-                  for r in ti if r["failure"] and "self-contact" in r["failure"])).as_dict())
-    outputs = [str(out / f) for f in ("filaments.csv", "filament_scaling.csv", "pinned_free.csv")]
-    if png:
-        outputs.append(str(png))
-    rot = [(r["beta"], abs(r["rate"])) for r in od if r["state"] == "rotating"]
+
+def write(r: dict, out: Path) -> list[str]:
+    """The study's tables: filaments.csv, filament_scaling.csv, pinned_free.csv."""
+    pf = r["pinned_free"]
+    keys = list(pf[0])
+    paths = [
+        write_csv(out / "filaments.csv", ["filament", "method", "critical_load",
+                                          "frequency_rad_s", "kind", "runtime_s", "error"],
+                  _onset_rows(r)),
+        write_csv(out / "filament_scaling.csv",
+                  ["beta", "omega_zeta_L4_over_EI", "runtime_s", "failure"],
+                  [(bb, w, rt, fl or "") for bb, w, rt, fl in r["frequencies"]]),
+        write_csv(out / "pinned_free.csv", keys,
+                  [[row[k] if row[k] is not None else "" for k in keys] for row in pf])]
+    return [str(p) for p in paths]
+
+
+def plot(r: dict, out: Path) -> list[str]:
+    """The scaling figures: the fixed-free frequency and the pinned-free rotation rate."""
+    from ..plots.studies import plot_scaling
+    outputs = []
+    good, fit = r["scaling_points"], r["scaling"]
+    if fit is not None:
+        outputs.append(str(plot_scaling([g[0] for g in good], [g[1] for g in good], fit,
+                                        out / "filament_scaling.png", r"$\beta = F L^3/EI$",
+                                        "overdamped cantilever, frequency above onset")))
+    rot = [(row["beta"], abs(row["rate"])) for row in where(r["pinned_free"], rod="overdamped unit")
+           if row["state"] == "rotating"]
     if len(rot) >= 2:
-        from ..plots.studies import plot_scaling
-        outputs.append(str(plot_scaling([b for b, _ in rot], [w for _, w in rot], pf_fit,
-                                        out / "pinned_free_rate.png", r"$\beta = F L^3/EI$",
+        outputs.append(str(plot_scaling([b for b, _ in rot], [w for _, w in rot],
+                                        r["pinned_free_fit"], out / "pinned_free_rate.png",
+                                        r"$\beta = F L^3/EI$",
                                         "overdamped pinned-free rod, chord rotation rate")))
-    return {"name": NAME, "claims": claims,
-            "numbers": {"beta_ref": beta_ref, "spectral": cp.value,
-                        "time_domain": {str(n): td[n].value for n in grids}, "richardson": rich,
-                        "scaling": fit, "inertial_spectral": cpi.value, "inertial_td": oi.value,
-                        "pinned_free": pf_rows, "pinned_free_rate_fit": pf_fit,
-                        "pinned_free_runtime_s": t_pf},
-            "outputs": outputs, "runtime_s": time.perf_counter() - t_all}
+    return outputs
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers)
+    od, inert = r["overdamped"], r["inertial"]
+    return {"name": NAME, "claims": claims(r),
+            "numbers": {"beta_ref": od["beta_ref"], "spectral": od["spectral"].value,
+                        "time_domain": {str(n): o.value for n, o in od["td"].items()},
+                        "richardson": od["richardson"], "scaling": r["scaling"],
+                        "inertial_spectral": inert["spectral"].value,
+                        "inertial_td": inert["time_domain"].value,
+                        "pinned_free": r["pinned_free"],
+                        "pinned_free_rate_fit": r["pinned_free_fit"],
+                        "pinned_free_drift": r["pinned_free_drift"].value,
+                        "pinned_free_runtime_s": r["pinned_free_runtime_s"]},
+            "outputs": write(r, out) + plot(r, out), "runtime_s": time.perf_counter() - t_all}

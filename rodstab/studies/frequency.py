@@ -182,44 +182,35 @@ HEADER = ["L_ee_over_L", "drag", "F", "nodes", "dt", "t_end", "frequency_hz",
           "note"]
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
-    t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    num = numerics(quick)
-    jn = jump_numerics(quick)
-    mn = morrison_numerics(quick)
+def _grids(quick: bool) -> dict:
+    """The study's three sets of beating runs and their numerics: the shared load grid (both
+    drags), the dedicated scan across the Stokes jump, the dense Morrison grid."""
     slacks = (0.9, 0.7) if quick else (0.95, 0.9, 0.8, 0.7)
     loads = (13.0, 15.0, 18.0, 25.0) if quick else \
         (12.0, 13.0, 14.0, 15.0, 16.0, 18.0, 20.0, 22.0, 25.0, 28.0, 32.0, 36.0, 40.0, 50.0)
+    num, jn, mn = numerics(quick), jump_numerics(quick), morrison_numerics(quick)
     # quick: Morrison on the shared grid only at the shapes' 15 N/m (its exponent comes from
     # the dense Morrison grid)
     drag_loads = {"stokes": loads, "morrison": (15.0,) if quick else loads}
     f_cr = spectral_onsets(tuple(slacks) + tuple(mn["slacks"]))
-    cases = [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
-             for e in slacks for F in drag_loads[d] if F > f_cr[e]]
-    jcases = [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
-              for e, Fs in jn["loads"].items() for F in Fs]
-    mcases = [(e, round(k * f_cr[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
-              for e in mn["slacks"] for k in mn["k"]]
-    t_grid = time.perf_counter()
-    rows = [_row(r) for r in beating_runs(cases, workers)]
-    t_grid = time.perf_counter() - t_grid
-    t_jump = time.perf_counter()
-    jrows = [_row(r) for r in beating_runs(jcases, workers)]
-    t_jump = time.perf_counter() - t_jump
-    t_morr = time.perf_counter()
-    mrows = [_row(r) for r in beating_runs(mcases, workers)]
-    t_morr = time.perf_counter() - t_morr
-    write_csv(out / "frequency.csv", HEADER, [_table_row(w) for w in rows])
-    write_csv(out / "frequency_jump.csv", HEADER, [_table_row(w) for w in jrows])
-    write_csv(out / "frequency_morrison.csv", HEADER, [_table_row(w) for w in mrows])
+    cases = {
+        "grid": [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
+                 for e in slacks for F in drag_loads[d] if F > f_cr[e]],
+        "jump_scan": [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
+                      for e, Fs in jn["loads"].items() for F in Fs],
+        "morrison": [(e, round(k * f_cr[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
+                     for e in mn["slacks"] for k in mn["k"]]}
+    return {"slacks": slacks, "loads": loads, "num": num, "jn": jn, "mn": mn, "f_cr": f_cr,
+            "cases": cases}
 
-    # Morrison power law on the dense grid: one slope, an intercept per slack
+
+def morrison_law(mrows, mn: dict, f_cr: dict) -> dict:
+    """The Morrison power law on the dense grid: per slack and with one common slope (an
+    intercept per slack), the same over 3.5-6 F_cr alone, and the largest neighbour ratio."""
     fits, groups = {}, []
     for e in mn["slacks"]:
-        pts = sorted((w["F"], w["frequency_hz"]) for w in mrows
-                     if w["end_to_end"] == e and w["frequency_hz"])
+        pts = sorted((w["F"], w["frequency_hz"]) for w in where(mrows, end_to_end=e)
+                     if w["frequency_hz"])
         if len(pts) >= 3:
             F, f = np.array(pts).T
             a, c, da = power_fit(F, f)
@@ -227,7 +218,7 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             groups.append((F, f))
     pooled = None
     if len(groups) >= 2 or (groups and len(groups[0][0]) >= 3):
-        a, cs, da = common_slope_fit(groups)
+        a, _, da = common_slope_fit(groups)
         pooled = {"alpha": a, "alpha_err": da, "n": int(sum(len(F) for F, _ in groups))}
         for v in fits.values():
             v["alpha_all"], v["alpha_all_err"] = a, da
@@ -239,96 +230,72 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
     if upper and sum(len(F) for F, _ in upper) > len(upper) + 1:
         a, _, da = common_slope_fit(upper)
         pooled_upper = {"alpha": a, "alpha_err": da}
-    # Morrison: largest neighbour ratio on the dense grid (the jump is absent there?)
-    ratios = []
-    for e in fits:
-        fs = [w["frequency_hz"] for w in sorted(mrows, key=lambda w: w["F"])
-              if w["end_to_end"] == e and w["frequency_hz"]]
-        step = largest_step(fs)
-        if step is not None:
-            ratios.append(step[0])
-    morr_jump = max(ratios) if ratios else None
+    ratios = [step[0] for step in
+              (largest_step([w["frequency_hz"] for w in sorted(where(mrows, end_to_end=e),
+                                                               key=lambda w: w["F"])
+                             if w["frequency_hz"]]) for e in fits) if step is not None]
+    return {"fits": fits, "pooled": pooled, "pooled_upper": pooled_upper,
+            "max_ratio": max(ratios) if ratios else None}
 
-    # Stokes second critical limit on the dedicated scan
+
+def stokes_jumps(jrows, slacks) -> dict:
+    """Per slack of the dedicated scan, the largest ratio of neighbouring loads' fundamentals
+    (from the shapes' leading POD coefficient) and what changes across it."""
     jumps = {}
-    for e in jn["loads"]:
-        pts = sorted((w for w in jrows if w["end_to_end"] == e and w["modes"]["frequency_hz"]),
+    for e in slacks:
+        pts = sorted((w for w in where(jrows, end_to_end=e) if w["modes"]["frequency_hz"]),
                      key=lambda w: w["F"])
         step = largest_step([w["modes"]["frequency_hz"] for w in pts])
-        if step is not None:
-            q, i = step
-            lo, hi = pts[i], pts[i + 1]
-            jumps[e] = {"ratio": q, "F_below": lo["F"], "F_above": hi["F"],
-                        "f_below": lo["modes"]["frequency_hz"],
-                        "f_above": hi["modes"]["frequency_hz"],
-                        "mode_below": lo["modes"]["dominant_mode"],
-                        "mode_above": hi["modes"]["dominant_mode"],
-                        "modes_below": lo["modes"]["mode_numbers"][:2],
-                        "modes_above": hi["modes"]["mode_numbers"][:2],
-                        "energy_below": lo["modes"]["energy"][:2],
-                        "energy_above": hi["modes"]["energy"][:2],
-                        "steady_below": lo["run"].steady_from is not None,
-                        "steady_above": hi["run"].steady_from is not None,
-                        "samples_per_period_above": hi["modes"]["samples_per_period"],
-                        # loads of the scan whose dominant mode is not that of the lowest load
-                        "high_mode_loads": [w["F"] for w in pts if w["modes"]["dominant_mode"]
-                                            != pts[0]["modes"]["dominant_mode"]],
-                        "scan": [(w["F"], w["modes"]["frequency_hz"], w["modes"]["dominant_mode"])
-                                 for w in pts]}
-    # hysteresis at the jump: continue each state across it from the other load's final state
-    t_cont = time.perf_counter()
-    cont_cases = []
+        if step is None:
+            continue
+        q, i = step
+        lo, hi = pts[i], pts[i + 1]
+        jumps[e] = {"ratio": q, "F_below": lo["F"], "F_above": hi["F"],
+                    "f_below": lo["modes"]["frequency_hz"], "f_above": hi["modes"]["frequency_hz"],
+                    "mode_below": lo["modes"]["dominant_mode"],
+                    "mode_above": hi["modes"]["dominant_mode"],
+                    "modes_below": lo["modes"]["mode_numbers"][:2],
+                    "modes_above": hi["modes"]["mode_numbers"][:2],
+                    "energy_below": lo["modes"]["energy"][:2],
+                    "energy_above": hi["modes"]["energy"][:2],
+                    "steady_below": lo["run"].steady_from is not None,
+                    "steady_above": hi["run"].steady_from is not None,
+                    "samples_per_period_above": hi["modes"]["samples_per_period"],
+                    # loads of the scan whose dominant mode is not that of the lowest load
+                    "high_mode_loads": [w["F"] for w in pts if w["modes"]["dominant_mode"]
+                                        != pts[0]["modes"]["dominant_mode"]],
+                    "scan": [(w["F"], w["modes"]["frequency_hz"], w["modes"]["dominant_mode"])
+                             for w in pts]}
+    return jumps
+
+
+def continue_across(jumps: dict, jn: dict, workers: int) -> list[dict]:
+    """Hysteresis at each jump: each state continued across it from the other load's final
+    state; marks the jumps where both states survive (``bistable``)."""
+    cases = []
     for e, j in jumps.items():
         if j["ratio"] > 1.3:
-            cont_cases += [(e, j["F_below"], j["F_above"]), (e, j["F_above"], j["F_below"])]
+            cases += [(e, j["F_below"], j["F_above"]), (e, j["F_above"], j["F_below"])]
     t_half = 0.5 * jn["t_end"]
-    cont = run_many(continued_beat, [(e, a_, b, jn["nodes"], jn["dt"], t_half, t_half)
-                                     for e, a_, b in cont_cases], workers)
-    t_cont = time.perf_counter() - t_cont
-    write_csv(out / "frequency_hysteresis.csv",
-              ["L_ee_over_L", "F_from", "F_to", "seed_mode", "seed_hz", "mode", "frequency_hz",
-               "runtime_s", "failure"],
-              [(c["end_to_end"], c["F_from"], c["F_to"], c.get("seed_mode"), c.get("seed_hz"),
-                c.get("mode"), c.get("frequency_hz"), c["runtime_s"], c["failure"] or "")
-               for c in cont])
+    cont = run_many(continued_beat, [(e, a, b, jn["nodes"], jn["dt"], t_half, t_half)
+                                     for e, a, b in cases], workers)
     for e, j in jumps.items():
-        cs = [c for c in cont if c["end_to_end"] == e and c["failure"] is None]
-        # bistable at both loads: each state survives the step across the jump
+        cs = [c for c in where(cont, end_to_end=e) if c["failure"] is None]
         j["continued"] = [(c["F_from"], c["F_to"], c["seed_mode"], c["mode"], c["frequency_hz"])
                           for c in cs]
         j["bistable"] = len(cs) == 2 and all(c["mode"] == c["seed_mode"] for c in cs)
+    return cont
 
-    from ..plots.studies import plot_frequency
 
-    def pr(ws):
-        return [{"end_to_end": w["end_to_end"], "F": w["F"], "drag": w["drag"],
-                 "frequency_hz": w["frequency_hz"], "mode": w["modes"]["dominant_mode"]}
-                for w in ws]
-    png = plot_frequency(pr(rows), fits, out / "frequency.png", scan=pr(jrows), dense=pr(mrows))
-    claims = []
-    if pooled:
-        a, da = pooled["alpha"], pooled["alpha_err"]
-        lo, hi = a - 2 * da, a + 2 * da
-        verdict = ("confirmed" if 1 < lo and hi < 4 / 3 and a - 1 < 4 / 3 - a else
-                   "partly" if 1 < a < 4 / 3 or (lo < 4 / 3 and hi > 1) else "refuted")
-        claims.append(Claim(
-            "Morrison: f ~ |F|^alpha for |F| >> F_cr with 1 < alpha < 4/3, closer to 1",
-            "1 < alpha < 4/3",
-            f"alpha = {a:.3f} +- {da:.3f} (common slope over {pooled['n']} runs, F = 2-6 F_cr, "
-            f"{mn['nodes']} nodes, dt {mn['dt']:g} s, {mn['t_end']:g} s runs); per slack "
-            + ", ".join(f"{e}: {w['alpha']:.3f}+-{w['alpha_err']:.3f}" for e, w in fits.items())
-            + (f"; over 3.5-6 F_cr alone {pooled_upper['alpha']:.3f}+-"
-               f"{pooled_upper['alpha_err']:.3f}" if pooled_upper else ""),
-            "-", verdict,
-            "standard errors from the least-squares residuals (fixed-slack intercepts); "
-            "verdict on alpha +- 2 s.e.").as_dict())
+def slack_spreads(rows, fits: dict, loads, slacks) -> tuple[dict, dict]:
+    """Relative spread of the Morrison frequency over the slacks at each load: on the shared
+    grid, and on the dense grid with each slack's f(F) interpolated (log-log) at common loads."""
     spread = {}
     for F in loads:
         fs = [w["frequency_hz"] for w in where(rows, drag="morrison", F=F) if w["frequency_hz"]]
         if len(fs) == len(slacks):
             spread[F] = (max(fs) - min(fs)) / np.mean(fs)
-    # the same on the dense grid: each slack's f(F) interpolated (log-log) at common loads
-    dense_spread = {}
+    dense = {}
     if len(fits) >= 2:
         lo_F = max(min(v["F"]) for v in fits.values())
         hi_F = min(max(v["F"]) for v in fits.values())
@@ -336,95 +303,184 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
             for F in np.geomspace(lo_F, hi_F, 5):
                 fs = [float(np.exp(np.interp(np.log(F), np.log(v["F"]), np.log(v["f"]))))
                       for v in fits.values()]
-                dense_spread[float(F)] = (max(fs) - min(fs)) / np.mean(fs)
+                dense[float(F)] = (max(fs) - min(fs)) / np.mean(fs)
+    return spread, dense
+
+
+def compute(quick: bool, workers: int = 2) -> dict:
+    """Every number of the study (no files)."""
+    t_all = time.perf_counter()
+    g = _grids(quick)
+    runs, runtime = {}, {}
+    for name, cases in g["cases"].items():
+        t0 = time.perf_counter()
+        runs[name] = [_row(r) for r in beating_runs(cases, workers)]
+        runtime[name] = time.perf_counter() - t0
+    law = morrison_law(runs["morrison"], g["mn"], g["f_cr"])
+    jumps = stokes_jumps(runs["jump_scan"], g["jn"]["loads"])
+    t0 = time.perf_counter()
+    cont = continue_across(jumps, g["jn"], workers)
+    runtime["hysteresis"] = time.perf_counter() - t0
+    spread, dense = slack_spreads(runs["grid"], law["fits"], g["loads"], g["slacks"])
+    return {**g, **law, "runs": runs, "jumps": jumps, "continued": cont, "spread": spread,
+            "dense_spread": dense, "first_jumps": first_jumps(runs["grid"]),
+            "runtime": runtime, "runtime_s": time.perf_counter() - t_all}
+
+
+def _morrison_claims(r: dict) -> list[dict]:
+    out, mn, fits, pooled, upper = [], r["mn"], r["fits"], r["pooled"], r["pooled_upper"]
+    if pooled:
+        a, da = pooled["alpha"], pooled["alpha_err"]
+        lo, hi = a - 2 * da, a + 2 * da
+        verdict = ("confirmed" if 1 < lo and hi < 4 / 3 and a - 1 < 4 / 3 - a else
+                   "partly" if 1 < a < 4 / 3 or (lo < 4 / 3 and hi > 1) else "refuted")
+        out.append(Claim(
+            "Morrison: f ~ |F|^alpha for |F| >> F_cr with 1 < alpha < 4/3, closer to 1",
+            "1 < alpha < 4/3",
+            f"alpha = {a:.3f} +- {da:.3f} (common slope over {pooled['n']} runs, F = 2-6 F_cr, "
+            f"{mn['nodes']} nodes, dt {mn['dt']:g} s, {mn['t_end']:g} s runs); per slack "
+            + ", ".join(f"{e}: {w['alpha']:.3f}+-{w['alpha_err']:.3f}" for e, w in fits.items())
+            + (f"; over 3.5-6 F_cr alone {upper['alpha']:.3f}+-{upper['alpha_err']:.3f}"
+               if upper else ""),
+            "-", verdict,
+            "standard errors from the least-squares residuals (fixed-slack intercepts); "
+            "verdict on alpha +- 2 s.e.").as_dict())
+    spread, dense = r["spread"], r["dense_spread"]
     if len(spread) >= 2:
         Fs = sorted(spread)
         falls = spread[Fs[-1]] < spread[Fs[0]]
         text = (f"relative spread over slacks {spread[Fs[0]]:.3f} at {Fs[0]:g} N/m, "
                 f"{spread[Fs[-1]]:.3f} at {Fs[-1]:g} N/m (shared grid)")
         dense_falls = None
-        if dense_spread:
-            Ds = sorted(dense_spread)
-            dense_falls = dense_spread[Ds[-1]] < dense_spread[Ds[0]]
-            text += ("; dense grid " + ", ".join(f"{dense_spread[F]:.3f} at {F:.1f}"
-                                                   for F in Ds) + " N/m")
+        if dense:
+            Ds = sorted(dense)
+            dense_falls = dense[Ds[-1]] < dense[Ds[0]]
+            text += "; dense grid " + ", ".join(f"{dense[F]:.3f} at {F:.1f}" for F in Ds) + " N/m"
         verdict = ("confirmed" if falls and dense_falls in (None, True) else
                    "partly" if falls or dense_falls else "refuted")
-        claims.append(Claim("Morrison: the pre-stress matters less as |F|/F_cr grows",
-                            "Fig. 5b", text, "-", verdict,
-                            "" if dense_falls in (None, True) else
-                            "the slack curves cross near 2 F_cr and part again above it: the "
-                            "spread is smallest at the crossing, not in the limit F >> F_cr"
-                            ).as_dict())
-    first = first_jumps(rows)
-    if first:
-        claims.append(Claim(
-            "Stokes: a first jump soon past the fold, within mode 1 (a slow beating branch from "
-            "the fold ends; not in the paper's text, which may mean it by its second limit)",
-            "frequency 'undergoes a sudden increase' (Fig. 5a); the slack ordering of the "
-            "frequencies changes at 18 N/m",
-            "; ".join(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
-                      f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
-                      f"mode {j['mode_below']} -> {j['mode_above']}"
-                      for e, j in sorted(first.items(), reverse=True))
-            + f" ({num['nodes']} nodes, dt {num['dt']:g} s)", "-",
-            "new", "the largest ratio of neighbouring loads' fundamentals below the dedicated "
-            "jump scan, Stokes, shared load grid; Morrison's largest is "
-            + (f"x{morr_jump:.2f}" if morr_jump else "-")).as_dict())
-    if jumps:
-        parts, notes = [], []
-        for e, j in jumps.items():
-            parts.append(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
-                         f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
-                         f"dominant mode {j['mode_below']} -> {j['mode_above']} (POD pair "
-                         f"{j['modes_below']} -> {j['modes_above']})")
-            lo_loads = [F for F, _, m in j["scan"] if F > j["F_above"] and m == j["mode_below"]]
-            if lo_loads:
-                notes.append(f"at {e} the cold start gives the low mode again at {lo_loads} N/m")
-            for Fa, Fb, m0, m1, fq in j.get("continued", []):
-                notes.append(f"at {e}: mode-{m0} state continued {Fa:g} -> {Fb:g} N/m "
-                             + ("keeps" if m1 == m0 else "ends in") + f" mode {m1} ({fq:.3f} Hz)")
-        best = max(jumps.values(), key=lambda j: j["ratio"])
-        higher = all((j["mode_above"] or 0) > (j["mode_below"] or 0) for j in jumps.values())
-        bistable = any(j.get("bistable") for j in jumps.values())
-        # a jump with a higher mode and none under Morrison confirms the observation; when the
-        # two states coexist on both sides the "limit" is where the cold start (the paper's
-        # protocol) changes basin, not a sharp critical load: partly
-        verdict = ("partly" if bistable else "confirmed") if (
-            best["ratio"] > 1.3 and higher and (morr_jump is None or morr_jump < 1.3)) else \
-            ("partly" if best["ratio"] > 1.3 else "refuted")
-        claims.append(Claim(
-            "Stokes: the frequency jumps at a second critical limit (absent under Morrison); "
-            "a higher mode takes over",
-            "sudden increase (Fig. 5a), 'may be related to activation of higher order modes'",
-            "; ".join(parts) + f" ({jn['nodes']} nodes, dt {jn['dt']:g} s, "
-            f"{jn['t_end']:g} s runs)", "-", verdict,
-            "fundamental from the leading POD coefficient of x1(s,t) (>= "
-            f"{min(j['samples_per_period_above'] or 0 for j in jumps.values()):.0f} samples per "
-            "period); mode number = interior sign changes + 1; largest Morrison neighbour ratio "
-            + (f"x{morr_jump:.2f}" if morr_jump else "-")
-            + ("; " + "; ".join(notes) if notes else "")
-            + "".join(f"; at {e} both beating states coexist on both sides of the jump (bistable "
-                      "window): there the limit is where the cold start changes basin, not a sharp "
-                      "critical load" for e, j in jumps.items() if j.get("bistable"))
-            ).as_dict())
-    discarded = sum(1 for w in rows + jrows + mrows if w["frequency_hz"] is None)
+        out.append(Claim("Morrison: the pre-stress matters less as |F|/F_cr grows",
+                         "Fig. 5b", text, "-", verdict,
+                         "" if dense_falls in (None, True) else
+                         "the slack curves cross near 2 F_cr and part again above it: the "
+                         "spread is smallest at the crossing, not in the limit F >> F_cr"
+                         ).as_dict())
+    return out
 
-    def clean(d):
-        return {k: v for k, v in d.items() if k != "run"}
-    return {"name": NAME, "claims": claims,
-            "numbers": {"fits": {str(k): v for k, v in fits.items()}, "pooled": pooled,
-                        "pooled_upper": pooled_upper, "morrison_max_ratio": morr_jump,
-                        "spread": {str(k): v for k, v in spread.items()},
-                        "dense_spread": {str(k): v for k, v in dense_spread.items()},
-                        "jumps": {str(k): v for k, v in jumps.items()}, "discarded": discarded,
-                        "numerics": num, "jump_numerics": {**jn, "loads": {str(k): v for k, v
-                                                                          in jn["loads"].items()}},
-                        "morrison_numerics": mn,
-                        "runtime_s": {"grid": t_grid, "jump_scan": t_jump, "morrison": t_morr,
-                                      "hysteresis": t_cont},
-                        "jump_rows": [clean(w) for w in jrows]},
-            "outputs": [str(out / f) for f in ("frequency.csv", "frequency_jump.csv",
-                                                "frequency_morrison.csv",
-                                                "frequency_hysteresis.csv")] + [str(png)],
-            "runtime_s": time.perf_counter() - t_all}
+
+def _first_jump_claim(r: dict) -> dict:
+    first, num, morr = r["first_jumps"], r["num"], r["max_ratio"]
+    return Claim(
+        "Stokes: a first jump soon past the fold, within mode 1 (a slow beating branch from "
+        "the fold ends; not in the paper's text, which may mean it by its second limit)",
+        "frequency 'undergoes a sudden increase' (Fig. 5a); the slack ordering of the "
+        "frequencies changes at 18 N/m",
+        "; ".join(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
+                  f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
+                  f"mode {j['mode_below']} -> {j['mode_above']}"
+                  for e, j in sorted(first.items(), reverse=True))
+        + f" ({num['nodes']} nodes, dt {num['dt']:g} s)", "-",
+        "new", "the largest ratio of neighbouring loads' fundamentals below the dedicated "
+        "jump scan, Stokes, shared load grid; Morrison's largest is "
+        + (f"x{morr:.2f}" if morr else "-")).as_dict()
+
+
+def _second_jump_claim(r: dict) -> dict:
+    jumps, jn, morr = r["jumps"], r["jn"], r["max_ratio"]
+    parts, notes = [], []
+    for e, j in jumps.items():
+        parts.append(f"L_ee/L = {e}: x{j['ratio']:.2f} between {j['F_below']:g} and "
+                     f"{j['F_above']:g} N/m ({j['f_below']:.3f} -> {j['f_above']:.3f} Hz), "
+                     f"dominant mode {j['mode_below']} -> {j['mode_above']} (POD pair "
+                     f"{j['modes_below']} -> {j['modes_above']})")
+        lo_loads = [F for F, _, m in j["scan"] if F > j["F_above"] and m == j["mode_below"]]
+        if lo_loads:
+            notes.append(f"at {e} the cold start gives the low mode again at {lo_loads} N/m")
+        for Fa, Fb, m0, m1, fq in j.get("continued", []):
+            notes.append(f"at {e}: mode-{m0} state continued {Fa:g} -> {Fb:g} N/m "
+                         + ("keeps" if m1 == m0 else "ends in") + f" mode {m1} ({fq:.3f} Hz)")
+    best = max(jumps.values(), key=lambda j: j["ratio"])
+    higher = all((j["mode_above"] or 0) > (j["mode_below"] or 0) for j in jumps.values())
+    bistable = any(j.get("bistable") for j in jumps.values())
+    # a jump with a higher mode and none under Morrison confirms the observation; when the
+    # two states coexist on both sides the "limit" is where the cold start (the paper's
+    # protocol) changes basin, not a sharp critical load: partly
+    verdict = ("partly" if bistable else "confirmed") if (
+        best["ratio"] > 1.3 and higher and (morr is None or morr < 1.3)) else \
+        ("partly" if best["ratio"] > 1.3 else "refuted")
+    return Claim(
+        "Stokes: the frequency jumps at a second critical limit (absent under Morrison); "
+        "a higher mode takes over",
+        "sudden increase (Fig. 5a), 'may be related to activation of higher order modes'",
+        "; ".join(parts) + f" ({jn['nodes']} nodes, dt {jn['dt']:g} s, {jn['t_end']:g} s runs)",
+        "-", verdict,
+        "fundamental from the leading POD coefficient of x1(s,t) (>= "
+        f"{min(j['samples_per_period_above'] or 0 for j in jumps.values()):.0f} samples per "
+        "period); mode number = interior sign changes + 1; largest Morrison neighbour ratio "
+        + (f"x{morr:.2f}" if morr else "-")
+        + ("; " + "; ".join(notes) if notes else "")
+        + "".join(f"; at {e} both beating states coexist on both sides of the jump (bistable "
+                  "window): there the limit is where the cold start changes basin, not a sharp "
+                  "critical load" for e, j in jumps.items() if j.get("bistable"))).as_dict()
+
+
+def claims(r: dict) -> list[dict]:
+    """The paper's claims against the numbers of `compute`; every verdict computed from them."""
+    out = _morrison_claims(r)
+    if r["first_jumps"]:
+        out.append(_first_jump_claim(r))
+    if r["jumps"]:
+        out.append(_second_jump_claim(r))
+    return out
+
+
+def write(r: dict, out: Path) -> list[str]:
+    """The study's tables, one per set of runs and the continuations across the jumps."""
+    runs = r["runs"]
+    paths = [write_csv(out / name, HEADER, [_table_row(w) for w in runs[key]])
+             for name, key in (("frequency.csv", "grid"), ("frequency_jump.csv", "jump_scan"),
+                               ("frequency_morrison.csv", "morrison"))]
+    paths.append(write_csv(
+        out / "frequency_hysteresis.csv",
+        ["L_ee_over_L", "F_from", "F_to", "seed_mode", "seed_hz", "mode", "frequency_hz",
+         "runtime_s", "failure"],
+        [(c["end_to_end"], c["F_from"], c["F_to"], c.get("seed_mode"), c.get("seed_hz"),
+          c.get("mode"), c.get("frequency_hz"), c["runtime_s"], c["failure"] or "")
+         for c in r["continued"]]))
+    return [str(p) for p in paths]
+
+
+def _plot(r: dict, out: Path) -> Path:
+    from ..plots.studies import plot_frequency
+
+    def points(ws):
+        return [{"end_to_end": w["end_to_end"], "F": w["F"], "drag": w["drag"],
+                 "frequency_hz": w["frequency_hz"], "mode": w["modes"]["dominant_mode"]}
+                for w in ws]
+    runs = r["runs"]
+    return plot_frequency(points(runs["grid"]), r["fits"], out / "frequency.png",
+                          scan=points(runs["jump_scan"]), dense=points(runs["morrison"]))
+
+
+def _numbers(r: dict) -> dict:
+    jn = r["jn"]
+    return {"fits": {str(k): v for k, v in r["fits"].items()}, "pooled": r["pooled"],
+            "pooled_upper": r["pooled_upper"], "morrison_max_ratio": r["max_ratio"],
+            "spread": {str(k): v for k, v in r["spread"].items()},
+            "dense_spread": {str(k): v for k, v in r["dense_spread"].items()},
+            "jumps": {str(k): v for k, v in r["jumps"].items()},
+            "discarded": sum(1 for ws in r["runs"].values() for w in ws
+                             if w["frequency_hz"] is None),
+            "numerics": r["num"],
+            "jump_numerics": {**jn, "loads": {str(k): v for k, v in jn["loads"].items()}},
+            "morrison_numerics": r["mn"], "runtime_s": r["runtime"],
+            "jump_rows": [{k: v for k, v in w.items() if k != "run"}
+                          for w in r["runs"]["jump_scan"]]}
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers)
+    return {"name": NAME, "claims": claims(r), "numbers": _numbers(r),
+            "outputs": write(r, out) + [str(_plot(r, out))], "runtime_s": time.perf_counter() - t_all}

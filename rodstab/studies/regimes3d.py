@@ -362,99 +362,124 @@ def _pinned_claim(cp: dict) -> Claim:
         "planar rod diverge out of its plane instead (a real eigenvalue through zero)")
 
 
+def compute(quick: bool, workers: int = 2) -> dict:
+    """Every number of the study (no files): both families' boundary and their crossover, the
+    regime map, the thresholds, the clamped-pinned and clamped-hinged rods."""
+    t_all = time.perf_counter()
+    num = numerics(quick)
+    bnd = boundary(sorted(set(num["boundary_end_to_end"]) | set(num["end_to_end"])),
+                   num["chebyshev"], bisections=num["bisections"])
+    all_rows = {r["end_to_end"]: r for r in bnd["rows"]}
+    from .common import run_many
+    cases = run_many(run_case, [(e, F, num) for e in num["end_to_end"] for F in num["F"]],
+                     workers)
+    return {"num": num, "boundary": bnd, "cross": bnd["crossover"],
+            "curve_rows": [all_rows[e] for e in sorted(all_rows)],
+            "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
+            "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def write(r: dict, out: Path) -> list[str]:
+    """The study's tables: the boundary, the crossover, the map, the clamped-pinned runs."""
+    cpin = r["clamped_pinned"]
+    paths = [
+        write_csv(out / "regimes3d_boundary.csv",
+                  ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
+                   "F_outplane_N_per_m", "outplane_kind", "outplane_error",
+                   "first_family", "F_first_N_per_m", "first_kind", "runtime_s"],
+                  [(c["end_to_end"], c["inplane"], c["inplane_kind"], _blank(c["inplane_error"]),
+                    _blank(c["outplane"]), c["outplane_kind"] or "", _blank(c["outplane_error"]),
+                    c["first"], c["value"], c["kind"], c["runtime_s"]) for c in r["curve_rows"]]),
+        write_csv(out / "regimes3d_crossover.csv",
+                  ["L_ee_over_L", "F_fold_N_per_m", "outplane_growth_at_fold_per_s",
+                   "first_family"],
+                  [(e, F, g, "out-of-plane" if g > 0 else "in-plane")
+                   for e, F, g in r["cross"].get("points", [])]),
+        write_csv(out / "regimes3d.csv",
+                  ["L_ee_over_L", "F_N_per_m", "regime", "planar", "settled", "frequency_hz",
+                   "rotation_hz", "rotation_turns", "flips", "flip_interval_s",
+                   "out_of_plane_max_m", "amplitude_m", "amplitude_ratio", "closure_max",
+                   "runtime_s", "failure"],
+                  [(c["end_to_end"], c["F"], c["regime"], c["planar"], c["settled"],
+                    _blank(c["frequency_hz"]), c["rotation_hz"], c["rotation_turns"], c["flips"],
+                    _blank(c["flip_interval_s"]), c["out_of_plane_max"], c["amplitude"],
+                    c["amplitude_ratio"], c.get("closure_max", float("nan")), c["runtime_s"],
+                    c["failure"] or "") for c in r["cases"]]),
+        write_csv(out / "regimes3d_clamped_pinned.csv",
+                  ["pin", "L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
+                   "first_family", "first_kind", "regime", "planar", "settled", "frequency_hz",
+                   "rotation_turns", "out_of_plane_max_m", "runtime_s", "failure"],
+                  [(c["pin"], c["end_to_end"], c["F"], sp["fold"], sp["first"],
+                    sp["first_family"], sp["first_kind"], c["regime"], c["planar"], c["settled"],
+                    _blank(c["frequency_hz"]), c["rotation_turns"], c["out_of_plane_max"],
+                    c["runtime_s"], c["failure"] or "")
+                   for c in cpin["runs"] for sp in [_spectral_row(cpin, c)]])]
+    return [str(p) for p in paths]
+
+
+def plot(r: dict, out: Path) -> list[str]:
+    """The boundary, the map, one 3D shape per regime, the widest clamped-pinned motion and an
+    animation of the first moving regime."""
+    from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
+    cases, cpin = r["cases"], r["clamped_pinned"]
+    outputs = [str(plot_boundary_3d(r["curve_rows"], r["cross"], out / "regimes3d_boundary.png")),
+               str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
+    reps = {}
+    for c in cases:
+        reps.setdefault(c["regime"], c)
+    for regime, c in reps.items():
+        if c.get("_shapes") is not None and len(c["_shapes"]):
+            outputs.append(str(plot_shapes_3d(
+                c["_shapes"][::5], out / f"regimes3d_{regime.replace(' ', '_')}.png",
+                f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
+    flap = max(cpin["runs"], key=lambda c: c["out_of_plane_max"]
+               if np.isfinite(c["out_of_plane_max"]) else -1.0)
+    if flap.get("_shapes") is not None and len(flap["_shapes"]):
+        outputs.append(str(plot_shapes_3d(
+            flap["_shapes"][::5], out / "regimes3d_clamped_pinned.png",
+            f"clamped-{flap['pin']}, {flap['regime']}: L_ee/L = {flap['end_to_end']}, "
+            f"F = {flap['F']} N/m")))
+    moving = [reps[g] for g in ANIMATION_ORDER if g in reps and len(reps[g]["_shapes"])]
+    if moving:
+        # quick: every third frame (21 frames, ~3 s to write); full: 61 frames at 0.1 s
+        c, k = moving[0], r["num"]["animation_every"]
+        outputs.append(str(animate_3d(
+            c["_shapes"][::k], c["_shape_times"][::k], out / "regimes3d_motion.gif",
+            f"{c['regime']}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
+    return outputs
+
+
+def claims(r: dict) -> list:
+    """The claims against the numbers of `compute`; every verdict computed from them."""
+    return _claims(r["cases"], r["thresholds"]) + [
+        _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"])]
+
+
+def _numbers(r: dict) -> dict:
+    def plain(row):
+        return {k: v for k, v in row.items() if not k.startswith("_")}
+    cpin = r["clamped_pinned"]
+    return {"map": [plain(c) for c in r["cases"]], "thresholds": r["thresholds"],
+            "numerics": r["num"],
+            "boundary": {"rows": r["curve_rows"],
+                         "crossover": {k: v for k, v in r["cross"].items() if k != "rows"},
+                         "runtime_s": r["boundary"]["runtime_s"]},
+            "clamped_pinned": {"spectral": cpin["spectral"],
+                               "runs": [plain(c) for c in cpin["runs"]],
+                               "runtime_s": cpin["runtime_s"]}}
+
+
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
     """Stability boundary of both families, regime map, thresholds, representative 3D shapes
     (and, in full mode, an animation); returns numbers and claims."""
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    num = numerics(quick)
-    bnd = boundary(sorted(set(num["boundary_end_to_end"]) | set(num["end_to_end"])),
-                   num["chebyshev"], bisections=num["bisections"])
-    cross = bnd["crossover"]
-    all_rows = {r["end_to_end"]: r for r in bnd["rows"]}
-    curve_rows = [all_rows[e] for e in sorted(all_rows)]
-    write_csv(out / "regimes3d_crossover.csv",
-              ["L_ee_over_L", "F_fold_N_per_m", "outplane_growth_at_fold_per_s", "first_family"],
-              [(e, F, g, "out-of-plane" if g > 0 else "in-plane")
-               for e, F, g in cross.get("points", [])])
-    write_csv(out / "regimes3d_boundary.csv",
-              ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
-               "F_outplane_N_per_m", "outplane_kind", "outplane_error",
-               "first_family", "F_first_N_per_m", "first_kind", "runtime_s"],
-              [(r["end_to_end"], r["inplane"], r["inplane_kind"], _blank(r["inplane_error"]),
-                _blank(r["outplane"]), r["outplane_kind"] or "", _blank(r["outplane_error"]), r["first"], r["value"],
-                r["kind"], r["runtime_s"])
-               for r in curve_rows])
-    crit = _as_thresholds([all_rows[e] for e in num["end_to_end"]])
-    from .common import run_many
-    cases = run_many(run_case, [(e, F, num) for e in num["end_to_end"] for F in num["F"]],
-                     workers)
-    cpin = clamped_pinned(num, num["chebyshev"], workers)
-    write_csv(out / "regimes3d_clamped_pinned.csv",
-              ["pin", "L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
-               "first_family", "first_kind", "regime", "planar", "settled", "frequency_hz",
-               "rotation_turns", "out_of_plane_max_m", "runtime_s", "failure"],
-              [(r["pin"], r["end_to_end"], r["F"], sp["fold"], sp["first"], sp["first_family"],
-                sp["first_kind"], r["regime"], r["planar"], r["settled"],
-                _blank(r["frequency_hz"]), r["rotation_turns"], r["out_of_plane_max"],
-                r["runtime_s"], r["failure"] or "")
-               for r in cpin["runs"] for sp in [_spectral_row(cpin, r)]])
-    write_csv(out / "regimes3d.csv",
-              ["L_ee_over_L", "F_N_per_m", "regime", "planar", "settled", "frequency_hz",
-               "rotation_hz", "rotation_turns", "flips", "flip_interval_s",
-               "out_of_plane_max_m", "amplitude_m", "amplitude_ratio", "closure_max",
-               "runtime_s", "failure"],
-              [(c["end_to_end"], c["F"], c["regime"], c["planar"], c["settled"],
-                _blank(c["frequency_hz"]), c["rotation_hz"], c["rotation_turns"], c["flips"],
-                _blank(c["flip_interval_s"]), c["out_of_plane_max"], c["amplitude"],
-                c["amplitude_ratio"], c.get("closure_max", float("nan")), c["runtime_s"],
-                c["failure"] or "")
-               for c in cases])
-    outputs = [str(out / "regimes3d_boundary.csv"), str(out / "regimes3d_crossover.csv"),
-               str(out / "regimes3d.csv"), str(out / "regimes3d_clamped_pinned.csv")]
-    notes = []
-    try:
-        from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
-        outputs.append(str(plot_boundary_3d(curve_rows, cross, out / "regimes3d_boundary.png")))
-        outputs.append(str(plot_regime_map(cases, crit, out / "regimes3d_map.png")))
-        reps = {}
-        for c in cases:
-            reps.setdefault(c["regime"], c)
-        for regime, c in reps.items():
-            if c.get("_shapes") is not None and len(c["_shapes"]):
-                name = regime.replace(" ", "_")
-                outputs.append(str(plot_shapes_3d(
-                    c["_shapes"][::5], out / f"regimes3d_{name}.png",
-                    f"{regime}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
-        flap = max(cpin["runs"], key=lambda r: r["out_of_plane_max"]
-                   if np.isfinite(r["out_of_plane_max"]) else -1.0)
-        if flap.get("_shapes") is not None and len(flap["_shapes"]):
-            outputs.append(str(plot_shapes_3d(
-                flap["_shapes"][::5], out / "regimes3d_clamped_pinned.png",
-                f"clamped-{flap['pin']}, {flap['regime']}: L_ee/L = {flap['end_to_end']}, "
-                f"F = {flap['F']} N/m")))
-        moving = [reps[r] for r in ANIMATION_ORDER if r in reps and len(reps[r]["_shapes"])]
-        if moving:
-            # quick: every third frame (21 frames, ~3 s to write); full: 61 frames at 0.1 s
-            c, k = moving[0], num["animation_every"]
-            outputs.append(str(animate_3d(
-                c["_shapes"][::k], c["_shape_times"][::k], out / "regimes3d_motion.gif",
-                f"{c['regime']}: L_ee/L = {c['end_to_end']}, F = {c['F']} N/m")))
-    except ImportError as exc:  # matplotlib missing: numbers only
-        notes.append(f"plots skipped: {exc}")
-    claims = _claims(cases, crit) + [_crossover_claim(curve_rows, cross), _pinned_claim(cpin)]
-    numbers = {"map": [{k: v for k, v in c.items() if not k.startswith("_")} for c in cases],
-               "thresholds": crit, "numerics": num,
-               "boundary": {"rows": curve_rows,
-                            "crossover": {k: v for k, v in cross.items() if k != "rows"},
-                            "runtime_s": bnd["runtime_s"]},
-               "clamped_pinned": {"spectral": cpin["spectral"],
-                                  "runs": [{k: v for k, v in r.items() if not k.startswith("_")}
-                                           for r in cpin["runs"]],
-                                  "runtime_s": cpin["runtime_s"]}}
-    return {"name": NAME, "claims": claims, "numbers": numbers, "outputs": outputs,
-            "notes": notes, "runtime_s": time.perf_counter() - t_all}
+    r = compute(quick, workers)
+    return {"name": NAME, "claims": claims(r), "numbers": _numbers(r),
+            "outputs": write(r, out) + plot(r, out), "notes": [],
+            "runtime_s": time.perf_counter() - t_all}
 
 
 def _blank(v):
