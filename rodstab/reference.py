@@ -2,7 +2,7 @@
 
 Everything here is *computed* (mpmath, arbitrary precision); no result is typed in.  The
 functions are meant as ground truth for the tests of the simulation and stability modules and
-for the numbers quoted in the README.  Each quantity can be obtained by at least two
+for the numbers quoted in the documentation.  Each quantity can be obtained by at least two
 independent routes (a ``method`` argument), and ``tests/test_reference.py`` checks them against
 each other.
 

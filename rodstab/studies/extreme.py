@@ -8,7 +8,7 @@ shrunk with E, density and beta = F L^3/EI fixed); L_ee/L down to 0.3, with the 
 distance (closest approach of centreline points more than 2 d apart along s) checked against
 the diameter at every recorded shape: a run stops with a clear message at contact, since the
 model has no contact forces; F up to ten times F_cr; no drag at all.  A failure is a message in
-the table and a limit in the README.
+the table and a limit in docs/findings.md.
 """
 from __future__ import annotations
 

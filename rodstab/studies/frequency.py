@@ -143,9 +143,8 @@ def jump_numerics(quick: bool) -> dict:
     every 0.02 s (`common._beating_run`), >= 9 samples per fundamental period.
     """
     if quick:
-        return {"nodes": 96, "dt": 0.005, "t_end": 40.0,
-                "loads": {0.9: (28.0, 30.0, 32.0, 34.0),
-                          0.95: (20.0, 26.0, 29.0)}}
+        # 0.95 only: at 0.9 the jump needs dt = 0.0025 s (at 0.005 s no jump up to 34 N/m)
+        return {"nodes": 96, "dt": 0.005, "t_end": 40.0, "loads": {0.95: (20.0, 26.0, 29.0)}}
     return {"nodes": 128, "dt": 0.0025, "t_end": 60.0,
             "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
                       0.95: (16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 34.0)}}

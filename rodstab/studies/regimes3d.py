@@ -28,7 +28,7 @@ map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
 20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections, clamped-pinned at 0.9 with both pins)
 about 1.5 min wall on 2 cores; full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8
-bisections, clamped-pinned at 5 slacks with both pins, 61-frame GIF): see the README.
+bisections, clamped-pinned at 5 slacks with both pins, 61-frame GIF): see docs/threed.md and docs/studies.md.
 """
 from __future__ import annotations
 

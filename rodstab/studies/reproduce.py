@@ -131,7 +131,7 @@ def write_results_md(path: Path, results: dict, quick: bool, runtime: float) -> 
                   "never coarser numerics than the converged beating branch needs (96 nodes, "
                   "dt = 0.005 s for every Stokes beating run; the full run: 128 nodes); the "
                   "Morrison dense grid (32 nodes, one slack) and the time-domain onsets (32 and "
-                  "64 nodes) are coarser: the README's 'Numerics of the studies' lists their quick "
+                  "64 nodes) are coarser: docs/studies.md lists their quick "
                   "and full values side by side.", ""]
     lines += ["| study | claim | paper | rodstab, time domain | rodstab, spectral | verdict | note |",
               "|---|---|---|---|---|---|---|"]
