@@ -32,7 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .files import PlainData
+
 from .scene import Scene, require_untwisted
+from .sim.discrete import F3
 from .sim.static import check_determinate_rest
 
 __all__ = ["RestState", "rest_state", "STATIC_RTOL", "CheckedRun", "checked_simulate",
@@ -116,7 +119,7 @@ class RestState:
         1e-12 N for a rod under no axial force)."""
         return bool(self.error_estimate <= self.rtol * max(abs(self.compression), 1e-12))
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `rodstab static` JSON keys."""
         return {"compression": self.compression, "max_deflection": self.max_deflection,
                 "error_estimate": self.error_estimate, "deflection_error": self.deflection_error,
@@ -208,7 +211,7 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) ->
     from .sim.static3d import refine, spatial_rest_state
 
     def numbers(st):
-        comp = abs(float(st.state[0, 8]))          # the left clamp's frame is e1, e2, e3
+        comp = abs(float(st.state[0, F3]))          # the left clamp's frame is e1, e2, e3
         return np.array([comp, float(np.max(np.hypot(st.positions[:, 0], st.positions[:, 1])))])
 
     # the planar state already solved on the first grid (by the stability check) is reused
@@ -324,7 +327,7 @@ def default_dt(scene: Scene) -> float:
 
 
 @dataclass(frozen=True)
-class CheckedRun:
+class CheckedRun(PlainData):
     """A time run and its error check against a coarser one (`checked_simulate`).
 
     Attributes
@@ -334,7 +337,7 @@ class CheckedRun:
     summary : dict
         `rodstab.analysis.summary` of it, with ``errors`` (absolute estimates of
         ``frequency_hz`` and ``amplitude``), ``steady``, ``motion`` (a label of
-        `rodstab.motion.MOTIONS`), ``motion_detail`` (`rodstab.motion.Motion.to_json`),
+        `rodstab.motion.MOTIONS`), ``motion_detail`` (`rodstab.motion.Motion.to_dict`),
         ``converged``, ``rtol``,
         ``same_attractor`` and ``numerics`` (both runs' nodes and dt).
     coarse : Trajectory
@@ -500,7 +503,7 @@ def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str, dict | None
     if motion.label == "rest":
         # still decaying towards rest is not steady (the motion classifier's `settled`)
         steady = motion.settled and amp[1] <= amp[0] * (1 + rtol) + 1e-12 * L
-        return bool(steady), "rest", motion.to_json()
+        return bool(steady), "rest", motion.to_dict()
     freq = [dominant_frequency(t[q], rec["shear_midspan"][q]) if "shear_midspan" in rec else None
             for q in (q3, q4)]
     steady = (None not in freq and abs(freq[1] - freq[0]) <= rtol * freq[1]
@@ -508,7 +511,7 @@ def _steadiness(traj, scene: Scene, rtol: float) -> tuple[bool, str, dict | None
     if motion.label in ("whirling", "swirling", "swirl-flip"):
         # the body-frame shear is steady in a whirl: the shape's own statistics decide
         steady = motion.settled and abs(amp[1] - amp[0]) <= rtol * amp[1]
-    return bool(steady), motion.label, motion.to_json()
+    return bool(steady), motion.label, motion.to_dict()
 
 
 # -- time-domain onsets --------------------------------------------------------------------------
@@ -539,7 +542,7 @@ def checked_onset(scene: Scene, param: str | None = None, **options) -> dict:
     fine = find_onset(scene, param, nodes=pair[1], **options)
     diff = fine.value - coarse.value
     half = 0.5 * (fine.bracket[1] - fine.bracket[0])
-    out = fine.to_json()
+    out = fine.to_dict()
     out.update(error_estimate=abs(diff) + half,
                values_by_nodes={str(pair[0]): coarse.value, str(pair[1]): fine.value},
                runtime_s=coarse.runtime_s + fine.runtime_s)

@@ -107,3 +107,36 @@ def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence])
         for r in rows:
             w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in r])
     return path
+
+
+def plain(value: Any) -> Any:
+    """Plain data of a value: dataclasses as dicts of their fields (or their own ``to_dict``),
+    arrays as nested lists, complex numbers as ``[re, im]``, numpy scalars as numbers."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        own = getattr(value, "to_dict", None)
+        if own is not None and not isinstance(value, PlainData):
+            return own()
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, np.ndarray):
+        if np.iscomplexobj(value):
+            return plain(np.stack([value.real, value.imag], axis=-1))
+        return value.tolist()
+    if isinstance(value, (complex, np.complexfloating)):
+        return [float(value.real), float(value.imag)]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Mapping):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+class PlainData:
+    """A result dataclass whose `to_dict` is every field as plain data (`plain`)."""
+
+    def to_dict(self) -> dict:
+        """Every field as plain data (lists, numbers, strings): ready for JSON."""
+        return {f.name: plain(getattr(self, f.name)) for f in dataclasses.fields(self)}

@@ -86,7 +86,7 @@ class Flips:
     twist_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     twist: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         out = {"count": self.count, "times": [float(x) for x in self.times],
                "mean_interval_s": self.mean_interval_s, "interval_spread": self.interval_spread,
                "turns_between": [float(x) for x in self.turns_between]}
@@ -145,7 +145,7 @@ class Motion:
     flips: Flips | None
     window: tuple
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The ``motion_detail`` object of `rodstab simulate`'s JSON."""
         return {"label": self.label, "planar": self.planar, "settled": self.settled,
                 "frequencies_hz": {k: float(v) for k, v in self.frequencies.items()},
@@ -154,7 +154,7 @@ class Motion:
                 "amplitude": float(self.amplitude),
                 "amplitude_ratio": float(self.amplitude_ratio),
                 "misfit": None if not np.isfinite(self.misfit) else float(self.misfit),
-                "flips": None if self.flips is None else self.flips.to_json(),
+                "flips": None if self.flips is None else self.flips.to_dict(),
                 "window": [float(w) for w in self.window]}
 
 

@@ -62,7 +62,7 @@ def test_swirl_reversals_are_counted_at_their_times():
     assert np.allclose(m.flips.times, expected, atol=0.02)
     assert m.flips.mean_interval_s == pytest.approx(8.0, abs=1e-2)
     assert m.flips.interval_spread < 1e-2
-    assert m.flips.twist.size and abs(m.flips.to_json()["twist_at_flip"]) < 1e-2
+    assert m.flips.twist.size and abs(m.flips.to_dict()["twist_at_flip"]) < 1e-2
 
 
 def test_a_swing_about_the_chord_is_periodic_out_of_the_plane():

@@ -20,7 +20,7 @@ def cmd_orbit(args) -> dict:
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, rtol=args.rtol,
                           t_end=args.t_end)
     orbit = periodic_orbit(scene, check=not args.no_check, progress=_progress(args))
-    result = orbit.to_json()
+    result = orbit.to_dict()
     if args.out:
         from ..plots.orbit import plot_orbit
         out = Path(args.out)
@@ -46,7 +46,7 @@ def cmd_orbits(args) -> dict:
     branch = continue_cycle(scene, param, args.to, first_step=args.step,
                             max_points=args.max_points, check=not args.no_check,
                             progress=_progress(args))
-    result = branch.to_json()
+    result = branch.to_dict()
     if args.out:
         from ..plots.orbit import plot_branch
         out = Path(args.out)

@@ -65,7 +65,7 @@ def cmd_static(args) -> dict:
     from ..accuracy import rest_state
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, rtol=args.rtol)
     st = rest_state(scene)
-    result = st.to_json()
+    result = st.to_dict()
     if args.out:
         from .. import plots
         out = Path(args.out)
@@ -85,12 +85,12 @@ def cmd_critical(args) -> dict:
                           rtol=args.rtol)
     from ..stability.outofplane import critical_load_3d, critical_load_out_of_plane
     if args.family == "in-plane":
-        d = {**critical_load(scene, args.param).to_json(), "family": "in-plane",
+        d = {**critical_load(scene, args.param).to_dict(), "family": "in-plane",
              "state": "planar"}
     elif args.family == "out-of-plane":
-        d = critical_load_out_of_plane(scene, args.param).to_json()
+        d = critical_load_out_of_plane(scene, args.param).to_dict()
     else:
-        d = critical_load_3d(scene, args.param).to_json()
+        d = critical_load_3d(scene, args.param).to_dict()
         if d.get("stable_at_zero") is False and d.get("family") == "out-of-plane":
             d = _non_planar_critical(scene, args.param, d)
     return json.loads(json.dumps(d, default=plain_json))
@@ -106,7 +106,7 @@ def _non_planar_critical(scene, param, planar: dict) -> dict:
     if not end(scene.ends.left).clamps or not end(scene.ends.right).held:
         return planar
     try:
-        spatial = spatial_critical_load(scene, param or "follower_density").to_json()
+        spatial = spatial_critical_load(scene, param or "follower_density").to_dict()
     except SceneError as exc:
         return {**planar, "note": f"the rod rests out of its plane; {exc}"}
     return {**spatial, "planar_state": planar}

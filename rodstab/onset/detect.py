@@ -42,6 +42,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConvergenceError, NothingFound, SceneError
+from ..files import PlainData
 from ..model import UNITS, load, time_scale
 from ..scene import Scene
 from ..sim import RecordSpec, simulate
@@ -63,7 +64,7 @@ def load_key(param: str) -> str:
 
 
 @dataclass(frozen=True)
-class Probe:
+class Probe(PlainData):
     """One fixed-load time run (ramp, then hold) and its verdict.
 
     Attributes
@@ -99,7 +100,7 @@ class Probe:
 
 
 @dataclass(frozen=True)
-class Hysteresis:
+class Hysteresis(PlainData):
     """Result of sweeping the load down from a large-amplitude state.
 
     ``persists`` are the loads at which the motion was still large (peak-to-peak of x over the
@@ -152,7 +153,7 @@ class Onset:
     runtime_s: float
     settings: dict = field(default_factory=dict)
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `rodstab onset` JSON (keys of docs/commands.md and a few more)."""
         d = {"param": self.param, "value": self.value, "bracket": list(self.bracket),
              "kind": self.kind, "runtime_s": self.runtime_s, "units": self.units,

@@ -78,7 +78,7 @@ class BranchPoint:
     def stable(self) -> bool:
         return all(abs(self.leading(f)) < 1.0 for f in ("in-plane", "out-of-plane"))
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         lead_in, lead_out = self.leading("in-plane"), self.leading("out-of-plane")
         return {"value": self.value, "period": self.period, "frequency_hz": 1.0 / self.period,
                 "amplitude": self.amplitude, "stable": bool(self.stable),
@@ -122,7 +122,7 @@ class Bifurcation:
     error_estimate: float | None = None
     coarse_value: float | None = None
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         m = self.multiplier
         return {"kind": self.kind, "value": self.value, "frequency_hz": self.frequency_hz,
                 "multiplier": None if m is None else [float(np.real(m)), float(np.imag(m))],
@@ -143,9 +143,9 @@ class CycleBranch:
     runtime_s: float
     stopped: str
 
-    def to_json(self) -> dict:
-        return {"param": self.param, "points": [p.to_json() for p in self.points],
-                "bifurcations": [b.to_json() for b in self.bifurcations],
+    def to_dict(self) -> dict:
+        return {"param": self.param, "points": [p.to_dict() for p in self.points],
+                "bifurcations": [b.to_dict() for b in self.bifurcations],
                 "numerics": {"nodes": self.nodes, "steps_per_period": self.steps},
                 "stopped": self.stopped, "runtime_s": self.runtime_s}
 

@@ -159,7 +159,7 @@ class PeriodicOrbit:
         mod, err = self.leading()
         return bool(abs(mod - 1.0) > err)
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `orbit` command's JSON (keys of docs/commands.md)."""
         trusted = self.trusted()
         return {

@@ -31,6 +31,7 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..model import end, load
 from ..scene import Scene
+from ..sim.discrete import K2
 from ..sim.integrator import DIFFERENTIAL, Stepper
 from ..sim.kinematics import reconstruct_planar
 
@@ -229,7 +230,7 @@ class PeriodMap:
     def centrelines(self, path) -> np.ndarray:
         """Centrelines (len(path), N + 1, 3) of planar nodal states, from their curvature."""
         op, st = self.stepper.op, self.stepper
-        return np.asarray([reconstruct_planar(op.averages(y)[0][:, 10], op.h, st.theta0, st.r0,
+        return np.asarray([reconstruct_planar(op.averages(y)[0][:, K2], op.h, st.theta0, st.r0,
                                               op.space_weight)[1] for y in path])
 
     def subspace(self, components) -> np.ndarray:

@@ -64,7 +64,7 @@ class SpatialCritical:
     non_planarity: float
     runtime_s: float
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `rodstab critical` keys, with ``state`` ``non-planar``."""
         return {"param": self.param, "value": self.value, "units": self.units,
                 "kind": self.kind, "frequency": self.frequency,

@@ -32,6 +32,8 @@ import numpy as np
 from ..drag import DRAG_LAWS, DragLaw
 
 V, W, FF, K = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
+#: the twelve columns of a nodal state, by name
+V1, V2, V3, W1, W2, W3, F1, F2, F3, K1, K2, K3 = range(12)
 PLANAR = np.array([0, 2, 4, 6, 8, 10])
 FULL = np.arange(12)
 E3 = np.array([0.0, 0.0, 1.0])
@@ -176,7 +178,7 @@ class RodOperator:
         component by component: a planar step costs a third of the 3D arithmetic.
         """
         v1, v3, w2 = yb[:, 0], yb[:, 2], yb[:, 4]
-        f1, f3, k2 = yb[:, 6], yb[:, 8], yb[:, 10]
+        f1, f3, k2 = yb[:, F1], yb[:, F3], yb[:, K2]
         load = self.drag.force(yb[:, V], self.drag_coeffs)
         F = self.follower_density if follower is None else follower
         m = self.mass
@@ -186,14 +188,14 @@ class RodOperator:
         r[:, 2] = self.inertia[1] * yd[:, 4] - self.stiffness[1] * yp[:, 10] - f1
         r[:, 3] = w2 - yp[:, 0] - k2 * v3
         r[:, 4] = -yp[:, 2] + k2 * v1
-        r[:, 5] = yd[:, 10] - yp[:, 4]
+        r[:, 5] = yd[:, K2] - yp[:, W2]
         return r
 
     def planar_jacobians(self, yb: np.ndarray):
         """`jacobians` restricted to PLANAR rows and columns, built directly."""
         n = yb.shape[0]
         v1, v3, w2 = yb[:, 0], yb[:, 2], yb[:, 4]
-        f1, f3, k2 = yb[:, 6], yb[:, 8], yb[:, 10]
+        f1, f3, k2 = yb[:, F1], yb[:, F3], yb[:, K2]
         m = self.mass
         dd = self.drag.jacobian(yb[:, V], self.drag_coeffs)
         J = np.zeros((n, 6, 6))

@@ -22,11 +22,13 @@ import numpy as np
 
 from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
+from ..files import PlainData
 from ..galpha import GeneralizedAlpha
 from ..model import end, out_of_plane_ends, time_scale
 from ..scene import Scene, require_untwisted
 from .banded import BandedSystem, SingularJacobian
-from .discrete import FF, FULL, K, PLANAR, V, W, RodOperator, boundary_components
+from .discrete import (F1, FF, FULL, K, K2, PLANAR, V, V1, V2, W, W1, W2, RodOperator,
+                       boundary_components)
 from .closure import PlanarClamp, SpatialClamp
 from .contact import closest_approach
 from .kinematics import reconstruct, reconstruct_planar, rotation_exp
@@ -76,7 +78,7 @@ class RecordSpec:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(PlainData):
     """Result of a time run.
 
     Attributes
@@ -263,7 +265,7 @@ class Stepper:
     def _geo_residual(self, y0, y1, dt, t1, ga):
         target = self.z_clamp - self._travel_at(t1, dt)
         if self.planar:
-            return self.clamp.residual(y1[:, 10], self._left_theta(y0, y1, dt, ga), target)
+            return self.clamp.residual(y1[:, K2], self._left_theta(y0, y1, dt, ga), target)
         return self.clamp.residual(y1[:, K], self._left_frame(y0, y1, dt, ga), self.r0,
                                    np.array([0.0, 0.0, target]))
 
@@ -317,7 +319,7 @@ class Stepper:
         D = np.zeros((self.clamp.rows, n))
         turning = not self.left_end.clamps
         if self.planar:
-            dk, d0 = self.clamp.jacobian(y1[:, 10], self._left_theta(y0, y1, dt, ga))
+            dk, d0 = self.clamp.jacobian(y1[:, K2], self._left_theta(y0, y1, dt, ga))
             D[:, self.pos[10]::self.nc] = dk
             if turning:
                 D[:, self.pos[4]] = self._left_gain(ga, dt) * d0
@@ -485,8 +487,8 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
         s = base.s
         w2 = _reference_speed(scene) * pert.amplitude * (np.pi / L) * np.cos(np.pi * s / L)
         h = s[1] - s[0]
-        y0[:, 4] += w2
-        y0[:, 0] += np.concatenate([[0.0], h * np.cumsum(0.5 * (w2[:-1] + w2[1:]))])
+        y0[:, W2] += w2
+        y0[:, V1] += np.concatenate([[0.0], h * np.cumsum(0.5 * (w2[:-1] + w2[1:]))])
     elif pert.plane in ("in", "both"):
         shape = lambda s: np.sin(np.pi * s / L) + 0.5 * np.sin(2 * np.pi * s / L)
         p0 = 1e-3 * scene.rod.EI2 / L ** 3
@@ -504,8 +506,8 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
             w1 = -speed * (np.pi / L) * np.sin(2 * np.pi * s / L)
         h = s[1] - s[0]
         v2 = np.concatenate([[0.0], -h * np.cumsum(0.5 * (w1[:-1] + w1[1:]))])
-        y0[:, 3] = w1
-        y0[:, 1] = v2
+        y0[:, W1] = w1
+        y0[:, V2] = v2
     return y0
 
 
@@ -779,7 +781,7 @@ class _Recorder:
         self.t.append(t)
         d = self.data
         if spec.shear_midspan:
-            d.setdefault("shear_midspan", []).append(y[self.mid, 6])
+            d.setdefault("shear_midspan", []).append(y[self.mid, F1])
         if spec.positions_at:
             d.setdefault("positions", []).append(pos[self.pos_idx])
         if spec.state_at:

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError, SelfContactError
+from ..files import PlainData
 from ..model import ends_of, in_plane_ends
 from ..scene import Scene, require_determinate
 from .banded import BandedSystem, SingularJacobian
@@ -51,7 +52,7 @@ _FIRST_MODE = {
 
 
 @dataclass(frozen=True)
-class StaticState:
+class StaticState(PlainData):
     """A planar rest state on the simulator grid.
 
     Attributes

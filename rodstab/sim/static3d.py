@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, NothingFound, SceneError
+from ..files import PlainData
 from ..model import end
 from ..scene import Scene, require_untwisted
 from .closure import SpatialClamp
@@ -48,7 +49,7 @@ class NoRestState(NothingFound):
 
 
 @dataclass(frozen=True)
-class SpatialRest:
+class SpatialRest(PlainData):
     """A rest state of the 3D discrete rod.
 
     Attributes

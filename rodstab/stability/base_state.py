@@ -32,6 +32,7 @@ import numpy as np
 import scipy.special as ssp
 
 from ..errors import ConvergenceError, SceneError
+from ..files import PlainData
 from ..model import LOADS, in_plane_ends
 from ..model import load_scale as model_load_scale
 from ..scene import Scene, require_untwisted
@@ -244,7 +245,7 @@ class Discretization:
 
 
 @dataclass(frozen=True)
-class BaseState:
+class BaseState(PlainData):
     """A planar static equilibrium on a Chebyshev grid (SI units).
 
     Attributes

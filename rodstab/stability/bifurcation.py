@@ -41,6 +41,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import ConvergenceError, NothingFound, SceneError, UnresolvedSpectrum
+from ..files import PlainData
 from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
@@ -134,7 +135,7 @@ class CriticalPoint:
             return True
         return bool(self.error_estimate <= self.rtol * max(abs(self.value), 1e-300))
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `rodstab critical` JSON keys."""
         return {"param": self.param, "value": self.value, "units": self.units,
                 "kind": self.kind, "frequency": self.frequency,
@@ -875,7 +876,7 @@ SECOND_KEYS = {"end_to_end": "prestress.end_to_end", "follower_density": "loads.
 
 
 @dataclass(frozen=True)
-class Boundary:
+class Boundary(PlainData):
     """A critical load along a second parameter (`boundary`).
 
     Attributes

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import SceneError
+from ..files import PlainData
 from ..scene import Scene
 from .base_state import BaseState, equilibrium, solve_at
 from ..model import time_scale
@@ -212,7 +213,7 @@ def drift(lam: np.ndarray, lam_fine: np.ndarray, rate: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Spectrum:
+class Spectrum(PlainData):
     """Eigenvalues of a base state at resolution N, checked against resolution N2.
 
     Attributes

@@ -444,9 +444,9 @@ class CriticalPoint3D(bifurcation.CriticalPoint):
         if self.family not in FAMILIES:
             raise ValueError(f"family must be one of {FAMILIES}, got {self.family!r}")
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The `rodstab critical` JSON keys, with ``family`` and the other family's result."""
-        return {**super().to_json(), "family": self.family, "state": "planar",
+        return {**super().to_dict(), "family": self.family, "state": "planar",
                 "other_family": dict(self.other)}
 
 
@@ -873,7 +873,7 @@ class LoadFreeStability:
     N: int
     runtime_s: float
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         return {"ratios": self.ratios.tolist(),
                 "end_to_end_critical": [None if np.isnan(v) else float(v)
                                         for v in self.end_to_end_critical],

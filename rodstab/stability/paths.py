@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
+from ..files import PlainData
 from ..scene import Scene
 from .base_state import Discretization, _arclength, _make_state, equilibrium, load_scale
 from ..model import UNITS
@@ -24,7 +25,7 @@ __all__ = ["EigenPath", "eigen_paths"]
 
 
 @dataclass(frozen=True)
-class EigenPath:
+class EigenPath(PlainData):
     """Trusted eigenvalues along a static branch.
 
     Attributes

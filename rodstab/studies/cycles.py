@@ -217,6 +217,6 @@ def run(quick: bool, out: Path) -> dict:
                "leading_out_of_plane": o.leading("out-of-plane")[0],
                "leading_in_plane": o.leading("in-plane")[0]}
     if result.branch is not None:
-        numbers["bifurcations"] = [b.to_json() for b in result.branch.bifurcations]
+        numbers["bifurcations"] = [b.to_dict() for b in result.branch.bifurcations]
     return {"name": NAME, "claims": claims(result), "numbers": numbers,
             "outputs": write(result, out), "runtime_s": result.runtime_s}

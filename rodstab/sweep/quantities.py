@@ -206,11 +206,7 @@ def onset_quantity(scene: Scene, options: dict) -> dict:
         res = find_onset(scene, options["param"], **kwargs)
     except ConvergenceError as exc:
         return {"param": options["param"], "failure": str(exc)}
-    if hasattr(res, "to_json"):
-        return jsonable(res.to_json())
-    data = res if isinstance(res, Mapping) else (
-        dataclasses.asdict(res) if dataclasses.is_dataclass(res) else vars(res))
-    return jsonable({k: v for k, v in data.items() if k != "probes"})
+    return jsonable(res.to_dict())
 
 
 register_quantity("onset", onset_quantity, resolve=_resolve_onset, primary="value",
