@@ -48,6 +48,8 @@ from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
 from .eigen import default_refinement, drift, eigenvalues
 from .eigen import mode as eigen_mode
+from .defining import (drift_point, flutter_from_bracket, flutter_point, fold_system, hopf_point,
+                       real_crossing, real_vector)
 from .linear import Operators, operators
 
 __all__ = ["CriticalPoint", "critical_load", "stability_boundary", "default_param", "Boundary",
@@ -144,8 +146,9 @@ class CriticalPoint:
                 "runtime_s": self.runtime_s, "N": self.N}
 
 
-class _Branch:
-    """Base states and operators along one load (dimensionless p) at degree N, cached."""
+class PlanarBranch:
+    """In-plane perturbations: base states and operators along one load (dimensionless p) at
+    degree N, cached.  A `rodstab.stability.defining.Branch`."""
 
     def __init__(self, scene: Scene, param: str, N: int, start: BaseState | None = None,
                  resample_only: bool = False):
@@ -193,206 +196,16 @@ class _Branch:
         return disc.param_derivative(st.u, self.param, *disc.dimensionless(st.params))
 
 
-#: relative Newton step below which a step that no longer shrinks is rounding (the defining
-#: systems' load derivatives are central differences, accurate to ~1e-10 of the step)
-ROUNDING_STEP = 1e-8
-
-
-def _newton(fun, z0: np.ndarray, *, tol: float = 1e-12, max_iter: int = 30):
-    """Plain Newton on fun(z) -> (F, J); returns (z, iterations, max|F|).
-
-    Converged when the step is below ``tol`` relative to z, or when it is below `ROUNDING_STEP`
-    and has stopped shrinking (the rounding floor of the residual reached)."""
-    z = z0.copy()
-    prev = np.inf
-    for it in range(1, max_iter + 1):
-        F, J = fun(z)
-        try:
-            dz = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            raise ConvergenceError("defining-system Jacobian is singular", time=None,
-                                   iteration=it, residual=float(np.max(np.abs(F)))) from None
-        z = z + dz
-        step = np.max(np.abs(dz)) / max(1.0, np.max(np.abs(z)))
-        if step < tol or (step < ROUNDING_STEP and step > 0.5 * prev):
-            F, _ = fun(z)
-            return z, it, float(np.max(np.abs(F)))
-        prev = step
-    F, _ = fun(z)
-    raise ConvergenceError("defining-system Newton did not converge", time=None,
-                           iteration=max_iter, residual=float(np.max(np.abs(F))))
-
-
-# -- defining systems --------------------------------------------------------------------------
-
-def _hopf(branch: _Branch, x0: np.ndarray, w0: float, p0: float):
-    n = x0.size
-    c = x0 / np.vdot(x0, x0)
-
-    def fun(z):
-        x = z[:n] + 1j * z[n:2 * n]
-        w, p = z[2 * n], z[2 * n + 1]
-        o = branch.ops(p)
-        dK, dC = branch.dops(p)
-        A = o.K + 1j * w * o.C - w * w * o.M
-        Ax = A @ x
-        nrm = np.vdot(c, x) - 1.0
-        F = np.concatenate([Ax.real, Ax.imag, [nrm.real, nrm.imag]])
-        J = np.zeros((2 * n + 2, 2 * n + 2))
-        J[:n, :n], J[n:2 * n, :n] = A.real, A.imag
-        J[:n, n:2 * n], J[n:2 * n, n:2 * n] = -A.imag, A.real
-        dw = (1j * o.C - 2 * w * o.M) @ x
-        dp = (dK + 1j * w * dC) @ x
-        J[:2 * n, 2 * n] = np.concatenate([dw.real, dw.imag])
-        J[:2 * n, 2 * n + 1] = np.concatenate([dp.real, dp.imag])
-        a = c.conj()
-        J[2 * n, :n], J[2 * n, n:2 * n] = a.real, -a.imag
-        J[2 * n + 1, :n], J[2 * n + 1, n:2 * n] = a.imag, a.real
-        return F, J
-
-    z0 = np.concatenate([x0.real, x0.imag, [w0, p0]])
-    z, its, res = _newton(fun, z0)
-    return {"p": z[-1], "frequency": abs(z[2 * n]), "mode": z[:n] + 1j * z[n:2 * n],
-            "iterations": its, "residual": res, "w": z[2 * n]}
-
-
-def _flutter(branch: _Branch, x0: np.ndarray, y0: np.ndarray, mu0: float, p0: float):
-    n = x0.size
-    c = x0 / (x0 @ x0)
-
-    def fun(z):
-        x, y, mu, p = z[:n], z[n:2 * n], z[2 * n], z[2 * n + 1]
-        o = branch.ops(p)
-        dK, _ = branch.dops(p)
-        A = o.K - mu * o.M
-        F = np.concatenate([A @ x, A @ y - o.M @ x, [c @ x - 1.0, c @ y]])
-        J = np.zeros((2 * n + 2, 2 * n + 2))
-        J[:n, :n] = A
-        J[n:2 * n, :n] = -o.M
-        J[n:2 * n, n:2 * n] = A
-        J[:n, 2 * n] = -o.M @ x
-        J[n:2 * n, 2 * n] = -o.M @ y
-        J[:n, 2 * n + 1] = dK @ x
-        J[n:2 * n, 2 * n + 1] = dK @ y
-        J[2 * n, :n] = c
-        J[2 * n + 1, n:2 * n] = c
-        return F, J
-
-    z, its, res = _newton(fun, np.concatenate([x0, y0, [mu0, p0]]))
-    mu = z[2 * n]
-    return {"p": z[-1], "frequency": float(np.sqrt(max(mu, 0.0))), "mode": z[:n], "y": z[n:2 * n],
-            "mu": mu, "iterations": its, "residual": res}
-
-
-def null_vector_system(branch, x0: np.ndarray, p0: float):
-    """Newton on K(p) x = 0, c . x = 1 (c = x0 / |x0|^2; unknowns x, p): a real eigenvalue at
-    zero.  ``branch`` gives ``ops(p).K`` and ``dops(p) = (dK/dp, dC/dp)``.
-
-    Returns (z = [x, p], iterations, residual).
-    """
-    n = x0.size
-    c = x0 / (x0 @ x0)
-
-    def fun(z):
-        x, p = z[:n], z[n]
-        o = branch.ops(p)
-        dK, _ = branch.dops(p)
-        F = np.concatenate([o.K @ x, [c @ x - 1.0]])
-        J = np.zeros((n + 1, n + 1))
-        J[:n, :n] = o.K
-        J[:n, n] = dK @ x
-        J[n, :n] = c
-        return F, J
-
-    return _newton(fun, np.concatenate([x0, [p0]]))
-
-
-def flutter_from_bracket(branch, tracker, p_a: float, p_b: float, lam_b: complex) -> dict:
-    """Flutter of an undamped system bracketed in [p_a stable, p_b unstable].
-
-    Seeds the Jordan-chain Newton (`_flutter`) from the two real mu = w^2 at p_a that merge:
-    the load where their gap (m1 - m2)^2, linear in p near the merger, meets the growth at p_b,
-    mu0 their mean, x0 the mode and y0 the least-squares generalized vector.
-    """
-    mu_b = -(lam_b ** 2)
-    lam, V = tracker.spectrum(p_a)
-    mu = -(lam ** 2)
-    pos = np.flatnonzero(lam.imag > 0)
-    pair = pos[np.argsort(np.abs(mu[pos] - mu_b.real))[:2]]
-    m1, m2 = mu[pair].real
-    gA, gB = (m1 - m2) ** 2, -4.0 * mu_b.imag ** 2
-    p0 = p_a + (p_b - p_a) * gA / (gA - gB)
-    mu0 = 0.5 * (m1 + m2)
-    x0 = _real_vector(V[:, pair[0]])
-    ops = branch.ops(p0)
-    A = ops.K - mu0 * ops.M
-    c = x0 / (x0 @ x0)
-    y0 = np.linalg.lstsq(np.vstack([A, c]), np.concatenate([ops.M @ x0, [0.0]]), rcond=None)[0]
-    out = _flutter(branch, x0, y0, mu0, p0)
-    out["kind"] = "flutter"
-    return out
-
-
-def _real(branch: _Branch, x0: np.ndarray, p0: float):
-    n = x0.size
-    z, its, res = null_vector_system(branch, x0, p0)
-    p = z[-1]
-    # fold or divergence: is the load derivative of the static residual in the range of K?
-    K = branch.ops(p).K
-    U, _, _ = np.linalg.svd(K)
-    psi = U[:, -1]
-    Rp = branch.static_dp(p)
-    turning = abs(psi @ Rp) > 1e-6 * np.linalg.norm(Rp)
-    return {"p": p, "frequency": 0.0, "mode": z[:n], "iterations": its, "residual": res,
-            "kind": "fold" if turning else "divergence"}
-
-
-def _fold_system(scene: Scene, param: str, N: int, pars, u0: np.ndarray, x0: np.ndarray,
-                 p0: float):
-    """Limit point of the static branch: R(u, p) = 0, J(u, p) x = 0, c.x = 1 (unknowns u, x, p).
-
-    ``pars`` are the dimensional values of the other parameters (``param`` is the unknown).
-    """
-    disc = Discretization(scene, N)
-    n = disc.size
-    c = x0 / (x0 @ x0)
-    k = {"follower_density": 0, "tip_follower": 1}[param]
-    base = list(disc.dimensionless(pars))
-
-    def args(p):
-        a = list(base)
-        a[k] = p
-        return a
-
-    def fun(z):
-        u, x, p = z[:n], z[n:2 * n], z[2 * n]
-        a = args(p)
-        J = disc.jacobian(u, *a)
-        F = np.concatenate([disc.residual(u, *a), J @ x, [c @ x - 1.0]])
-        G = np.zeros((2 * n + 1, 2 * n + 1))
-        G[:n, :n] = J
-        G[:n, 2 * n] = disc.param_derivative(u, param, *a)
-        G[n:2 * n, :n] = disc.jacobian_derivative(u, x, *a)
-        G[n:2 * n, n:2 * n] = J
-        G[n:2 * n, 2 * n] = disc.jacobian_param_derivative(u, x, param, *a)
-        G[2 * n, n:2 * n] = c
-        return F, G
-
-    z, its, res = _newton(fun, np.concatenate([u0, x0, [p0]]))
-    return {"p": z[2 * n], "frequency": 0.0, "mode": z[n:2 * n], "u": z[:n], "iterations": its,
-            "residual": res, "kind": "fold"}
-
-
-def _fold(branch: _Branch, u0: np.ndarray, x0: np.ndarray, p0: float):
-    """`_fold_system` on a branch's scene and parameters; caches the fold state on the branch."""
+def _fold(branch: PlanarBranch, u0: np.ndarray, x0: np.ndarray, p0: float):
+    """`fold_system` on a branch's scene and parameters; caches the fold state on the branch."""
     pars = branch.state(next(iter(branch.cache))).params
-    out = _fold_system(branch.scene, branch.param, branch.N, pars, u0, x0, p0)
+    out = fold_system(branch.scene, branch.param, branch.N, pars, u0, x0, p0)
     disc = Discretization(branch.scene, branch.N)
     branch.cache[out["p"]] = _state_from(disc, branch, out["u"], out["p"])
     return out
 
 
-def _state_from(disc: Discretization, branch: _Branch, u: np.ndarray, p: float | None,
+def _state_from(disc: Discretization, branch: PlanarBranch, u: np.ndarray, p: float | None,
                 params=None) -> BaseState:
     from .base_state import _make_state  # the fold point itself: no Newton at a singular J
     params = dict(branch.state(next(iter(branch.cache))).params if params is None else params)
@@ -403,7 +216,7 @@ def _state_from(disc: Discretization, branch: _Branch, u: np.ndarray, p: float |
     return _make_state(disc, u, params, res, 0)
 
 
-def _fold_from(tracker: "_Tracker", p_a: float):
+def _fold_from(tracker: "PlanarTracker", p_a: float):
     """Seed and solve the fold system from the last equilibrium before the branch was lost."""
     branch = tracker.lo
     st = branch.state(p_a)
@@ -414,14 +227,15 @@ def _fold_from(tracker: "_Tracker", p_a: float):
 
 # -- following the spectrum ------------------------------------------------------------------
 
-class _Tracker:
-    """Trusted spectra along a load, from two branches (N and the drift resolution N2)."""
+class PlanarTracker:
+    """Trusted in-plane spectra along a load, from two branches (N and the drift resolution
+    N2).  A `rodstab.stability.defining.Tracker`."""
 
     def __init__(self, scene: Scene, param: str, N: int, N2: int, drift_tol: float,
                  start: BaseState | None = None):
         self.scene = scene
-        self.lo = _Branch(scene, param, N, start)
-        self.hi = _Branch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
+        self.lo = PlanarBranch(scene, param, N, start)
+        self.hi = PlanarBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
         self._memo: dict[float, np.ndarray] = {}
@@ -469,91 +283,10 @@ def _without_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:
     return lam[not_neutral(lam, neutral, rate)]
 
 
-def _kernel(K: np.ndarray, gap: float = 1e-9):
-    """Orthonormal bases (R right, L left) of the numerical kernel of K: the singular vectors
-    whose singular values lie below ``gap`` times the largest (at least one)."""
-    U, sv, Vh = np.linalg.svd(K)
-    k = max(1, int(np.sum(sv < gap * sv[0])))
-    return Vh[-k:].T, U[:, -k:]
-
-
-def _dynamic_kernel(K: np.ndarray, B: np.ndarray, gap: float = 1e-9):
-    """`_kernel` of K without the directions that B annihilates as well.
-
-    A direction with K r = 0 and B r = 0 makes the pencil lambda B + K singular and carries no
-    eigenvalue: the uniform twist of an overdamped straight rod with no rotational drag is one.
-    Only the rest can gain a Jordan chain.
-    """
-    R, L = _kernel(K, gap)
-    scale = gap * max(np.abs(B).max(), 1e-300)
-    _, sr, Vh = np.linalg.svd(B @ R)
-    R = R @ Vh[:int(np.sum(sr > scale))].T
-    U, sl, _ = np.linalg.svd(L.T @ B)
-    L = L @ U[:, :int(np.sum(sl > scale))]
-    return R, L
-
-
-def _aligned(Q: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """The basis of span(Q) closest to ``ref`` (orthogonal Procrustes), so that quantities
-    built on it vary smoothly with the load although the SVD picks any basis of the kernel."""
-    W, _, Zt = np.linalg.svd(Q.T @ ref)
-    return Q @ (W @ Zt)
-
-
-def _drift(branch: "_Branch", neutral: int, rate: float, p_a: float, p_b: float,
-           tol: float = 1e-11, max_iter: int = 40):
-    """A real eigenvalue through zero next to a symmetry's neutral modes (kind ``drift``).
-
-    K(p) R = 0 for every load, R the symmetry modes (e.g. the rigid rotations about a pin), so
-    the bordered system K x = 0, c.x = 1 is singular at every p.  Another eigenvalue reaches
-    zero where lambda = 0 gains a Jordan chain: K y = -B R c (B = C damped, else M) is solvable
-    for some c, i.e. g(p) = det(L^T B R) = 0 with L the left kernel.  With one symmetry mode
-    this is l^T B r.  Directions that B annihilates too are left out (`_dynamic_kernel`); where
-    more than one remain, the SVD returns any basis of the kernel, so the bases are aligned to
-    those of the first load and g is smooth in p.  Its root is found by the secant method.
-    """
-    ref = {}
-
-    def g(p):
-        o = branch.ops(p)
-        B = o.C if o.damped else o.M
-        R, L = _dynamic_kernel(o.K, B)
-        if R.shape[1] != L.shape[1] or R.shape[1] == 0:
-            raise UnresolvedSpectrum(f"drift: the symmetry modes at {p:.6g} span "
-                                     f"{R.shape[1]} right and {L.shape[1]} left directions",
-                                     N=getattr(branch, "N", None))
-        if not ref or ref["R"].shape != R.shape:
-            ref["R"], ref["L"] = R, L
-        R, L = _aligned(R, ref["R"]), _aligned(L, ref["L"])
-        return float(np.linalg.det(L.T @ B @ R)), (R, L, B)
-
-    fa, _ = g(p_a)
-    fb, parts = g(p_b)
-    for it in range(1, max_iter + 1):
-        p_new = p_b - fb * (p_b - p_a) / (fb - fa)
-        p_a, fa, p_b = p_b, fb, p_new
-        fb, parts = g(p_b)
-        if abs(p_b - p_a) < tol * max(1.0, abs(p_b)):
-            break
-    else:
-        raise ConvergenceError("drift secant did not converge", time=None, iteration=max_iter,
-                               residual=abs(fb))
-    # the crossing mode is the Jordan vector: K y = -B r with r = R c, c the null vector of
-    # L^T B R (y orthogonal to the kernel)
-    R, L, B = parts
-    o = branch.ops(p_b)
-    c = np.linalg.svd(L.T @ B @ R)[2][-1]
-    r = R @ c
-    y = np.linalg.lstsq(o.K, -B @ r, rcond=None)[0]
-    y -= R @ (R.T @ y)
-    return {"p": p_b, "frequency": 0.0, "mode": y / np.linalg.norm(y), "iterations": it,
-            "residual": abs(fb), "kind": "drift", "neutral": neutral}
-
-
 class _LazyMode:
     """The mode of one eigenvalue, computed when first used as an array."""
 
-    def __init__(self, branch: _Branch, p: float, lam: complex):
+    def __init__(self, branch: PlanarBranch, p: float, lam: complex):
         self.branch, self.p, self.lam, self._v = branch, p, lam, None
 
     def __array__(self, dtype=None, copy=None):
@@ -562,7 +295,7 @@ class _LazyMode:
         return self._v if dtype is None else self._v.astype(dtype)
 
 
-def _unstable(g: float) -> bool:
+def is_unstable(g: float) -> bool:
     # growth rates are in units of 1/T; below ~1e-8 they are rounding of a neutral pair
     return g > 1e-7
 
@@ -571,14 +304,14 @@ def narrow_bracket(tracker, p_a: float, p_b: float, bisections: int):
     """Bisect [p_a stable, p_b unstable] on the tracker's growth rate; returns the new ends."""
     for _ in range(bisections):
         mid = 0.5 * (p_a + p_b)
-        if _unstable(tracker.growth(mid)[0]):
+        if is_unstable(tracker.growth(mid)[0]):
             p_b = mid
         else:
             p_a = mid
     return p_a, p_b
 
 
-def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
+def _locate(tracker: PlanarTracker, p_a: float, p_b: float, bisections: int = 3):
     """Narrow [p_a stable, p_b unstable], classify, and solve the defining system at N."""
     branch = tracker.lo
     p_a, p_b = narrow_bracket(tracker, p_a, p_b, bisections)
@@ -586,47 +319,40 @@ def _locate(tracker: _Tracker, p_a: float, p_b: float, bisections: int = 3):
     g_b, lam_b, x_b = tracker.growth(p_b)
     x_b = np.asarray(x_b)
     o = branch.ops(p_b)
-    real_crossing = abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate)
-    if real_crossing and tracker.neutral:
-        return _drift(branch, tracker.neutral, tracker.rate, p_a, p_b)
-    if real_crossing:
-        x0 = _real_vector(x_b)
-        return _real(branch, x0, p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300))
+    is_real = abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate)
+    if is_real and tracker.neutral:
+        return drift_point(branch, tracker.neutral, tracker.rate, p_a, p_b)
+    if is_real:
+        x0 = real_vector(x_b)
+        return real_crossing(branch, x0, p_a + (p_b - p_a) * (-g_a) / (g_b - g_a + 1e-300))
     if not o.damped:
         return flutter_from_bracket(branch, tracker, p_a, p_b, lam_b)
     # Hopf: interpolate the crossing of the real part between the bracket ends
     p0 = p_a + (p_b - p_a) * (-g_a) / (g_b - g_a)
-    out = _hopf(branch, x_b, abs(lam_b.imag), p0)
+    out = hopf_point(branch, x_b, abs(lam_b.imag), p0)
     out["kind"] = "hopf"
     return out
 
 
-def _real_vector(v: np.ndarray) -> np.ndarray:
-    """A complex mode of a real eigenvalue rotated to be real."""
-    k = int(np.argmax(np.abs(v)))
-    r = (v * np.exp(-1j * np.angle(v[k]))).real
-    return r / np.linalg.norm(r)
-
-
 def _refine(scene, param, N_fine, found, start: BaseState):
     """Re-solve a located point's defining system at another resolution from its solution."""
-    branch = _Branch(scene, param, N_fine, start, resample_only=found["kind"] == "fold")
+    branch = PlanarBranch(scene, param, N_fine, start, resample_only=found["kind"] == "fold")
     disc = Discretization(scene, N_fine)
     N_from = (found["mode"].size // 5) - 1
     x0 = disc.resample(found["mode"], N_from)
     kind = found["kind"]
     if kind == "drift":
         p = found["p"]
-        out = _drift(branch, found["neutral"], 1.0 / time_scale(scene), p * (1 - 1e-4),
+        out = drift_point(branch, found["neutral"], 1.0 / time_scale(scene), p * (1 - 1e-4),
                      p * (1 + 1e-4))
     elif kind == "fold" and "u" in found:
         out = _fold(branch, disc.resample(found["u"], N_from), x0, found["p"])
     elif kind == "hopf":
-        out = _hopf(branch, x0, found["w"], found["p"])
+        out = hopf_point(branch, x0, found["w"], found["p"])
     elif kind == "flutter":
-        out = _flutter(branch, x0, disc.resample(found["y"], N_from), found["mu"], found["p"])
+        out = flutter_point(branch, x0, disc.resample(found["y"], N_from), found["mu"], found["p"])
     else:
-        out = _real(branch, x0, found["p"])
+        out = real_crossing(branch, x0, found["p"])
     out["kind"] = kind if kind in ("hopf", "flutter") else out["kind"]
     return out
 
@@ -727,7 +453,7 @@ def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
     raise last_error
 
 
-def _check_determinate(scene: Scene) -> None:
+def check_determinate(scene: Scene) -> None:
     require_determinate(scene, ", so a critical follower load is not defined")
 
 
@@ -807,7 +533,7 @@ def critical_load(scene: Scene, param: str | None = None, *, N: int | None = Non
     param = default_param(scene) if param is None else param
     if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
-    _check_determinate(scene)
+    check_determinate(scene)
     N, rtol = spectral_numerics(scene, N, rtol)
     opts = dict(step=step, max_step=max_step, load_max=load_max, drift_tol=drift_tol)
     return _critical_auto(scene, param, N, N_refine, rtol, t0, opts)[0]
@@ -826,10 +552,10 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
               max_step: float, load_max: float, drift_tol: float):
     """`critical_load` at a fixed resolution; also returns the coarse defining-system solution."""
     N_refine = N + 16 if N_refine is None else N_refine
-    tracker = _Tracker(scene0, param, N, default_refinement(N), drift_tol)
+    tracker = PlanarTracker(scene0, param, N, default_refinement(N), drift_tol)
     p, h = 0.0, step
     g, lam0, _ = tracker.growth(p)
-    if _unstable(g):
+    if is_unstable(g):
         raise UnstableAtRest(f"the equilibrium is already unstable (in its plane) at {param} = 0: "
                              f"eigenvalue {lam0:.4g} rad/s", lam0, N)
     while True:
@@ -849,7 +575,7 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
                 continue
             found = _fold_from(tracker, p)
             break
-        if _unstable(g_new):
+        if is_unstable(g_new):
             found = _locate(tracker, p, p_new)
             break
         p, h = p_new, min(1.25 * h, max_step)
@@ -966,7 +692,7 @@ def boundary(scene: Scene, param: str | None = None, second: str = "end_to_end",
     history = []    # (value, coarse solution) at the current N, for the linear predictor
     for v in values:
         sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
-        _check_determinate(sc)
+        check_determinate(sc)
         cp, found, g = None, None, np.nan
         if prev is not None:
             try:
@@ -1027,14 +753,14 @@ def _continue(sc: Scene, param: str, second: str, v: float, prev, history, check
             u0 = disc.resample(guess["u"], N_from) if N_from != N_ else guess["u"]
             pars = {"follower_density": sc.loads.follower_density,
                     "tip_follower": sc.loads.tip_follower, "end_to_end": sc.prestress.end_to_end}
-            return _fold_system(scene0, param, N_, pars, u0, np.real(x0), guess["p"])
+            return fold_system(scene0, param, N_, pars, u0, np.real(x0), guess["p"])
         start = equilibrium(sc.with_values(**{f"loads.{param}": guess["p"] * scale}), N=N_)
-        branch = _Branch(scene0, param, N_, start)
+        branch = PlanarBranch(scene0, param, N_, start)
         if kind == "flutter":
             y0 = disc.resample(guess["y"], N_from) if N_from != N_ else guess["y"]
-            out = _flutter(branch, x0, y0, guess["mu"], guess["p"])
+            out = flutter_point(branch, x0, y0, guess["mu"], guess["p"])
         else:
-            out = _hopf(branch, x0, guess["w"], guess["p"])
+            out = hopf_point(branch, x0, guess["w"], guess["p"])
         out["kind"] = kind
         return out
 
@@ -1059,6 +785,6 @@ def _continue(sc: Scene, param: str, second: str, v: float, prev, history, check
         if lam.size == 0:
             return None, None, np.nan
         g = float(lam.real.max())
-        if _unstable(g / sp.rate):
+        if is_unstable(g / sp.rate):
             return None, None, g
     return _point(param, scale, found, fine, N, N + 16, t0), found, g

@@ -58,7 +58,9 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError, UnresolvedSpectrum
 from ..scene import Scene
 from . import bifurcation, cheb
-from .bifurcation import _real_vector, _unstable
+from . import defining
+from .bifurcation import is_unstable
+from .defining import real_vector
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
 from .eigen import Spectrum, default_refinement, drift, eigenvalues
@@ -450,9 +452,9 @@ class CriticalPoint3D(bifurcation.CriticalPoint):
                 "other_family": dict(self.other)}
 
 
-class _OutBranch:
+class OutOfPlaneBranch:
     """Planar base states along one load (dimensionless p) and their deflated out-of-plane
-    operators.
+    operators.  A `rodstab.stability.defining.Branch`.
 
     Duck-types the branch of `rodstab.stability.bifurcation` (``ops``, ``dops``) so that its
     Hopf and flutter defining systems are reused unchanged.
@@ -501,18 +503,19 @@ ROUNDING_GUARD = 1e-8
 SLOW_DRIFT_TOL = 1e-3
 
 
-class _OutTracker:
-    """Trusted out-of-plane spectra (neutral mode removed) along a load, at N and N2."""
+class OutOfPlaneTracker:
+    """Trusted out-of-plane spectra (neutral mode removed) along a load, at N and N2.  A
+    `rodstab.stability.defining.Tracker`."""
 
     def __init__(self, scene, param, N, N2, drift_tol, start=None):
-        self.lo = _OutBranch(scene, param, N, start)
-        self.hi = _OutBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
+        self.lo = OutOfPlaneBranch(scene, param, N, start)
+        self.hi = OutOfPlaneBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
         self.scene = scene
         # a second symmetry mode left after the deflation (the rigid out-of-plane turn about
         # a pin of a straight rod): exactly neutral at every load, no loss of stability; a
-        # real eigenvalue meeting it is a drift (`bifurcation._drift`)
+        # real eigenvalue meeting it is a drift (`defining.drift_point`)
         lam0, _ = eigenvalues(self.lo.ops(next(iter(self.lo.cache))), vectors=False)
         self.neutral = int(np.sum(np.abs(lam0) < 1e-8 * self.rate))
 
@@ -551,7 +554,7 @@ class _OutTracker:
         return g[k], lam[k], V[:, k]
 
 
-def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
+def _real_system(branch: OutOfPlaneBranch, x_guess: np.ndarray, p0: float):
     """Real crossing of the deflated pencil: K~ xi = 0, c . xi = 1 (unknowns xi, p).
 
     With a neutral mode K~ xi = 0 reads K z = -a B x0 (a = xi[pivot], z = xi with that entry
@@ -560,7 +563,7 @@ def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
     neutral mode it is K x = 0.
     """
     n = x_guess.size
-    z, its, res = bifurcation.null_vector_system(branch, x_guess, p0)
+    z, its, res = defining.null_vector_system(branch, x_guess, p0)
     xi, p = z[:n], z[n]
     defl = branch.pencil(p)[1]
     if defl is not None and abs(xi[defl.pivot]) > 1e-6 * np.linalg.norm(xi):
@@ -571,7 +574,7 @@ def _real_system(branch: _OutBranch, x_guess: np.ndarray, p0: float):
             "residual": res, "kind": kind}
 
 
-def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 6):
+def _locate_out(tracker: OutOfPlaneTracker, p_a: float, p_b: float, bisections: int = 6):
     """Narrow [p_a stable, p_b unstable], classify and solve the defining system."""
     p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b, bisections)
     found = _solve_bracketed(tracker, p_a, p_b)
@@ -579,7 +582,7 @@ def _locate_out(tracker: _OutTracker, p_a: float, p_b: float, bisections: int = 
     return found
 
 
-def _solve_bracketed(tracker: _OutTracker, p_a: float, p_b: float):
+def _solve_bracketed(tracker: OutOfPlaneTracker, p_a: float, p_b: float):
     """Classify the crossing in [p_a stable, p_b unstable] and solve its defining system."""
     g_a, lam_a, _ = tracker.growth(p_a)
     g_b, lam_b, x_b = tracker.growth(p_b)
@@ -588,23 +591,23 @@ def _solve_bracketed(tracker: _OutTracker, p_a: float, p_b: float):
     o = branch.ops(p_b)
     if abs(lam_b.imag) < 1e-6 * max(abs(lam_b), tracker.rate):
         if tracker.neutral:
-            return bifurcation._drift(branch, tracker.neutral, tracker.rate, p_a, p_b)
-        return _real_system(branch, _real_vector(x_b), p0)
+            return defining.drift_point(branch, tracker.neutral, tracker.rate, p_a, p_b)
+        return _real_system(branch, real_vector(x_b), p0)
     if o.damped or not o.inertial:
-        out = bifurcation._hopf(branch, x_b, abs(lam_b.imag), p0)
+        out = defining.hopf_point(branch, x_b, abs(lam_b.imag), p0)
         out["kind"] = "hopf"
         return out
-    return bifurcation.flutter_from_bracket(branch, tracker, p_a, p_b, lam_b)
+    return defining.flutter_from_bracket(branch, tracker, p_a, p_b, lam_b)
 
 
-def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: float):
+def _sweep(tracker: OutOfPlaneTracker, p: float, h: float, max_step: float, load_max: float):
     """Step the load from p until an out-of-plane eigenvalue is unstable at both resolutions.
 
     Returns (p_stable, p_unstable, reason, at_fold): p_unstable is None, with a reason, when
     load_max is passed first or the planar branch ends (a fold: ``at_fold``).
     """
     g, _, _ = tracker.growth(p)
-    if _unstable(g):
+    if is_unstable(g):
         return None, p, "unstable out of plane at the start of the sweep", False
     while True:
         if p >= load_max:
@@ -619,7 +622,7 @@ def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: 
                 continue
             return p, None, (f"the planar branch ends (fold) near {p * tracker.lo.scale:.6g} "
                              f"before any out-of-plane loss"), True
-        if _unstable(g_new):
+        if is_unstable(g_new):
             return p, p_new, "", False
         p, h = p_new, min(1.25 * h, max_step)
 
@@ -630,7 +633,7 @@ def _sweep(tracker: _OutTracker, p: float, h: float, max_step: float, load_max: 
 NEAR_FOLD_GAPS = (3e-3, 1e-3, 3e-4, 1e-4, 3e-5)
 
 
-def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
+def _near_fold(tracker: OutOfPlaneTracker, p_from: float, p_fold: float):
     """Out-of-plane crossing in the last stretch of the planar branch below an in-plane fold.
 
     The base states at p_fold (1 - gap), gap in `NEAR_FOLD_GAPS`, are reached by pseudo-arclength
@@ -644,7 +647,7 @@ def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
     scene = tracker.scene
     base_lo, base_hi = tracker.lo.state(p_from), tracker.hi.state(p_from)
     p_prev = p_from
-    if _unstable(tracker.growth(p_from)[0]):
+    if is_unstable(tracker.growth(p_from)[0]):
         return None
     for gap in NEAR_FOLD_GAPS:
         p = p_fold * (1.0 - gap)
@@ -653,7 +656,7 @@ def _near_fold(tracker: _OutTracker, p_from: float, p_fold: float):
         base_lo = continuation(scene, param, p * scale, base_lo)
         base_hi = continuation(scene, param, p * scale, base_hi)
         tracker.lo.cache[p], tracker.hi.cache[p] = base_lo, base_hi
-        if _unstable(tracker.growth(p)[0]):
+        if is_unstable(tracker.growth(p)[0]):
             return _locate_out(tracker, p_prev, p)
         p_prev = p
     return None
@@ -685,7 +688,7 @@ def critical_load_out_of_plane(scene: Scene, param: str | None = None, *, N: int
     param = bifurcation.default_param(scene) if param is None else param
     if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
-    bifurcation._check_determinate(scene)
+    bifurcation.check_determinate(scene)
     N, rtol = bifurcation.spectral_numerics(scene, N, rtol)
     scene0 = scene.with_values(**{f"loads.{param}": 0.0})
     opts = dict(step=step, max_step=max_step, load_max=load_max, drift_tol=drift_tol)
@@ -700,7 +703,7 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
                      load_max: float, drift_tol: float) -> CriticalPoint3D:
     """`critical_load_out_of_plane` at the fixed resolution N."""
     N_refine = N + 16 if N_refine is None else N_refine
-    tracker = _OutTracker(scene0, param, N, default_refinement(N), drift_tol)
+    tracker = OutOfPlaneTracker(scene0, param, N, default_refinement(N), drift_tol)
     p_a, p_b, reason, at_fold = _sweep(tracker, 0.0, step, max_step, load_max)
     scale = tracker.lo.scale
     if p_a is None:
@@ -714,7 +717,7 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
     if at_fold and fold_at is not None:
         near = _near_fold(tracker, p_a, fold_at / scale)
         if near is not None:
-            fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine),
+            fine_tr = OutOfPlaneTracker(scene0, param, N_refine, default_refinement(N_refine),
                                   drift_tol, start=tracker.lo.state(p_a))
             fine = _near_fold(fine_tr, p_a, fold_at / scale)
             if fine is not None:
@@ -726,22 +729,22 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
     found = _locate_out(tracker, p_a, p_b)
     # refinement: the same search at N_refine in the sweep's bracket, whose ends the planar
     # branch is known to reach (a bracket widened upwards can pass an in-plane fold)
-    fine_tr = _OutTracker(scene0, param, N_refine, default_refinement(N_refine), drift_tol,
+    fine_tr = OutOfPlaneTracker(scene0, param, N_refine, default_refinement(N_refine), drift_tol,
                           start=tracker.lo.state(p_a))
     # the coarse location's narrowed bracket, widened by its width on each side, seeds the
     # fine one (two bisections instead of six); the sweep's bracket if the fine crossing is not
     # in it
     na, nb = found["bracket"]
     lo, hi = max(na - (nb - na), p_a), min(nb + (nb - na), p_b)
-    if not _unstable(fine_tr.growth(lo)[0]) and _unstable(fine_tr.growth(hi)[0]):
+    if not is_unstable(fine_tr.growth(lo)[0]) and is_unstable(fine_tr.growth(hi)[0]):
         fine = _locate_out(fine_tr, lo, hi, bisections=2)
         return _point(param, found, fine, N, N_refine, scale, t0)
     lo = p_a
     for _ in range(8):
-        if not _unstable(fine_tr.growth(lo)[0]):
+        if not is_unstable(fine_tr.growth(lo)[0]):
             break
         lo = max(lo - max(p_b - p_a, 1e-3 * max(1.0, p_a)), 0.0)
-    if not _unstable(fine_tr.growth(p_b)[0]):
+    if not is_unstable(fine_tr.growth(p_b)[0]):
         raise ConvergenceError(f"out-of-plane crossing in [{p_a:.6g}, {p_b:.6g}] (x "
                                f"{scale:.4g}) at N = {N} but not at N = {N_refine}")
     fine = _locate_out(fine_tr, lo, p_b)

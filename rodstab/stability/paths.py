@@ -18,7 +18,7 @@ from ..files import PlainData
 from ..scene import Scene
 from .base_state import Discretization, _arclength, _make_state, equilibrium, load_scale
 from ..model import UNITS
-from .bifurcation import _check_determinate, default_param, resolution
+from .bifurcation import check_determinate, default_param, resolution
 from .eigen import spectrum
 
 __all__ = ["EigenPath", "eigen_paths"]
@@ -94,7 +94,7 @@ def eigen_paths(scene: Scene, param: str | None = None, to: float | None = None,
     param = default_param(scene) if param is None else param
     if param not in UNITS:
         raise SceneError("param", f"must be tip_follower | follower_density, got {param!r}")
-    _check_determinate(scene)
+    check_determinate(scene)
     scale = load_scale(scene, param)
     if to is None:
         current = getattr(scene.loads, param)
