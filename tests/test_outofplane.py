@@ -17,6 +17,7 @@ from rodstab.stability import critical_load, outofplane as oop
 from rodstab.stability.base_state import equilibrium
 from rodstab.stability.eigen import eigenvalues
 from rodstab.stability.linear import operators as inplane_operators
+from regression_values import DRIFT_AT_HALF
 
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])  # v2, w1, w3, f2, k1, k3
 
@@ -144,7 +145,7 @@ def test_drift_point_of_the_paper_rod_at_half_end_to_end():
     x0 = oop.neutral_mode(sc, st)
     y = np.linalg.lstsq(ops.K, -ops.C @ x0, rcond=None)[0]
     assert np.linalg.norm(ops.K @ y + ops.C @ x0) < 1e-6 * np.linalg.norm(ops.C @ x0)
-    assert cp.value == pytest.approx(7.1991355, abs=2e-6)
+    assert cp.value == pytest.approx(DRIFT_AT_HALF, abs=2e-6)
 
 
 def test_drift_within_half_a_thousandth_of_the_fold_is_found():

@@ -12,8 +12,9 @@ from rodstab.scene import load_scene, scene_from_dict
 from rodstab.sim import static_state
 from rodstab.stability import base_state as bs
 from rodstab.stability import bifurcation as bf
-from rodstab.stability import cheb, eigen, linear
+from rodstab.stability import cheb, defining, eigen, linear
 from rodstab.stability.paths import eigen_paths
+from regression_values import DRIFT_AT_HALF, FOLD_AT_HALF, PINNED_FREE_DRIFT_BETA
 
 EB_ROD = {"length": 1.0, "mass_per_length": 1.0, "bending_stiffness": 1.0, "diameter": 1e-8}
 PAPER = {"prestress": {"end_to_end": 0.9}, "drag": {"law": "stokes"}}
@@ -90,10 +91,10 @@ def test_automatic_resolution_at_large_slack():
     below = bs.equilibrium(sc.with_values(**{"loads.follower_density": 0.999 * cp.value}), N=80)
     K = linear.operators(sc0, below).K
     x0 = np.linalg.svd(K)[2][-1]
-    ref = bf._fold_system(sc0, "follower_density", 80, below.params, below.u, x0,
-                          0.999 * cp.dimensionless)
+    ref = defining.fold_system(sc0, "follower_density", 80, below.params, below.u, x0,
+                               0.999 * cp.dimensionless)
     assert abs(cp.dimensionless / ref["p"] - 1) < 1e-9
-    assert cp.value == pytest.approx(12.9367052408, rel=1e-9)
+    assert cp.value == pytest.approx(FOLD_AT_HALF, rel=1e-9)
 
 
 def test_fold_continuation_in_end_to_end_matches_full_searches(stokes_folds):
@@ -193,7 +194,7 @@ def test_cli_boundary_of_both_families(tmp_path, capsys, stokes_folds):
     assert out["first_family"] == ["in-plane", "out-of-plane"]
     assert out["out_of_plane"][0]["value"] is None and "fold" in out["out_of_plane"][0]["reason"]
     assert out["out_of_plane"][1]["kind"] == "drift"
-    assert out["first"][1] == pytest.approx(7.1991355, abs=2e-6)
+    assert out["first"][1] == pytest.approx(DRIFT_AT_HALF, abs=2e-6)
     assert out["first"][0] == pytest.approx(stokes_folds[0.9].value, rel=2e-9)
     header = (tmp_path / "boundary.csv").read_text().splitlines()[0]
     assert header.endswith("out_of_plane_cr,out_of_plane_kind,first_family")
@@ -235,7 +236,7 @@ def test_pinned_free_drift_matches_the_simulator_jacobian():
     cp = bf.critical_load(sc)
     assert cp.kind == "drift" and cp.frequency == 0.0
     assert cp.error_estimate < 1e-8 * cp.value
-    assert cp.dimensionless == pytest.approx(30.5721853, rel=1e-8)
+    assert cp.dimensionless == pytest.approx(PINNED_FREE_DRIFT_BETA, rel=1e-8)
     signs = []
     for f in (0.99, 1.01):
         s2 = sc.with_values(**{"loads.follower_density": f * cp.value})

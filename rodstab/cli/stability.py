@@ -91,13 +91,15 @@ def cmd_spectrum(args) -> dict:
     out = _out(args)
     if out is not None:
         from ..plots.stability import plot_spectrum
-        data = {"N": sp.N, "N2": sp.N2, "drift_tol": sp.drift_tol, "rate": sp.rate,
+        data = {"N": sp.N, "N2": sp.N2, "drift_tol": sp.drift_tol, "trust": sp.trust.to_dict(),
+                "rate": sp.rate,
                 "trusted": [_pair(z) for z in lam],
                 "drift": [float(d) for d in sp.drift[sp.trusted]]}
         write_json(out / "spectrum.json", data, indent=1)
         outputs += [str(out / "spectrum.json"),
                     str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
-    return {"N": sp.N, "N2": sp.N2, "count": int(lam.size), "trusted": [_pair(z) for z in lam],
+    return {"N": sp.N, "N2": sp.N2, "trust": sp.trust.to_dict(), "count": int(lam.size),
+            "trusted": [_pair(z) for z in lam],
             "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
             "stable": bool(least.real <= 1e-7 * sp.rate),
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}

@@ -46,7 +46,7 @@ from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
-from .eigen import default_refinement, drift, eigenvalues
+from .eigen import TrustPolicy, default_refinement, eigenvalues
 from .eigen import mode as eigen_mode
 from .defining import (drift_point, flutter_from_bracket, flutter_point, fold_system, hopf_point,
                        real_crossing, real_vector)
@@ -238,6 +238,7 @@ class PlanarTracker:
         self.hi = PlanarBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
+        self.trust = TrustPolicy(drift_tol=drift_tol)
         self._memo: dict[float, np.ndarray] = {}
         # symmetry modes: eigenvalues exactly 0 at zero load (e.g. the rigid rotation about the
         # pin of a pinned-free rod, neutral at every follower load) are left out of the growth
@@ -250,7 +251,7 @@ class PlanarTracker:
             return self._memo[p], None
         lam, V = eigenvalues(self.lo.ops(p), vectors=vectors)
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
-        ok = drift(lam, lam2, self.rate) < self.drift_tol
+        ok = self.trust.trusted(lam, lam2, self.rate)
         self._memo[p] = lam[ok]
         return lam[ok], (None if V is None else V[:, ok])
 
@@ -263,9 +264,10 @@ class PlanarTracker:
                                      f"{self.hi.N} at {self.lo.param} = "
                                      f"{p * self.lo.scale:.6g} {UNITS[self.lo.param]} "
                                      f"(unresolved at this N)", N=self.lo.N)
-        k = int(np.argmax(lam.real + 1e-12 * np.abs(lam.imag) * self.rate))
+        g = self.trust.growth(lam, lam, self.rate)
+        k = int(np.argmax(g + 1e-12 * np.abs(lam.imag)))
         # the mode of that one eigenvalue only (all vectors cost as much as the spectrum)
-        return lam[k].real / self.rate, lam[k], _LazyMode(self.lo, p, lam[k])
+        return g[k], lam[k], _LazyMode(self.lo, p, lam[k])
 
 
 def not_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:

@@ -28,7 +28,8 @@ from .base_state import BaseState, equilibrium, solve_at
 from ..model import time_scale
 from .linear import Operators, operators
 
-__all__ = ["Spectrum", "Reduced", "reduce", "eigenvalues", "mode", "spectrum", "default_refinement"]
+__all__ = ["Spectrum", "TrustPolicy", "Reduced", "reduce", "eigenvalues", "mode",
+           "spectrum", "default_refinement"]
 
 
 def default_refinement(N: int) -> int:
@@ -213,6 +214,47 @@ def drift(lam: np.ndarray, lam_fine: np.ndarray, rate: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class TrustPolicy(PlainData):
+    """When an eigenvalue computed at degree N is trusted, and when its real part is growth.
+
+    One object for both families of perturbations; each spectrum and each tracker carries the
+    one it used, so that "trusted" always says which test it passed.
+
+    Attributes
+    ----------
+    drift_tol : float
+        Trusted when the distance to the nearest eigenvalue at the refinement N2, relative to
+        max(|lambda|, rate), is below this.
+    slow_drift_tol : float or None
+        Also trusted when slower than the rate (|lambda| < 1/T) and that distance, in units of
+        the rate, is below this: a slow mode near a fold converges more slowly in N than the
+        base state yet its sign is certain, and spurious collocation modes are never slow.
+    rounding_guard : float
+        Real parts below this fraction of |lambda| are rounding, not growth.
+    confirm : bool
+        Growth counts only where the nearest eigenvalue at N2 shows it too.
+    """
+
+    drift_tol: float = 1e-6
+    slow_drift_tol: float | None = None
+    rounding_guard: float = 0.0
+    confirm: bool = False
+
+    def trusted(self, lam: np.ndarray, lam_fine: np.ndarray, rate: float) -> np.ndarray:
+        """Mask of the trusted ``lam`` (at N) given the eigenvalues ``lam_fine`` at N2."""
+        d = drift(lam, lam_fine, rate)
+        ok = d < self.drift_tol
+        if self.slow_drift_tol is not None:
+            ok |= (np.abs(lam) < rate) & (d < self.slow_drift_tol)
+        return ok
+
+    def growth(self, lam: np.ndarray, near: np.ndarray, rate: float) -> np.ndarray:
+        """Growth rates (units of the rate) of trusted ``lam``, ``near`` their partners at N2."""
+        real = np.minimum(lam.real, near.real) if self.confirm else lam.real
+        return (real - self.rounding_guard * np.abs(lam)) / rate
+
+
+@dataclass(frozen=True)
 class Spectrum(PlainData):
     """Eigenvalues of a base state at resolution N, checked against resolution N2.
 
@@ -232,6 +274,8 @@ class Spectrum(PlainData):
     rate : float
         1/T (1/s), the floor of the relative drift.
     runtime_s : float
+    trust : TrustPolicy
+        The test ``trusted`` passed.
     """
 
     eigenvalues: np.ndarray
@@ -243,6 +287,7 @@ class Spectrum(PlainData):
     drift_tol: float
     rate: float
     runtime_s: float
+    trust: TrustPolicy
 
     @property
     def trusted_eigenvalues(self) -> np.ndarray:
@@ -288,6 +333,7 @@ def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = Non
     lam, V = eigenvalues(operators(scene, base))
     lam2, _ = eigenvalues(operators(scene, base2), vectors=False)
     rate = 1.0 / time_scale(scene)
-    d = drift(lam, lam2, rate)
-    return Spectrum(eigenvalues=lam, modes=V, N=N, N2=N2, drift=d, trusted=d < drift_tol,
-                    drift_tol=drift_tol, rate=rate, runtime_s=time.perf_counter() - t0)
+    trust = TrustPolicy(drift_tol=drift_tol)
+    return Spectrum(eigenvalues=lam, modes=V, N=N, N2=N2, drift=drift(lam, lam2, rate),
+                    trusted=trust.trusted(lam, lam2, rate), drift_tol=drift_tol, rate=rate,
+                    runtime_s=time.perf_counter() - t0, trust=trust)

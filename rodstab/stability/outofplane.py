@@ -63,7 +63,7 @@ from .bifurcation import is_unstable
 from .defining import real_vector
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
-from .eigen import Spectrum, default_refinement, drift, eigenvalues
+from .eigen import Spectrum, TrustPolicy, default_refinement, drift, eigenvalues
 from ..model import UNITS, end, out_of_plane_ends, time_scale
 from .linear import Operators, drag_coefficients
 
@@ -407,10 +407,11 @@ def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = Non
         V = np.stack([defl.expand(V[:, j], safe[j]) for j in range(lam.size)], axis=1) \
             if lam.size else V
         V = V / np.linalg.norm(V, axis=0)
+    trust = TrustPolicy(drift_tol=drift_tol)
     return OutOfPlaneSpectrum(eigenvalues=lam, modes=V, N=base.N, N2=N2, drift=d,
-                              trusted=d < drift_tol, neutral_eigenvalues=zeros,
+                              trusted=trust.trusted(lam, lam2, rate), neutral_eigenvalues=zeros,
                               neutral_mode=x0, neutral_residual=res, drift_tol=drift_tol,
-                              rate=rate, runtime_s=time.perf_counter() - t0)
+                              rate=rate, runtime_s=time.perf_counter() - t0, trust=trust)
 
 
 # -- critical points ----------------------------------------------------------------------------
@@ -512,6 +513,8 @@ class OutOfPlaneTracker:
         self.hi = OutOfPlaneBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
+        self.trust = TrustPolicy(drift_tol=drift_tol, slow_drift_tol=SLOW_DRIFT_TOL,
+                                 rounding_guard=ROUNDING_GUARD, confirm=True)
         self.scene = scene
         # a second symmetry mode left after the deflation (the rigid out-of-plane turn about
         # a pin of a straight rod): exactly neutral at every load, no loss of stability; a
@@ -525,12 +528,10 @@ class OutOfPlaneTracker:
             keep = bifurcation.not_neutral(lam, self.neutral, self.rate)
             lam, V = lam[keep], V[:, keep]
         lam2, _ = eigenvalues(self.hi.ops(p), vectors=False)
-        d = drift(lam, lam2, self.rate)
         # slow modes (|lambda| below the rate) are kept up to an absolute drift of
         # SLOW_DRIFT_TOL x rate: the drift mode near a fold converges more slowly in N than the
-        # base state (2e-5 at N = 32, L_ee/L = 0.75), yet its sign is certain, and spurious
-        # collocation modes are never slow
-        ok = (d < self.drift_tol) | ((np.abs(lam) < self.rate) & (d < SLOW_DRIFT_TOL))
+        # base state (2e-5 at N = 32, L_ee/L = 0.75)
+        ok = self.trust.trusted(lam, lam2, self.rate)
         if not with_fine:
             return lam[ok], V[:, ok]
         near = lam2[np.argmin(np.abs(lam[ok][:, None] - lam2[None, :]), axis=1)] \
@@ -549,7 +550,7 @@ class OutOfPlaneTracker:
             raise UnresolvedSpectrum(f"no out-of-plane eigenvalue agrees between N = "
                                      f"{self.lo.N} and {self.hi.N} (unresolved at this N)",
                                      N=self.lo.N)
-        g = (np.minimum(lam.real, near.real) - ROUNDING_GUARD * np.abs(lam)) / self.rate
+        g = self.trust.growth(lam, near, self.rate)
         k = int(np.argmax(g))
         return g[k], lam[k], V[:, k]
 
