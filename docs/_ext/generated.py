@@ -49,10 +49,11 @@ def scenes_table() -> str:
 def calibration_table() -> str:
     """Default answers (no numerics given) against their independent references, computed now:
     the unit-rod columns against mpmath and the paper's rod's rest states against the mpmath
-    elastica (the quick calibration set of `rodstab.calibration`, its 3D case left out)."""
+    elastica and Richardson (the cases of `rodstab.calibration` whose reference is cheap: the
+    refined-run references of the paper's rod take 15 s each and are left to the benchmark)."""
     from rodstab.calibration import calibrate, cases
-    chosen = [c for c in cases() if c.quick and c.command in ("critical", "static")
-              and "3D" not in c.name]
+    chosen = [c for c in cases() if c.quick and "3D" not in c.name
+              and (c.command == "static" or "unit rod" in c.name or "filament" in c.name)]
     rows = [(f"`{r.command}`", r.name, f"{r.value:.10g}", f"{r.reference:.10g}", r.source,
              f"{r.error:.1e}", f"{r.estimate:.1e}", "yes" if r.bounded else "**no**",
              f"{r.runtime_s:.2f}") for r in calibrate(chosen)]

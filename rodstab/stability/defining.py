@@ -39,7 +39,7 @@ class Branch(Protocol):
         """The rest state at load p."""
 
     def ops(self, p: float) -> Operators:
-        """M, C, K of the perturbations about `state`(p)."""
+        """M, C, K of the perturbations about the rest state at p."""
 
     def dops(self, p: float) -> tuple[np.ndarray, np.ndarray]:
         """(dK/dp, dC/dp)."""
