@@ -177,3 +177,26 @@ def test_first_jump_is_the_largest_neighbour_ratio_below_the_scan():
     assert set(j) == {0.9}
     assert (j[0.9]["F_below"], j[0.9]["F_above"]) == (14, 15)
     assert j[0.9]["ratio"] == pytest.approx(1.37 / 1.04, rel=1e-12)
+
+
+def test_run_cache_computes_each_case_once(monkeypatch):
+    # the studies sharing beating runs get the same run for the same case: counted calls of
+    # the run function (the reference is the count itself)
+    from rodstab.studies import common
+    calls = []
+
+    def fake_run(*case):
+        calls.append(case)
+        return ("run", case)
+    monkeypatch.setattr(common, "_beating_run", fake_run)
+    cache = common.RunCache()
+    a = (0.9, 15.0, "stokes", 16, 0.01, 1.0)
+    b = (0.7, 15.0, "stokes", 16, 0.01, 1.0)
+    first = cache.beating_runs([a, b, a], workers=1)
+    again = cache.beating_runs([b], workers=1)
+    assert calls == [a, b] and len(cache) == 2
+    assert first[0] is first[2] and again[0] is first[1]
+    # without a cache nothing is kept between calls
+    common.beating_runs([a], workers=1)
+    common.beating_runs([a], workers=1)
+    assert calls == [a, b, a, a]

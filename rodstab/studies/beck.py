@@ -73,66 +73,92 @@ def ramp_estimate(scene, p_lo: float, p_hi: float, duration: float, nodes: int, 
     return {"value": est, "rows": rows, "runtime_s": time.perf_counter() - t0}
 
 
+#: the paper's numbers for Beck's column (EI/L^2): the classical value as printed, and its
+#: own simulation
+PAPER_CLASSICAL, PAPER_SIMULATION = 20.51, 20.10
+
+
+def compute(quick: bool) -> dict:
+    """Every number of the study (no files): P_cr from mpmath, the spectral module, fixed-load
+    time runs on two grids with their Richardson value, and the paper's slow ramp."""
+    t_all = time.perf_counter()
+    scene = load_scene(SCENES / "beck.toml")
+    k = load_scale(scene, "tip_follower")
+    exact, omega_exact = (float(v) for v in reference.beck_critical_load())
+    from ..stability import critical_load
+    cp = critical_load(scene, "tip_follower", N=24 if quick else 32)
+    grids = (16, 32) if quick else (32, 64)
+    td = {n: find_onset(scene, "tip_follower", guess=20.05 * k, nodes=n, dt=0.01, rho_inf=1.0,
+                        rel_tol=2e-3 if quick else 5e-4) for n in grids}
+    n1, n2 = grids
+    v1, v2 = td[n1].value / k, td[n2].value / k
+    ramp = ramp_estimate(scene, 19.6, 21.2, 160.0 if quick else 320.0, grids[-1], 0.01)
+    rod = scene.rod
+    return {"scene": scene, "scale": k, "exact": exact, "omega_exact": omega_exact,
+            "spectral": cp, "grids": grids, "td": td,
+            "richardson": v2 + (v2 - v1) / ((n2 / n1) ** 2 - 1), "ramp": ramp,
+            "frequency_TD": td[n2].frequency * np.sqrt(rod.mass_per_length * rod.length ** 4
+                                                       / rod.EI2),
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def claims(r: dict) -> list[dict]:
+    """The paper's two numbers against the exact value; every verdict computed."""
+    exact, rich = r["exact"], r["richardson"]
+    spec = r["spectral"].value / r["scale"]
+    return [
+        Claim("Beck's column: classical P_cr",
+              f"{PAPER_CLASSICAL} EI/L^2 (printed as the classical value)",
+              f"{rich:.4f}", f"{spec:.6f}",
+              "refuted" if abs(PAPER_CLASSICAL - exact) / exact > 5e-3 else "confirmed",
+              f"the classical value is {exact:.6f} (mpmath); {PAPER_CLASSICAL} is a misprint of "
+              f"20.05 ({100 * (PAPER_CLASSICAL - exact) / exact:.1f} % off)").as_dict(),
+        Claim("Beck's column: the paper's simulation",
+              f"{PAPER_SIMULATION} EI/L^2, within 2 % of classical",
+              f"{rich:.4f} (err {100 * (rich - exact) / exact:+.3f} %)",
+              f"{spec:.6f} (err {100 * (spec - exact) / exact:+.1e} %)",
+              "confirmed" if abs(rich - exact) / exact < 5e-3 else "refuted",
+              f"paper's {PAPER_SIMULATION} is {100 * (PAPER_SIMULATION - exact) / exact:+.2f} % "
+              "from exact").as_dict(),
+    ]
+
+
+def write(r: dict, out: Path) -> list[str]:
+    """beck.csv: each method's P_cr, its error against mpmath, its estimate and its cost."""
+    k, exact, cp = r["scale"], r["exact"], r["spectral"]
+    spec = cp.value / k
+    rows = [("spectral", f"N={cp.N} (N_coarse={cp.N_coarse})", spec, spec - exact,
+             cp.error_estimate / k, cp.runtime_s)]
+    rows += [("time, fixed loads", f"nodes={n}, dt=0.01, rho_inf=1", o.value / k,
+              o.value / k - exact, (o.bracket[1] - o.bracket[0]) / k, o.runtime_s)
+             for n, o in r["td"].items()]
+    n1, n2 = r["grids"]
+    rich = r["richardson"]
+    rows.append(("time, Richardson", f"nodes {n1}+{n2}", rich, rich - exact,
+                 abs(rich - r["td"][n2].value / k), r["td"][n1].runtime_s + r["td"][n2].runtime_s))
+    ramp = r["ramp"]
+    if ramp["value"] is not None:
+        rows.append(("time, slow ramp (paper)", f"nodes={n2}, dt=0.01, 0.01 EI/L^2/s",
+                     ramp["value"], ramp["value"] - exact, float("nan"), ramp["runtime_s"]))
+    return [str(write_csv(out / "beck.csv", ["method", "numerics", "P_cr_L2_over_EI", "error",
+                                             "error_estimate", "runtime_s"], rows))]
+
+
 def run(quick: bool, out: Path) -> dict:
     """Compute, write ``beck.csv`` and ``beck.png`` under ``out``, return numbers and claims."""
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    scene = load_scene(SCENES / "beck.toml")
-    k = load_scale(scene, "tip_follower")
-    exact, omega_exact = (float(v) for v in reference.beck_critical_load())
-    rows = []
-    # spectral
-    from ..stability import critical_load
-    N = 24 if quick else 32
-    cp = critical_load(scene, "tip_follower", N=N)
-    spec_val = cp.value / k
-    rows.append(("spectral", f"N={cp.N} (N_coarse={cp.N_coarse})", spec_val,
-                 spec_val - exact, cp.error_estimate / k, cp.runtime_s))
-    # time domain, fixed loads, two grids
-    grids = (16, 32) if quick else (32, 64)
-    td = {}
-    for n in grids:
-        o = find_onset(scene, "tip_follower", guess=20.05 * k, nodes=n, dt=0.01, rho_inf=1.0,
-                       rel_tol=2e-3 if quick else 5e-4)
-        td[n] = o
-        rows.append(("time, fixed loads", f"nodes={n}, dt=0.01, rho_inf=1", o.value / k,
-                     o.value / k - exact, (o.bracket[1] - o.bracket[0]) / k, o.runtime_s))
-    n1, n2 = grids
-    v1, v2 = td[n1].value / k, td[n2].value / k
-    rich = v2 + (v2 - v1) / ((n2 / n1) ** 2 - 1)
-    rows.append(("time, Richardson", f"nodes {n1}+{n2}", rich, rich - exact, abs(rich - v2),
-                 td[n1].runtime_s + td[n2].runtime_s))
-    # the paper's ramp
-    ramp = ramp_estimate(scene, 19.6, 21.2, 160.0 if quick else 320.0, grids[-1], 0.01)
-    if ramp["value"] is not None:
-        rows.append(("time, slow ramp (paper)", f"nodes={grids[-1]}, dt=0.01, 0.01 EI/L^2/s",
-                     ramp["value"], ramp["value"] - exact, float("nan"), ramp["runtime_s"]))
-    write_csv(out / "beck.csv", ["method", "numerics", "P_cr_L2_over_EI", "error",
-                                 "error_estimate", "runtime_s"], rows)
+    r = compute(quick)
     from ..plots.studies import plot_beck
-    png = plot_beck(td, k, exact, ramp, out / "beck.png")
-    best_td = rich
-    verdict = "confirmed" if abs(best_td - exact) / exact < 5e-3 else "refuted"
-    claims = [
-        Claim("Beck's column: classical P_cr", "20.51 EI/L^2 (printed as the classical value)",
-              f"{rich:.4f}", f"{spec_val:.6f}",
-              "refuted" if abs(20.51 - exact) / exact > 5e-3 else "confirmed",
-              f"the classical value is {exact:.6f} (mpmath); 20.51 is a misprint of 20.05 "
-              f"({100 * (20.51 - exact) / exact:.1f} % off)").as_dict(),
-        Claim("Beck's column: the paper's simulation", "20.10 EI/L^2, within 2 % of classical",
-              f"{rich:.4f} (err {100 * (rich - exact) / exact:+.3f} %)",
-              f"{spec_val:.6f} (err {100 * (spec_val - exact) / exact:+.1e} %)", verdict,
-              f"paper's 20.10 is {100 * (20.10 - exact) / exact:+.2f} % from exact").as_dict(),
-    ]
-    return {"name": NAME, "claims": claims,
-            "numbers": {"exact": exact, "spectral": spec_val, "spectral_runtime_s": cp.runtime_s,
+    png = plot_beck(r["td"], r["scale"], r["exact"], r["ramp"], out / "beck.png")
+    k, grids, td = r["scale"], r["grids"], r["td"]
+    return {"name": NAME, "claims": claims(r),
+            "numbers": {"exact": r["exact"], "spectral": r["spectral"].value / k,
+                        "spectral_runtime_s": r["spectral"].runtime_s,
                         "time_domain": {str(n): td[n].value / k for n in grids},
                         "time_domain_runtime_s": {str(n): td[n].runtime_s for n in grids},
-                        "richardson": rich, "ramp": ramp["value"],
-                        "ramp_runtime_s": ramp["runtime_s"],
-                        "frequency_TD": td[grids[-1]].frequency * np.sqrt(
-                            scene.rod.mass_per_length * scene.rod.length ** 4 / scene.rod.EI2),
-                        "frequency_exact": omega_exact},
-            "outputs": [str(out / "beck.csv"), str(png)],
-            "runtime_s": time.perf_counter() - t_all}
+                        "richardson": r["richardson"], "ramp": r["ramp"]["value"],
+                        "ramp_runtime_s": r["ramp"]["runtime_s"],
+                        "frequency_TD": r["frequency_TD"], "frequency_exact": r["omega_exact"]},
+            "outputs": write(r, out) + [str(png)], "runtime_s": time.perf_counter() - t_all}

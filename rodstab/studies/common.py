@@ -205,17 +205,31 @@ def _beating_run(end_to_end: float, F: float, drag: str, nodes: int, dt: float, 
                       newton_mean=traj.newton_iterations_mean, failure=failure)
 
 
-_RUNS: dict = {}
+class RunCache:
+    """Beating runs computed once and shared by the studies that ask for the same cases (the
+    shapes, harmonics and frequency studies): `rodstab reproduce` passes one to each study of
+    that group."""
+
+    def __init__(self):
+        self._runs: dict[tuple, BeatingRun] = {}
+
+    def __len__(self) -> int:
+        return len(self._runs)
+
+    def beating_runs(self, cases, workers: int = 2) -> list[BeatingRun]:
+        """`BeatingRun` for each (end_to_end, F, drag, nodes, dt, t_end) case, each computed
+        once, ``workers`` at a time."""
+        cases = [tuple(c) for c in cases]
+        todo = [c for c in dict.fromkeys(cases) if c not in self._runs]
+        for c, r in zip(todo, run_many(_beating_run, todo, workers)):
+            self._runs[c] = r
+        return [self._runs[c] for c in cases]
 
 
-def beating_runs(cases, workers: int = 2) -> list[BeatingRun]:
-    """`BeatingRun` for each (end_to_end, F, drag, nodes, dt, t_end) case, computed once per
-    process (shared by the shapes, harmonics and frequency studies), ``workers`` at a time."""
-    cases = [tuple(c) for c in cases]
-    todo = [c for c in dict.fromkeys(cases) if c not in _RUNS]
-    for c, r in zip(todo, run_many(_beating_run, todo, workers)):
-        _RUNS[c] = r
-    return [_RUNS[c] for c in cases]
+def beating_runs(cases, workers: int = 2, cache: RunCache | None = None) -> list[BeatingRun]:
+    """`BeatingRun` for each case, from ``cache`` (computed there when missing), or from a cache
+    of this call alone."""
+    return (cache if cache is not None else RunCache()).beating_runs(cases, workers)
 
 
 def run_many(fn, args_list, workers: int = 2):

@@ -109,21 +109,36 @@ def cases(quick: bool):
     return c
 
 
+def compute(quick: bool, workers: int = 2) -> dict:
+    """One run per case of `cases` (no files)."""
+    t_all = time.perf_counter()
+    return {"cases": run_many(_case, cases(quick), workers),
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def claims(r: dict) -> list[dict]:
+    """Stability of the scheme over the dissipation and step cases; the verdict computed."""
+    scheme = [c for c in r["cases"] if c["case"].startswith(("rho", "dt"))]
+    return [Claim("Generalized-alpha: unconditionally stable, controllable dissipation",
+                  "section Solution scheme",
+                  "; ".join(f"{c['case']}: {'ok' if c['converged'] else 'FAILED'}"
+                            for c in scheme), "-",
+                  "confirmed" if all(c["converged"] for c in scheme) else "partly",
+                  "see extreme.csv for errors and cost").as_dict()]
+
+
+def write(r: dict, out: Path) -> list[str]:
+    keys = ["case", "converged", "frequency_hz", "error", "newton_mean", "runtime_s",
+            "min_self_distance_over_d", "closure_max", "message"]
+    return [str(write_csv(out / "extreme.csv", keys, [[c[k] for k in keys] for c in r["cases"]]))]
+
+
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    res = run_many(_case, cases(quick), workers)
-    keys = ["case", "converged", "frequency_hz", "error", "newton_mean", "runtime_s",
-            "min_self_distance_over_d", "closure_max", "message"]
-    write_csv(out / "extreme.csv", keys, [[r[k] for k in keys] for r in res])
-    limits = [f"{r['case']}: {r['message']}" for r in res if not r["converged"]]
-    claims = [Claim("Generalized-alpha: unconditionally stable, controllable dissipation",
-                    "section Solution scheme",
-                    "; ".join(f"{r['case']}: {'ok' if r['converged'] else 'FAILED'}"
-                              for r in res if r["case"].startswith(("rho", "dt"))), "-",
-                    "confirmed" if all(r["converged"] for r in res
-                                       if r["case"].startswith(("rho", "dt"))) else "partly",
-                    "see extreme.csv for errors and cost").as_dict()]
-    return {"name": NAME, "claims": claims, "numbers": {"cases": res}, "limits": limits,
-            "outputs": [str(out / "extreme.csv")], "runtime_s": time.perf_counter() - t_all}
+    r = compute(quick, workers)
+    limits = [f"{c['case']}: {c['message']}" for c in r["cases"] if not c["converged"]]
+    return {"name": NAME, "claims": claims(r), "numbers": {"cases": r["cases"]},
+            "limits": limits, "outputs": write(r, out),
+            "runtime_s": time.perf_counter() - t_all}

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..scene import load_scene
 from ..files import write_csv
-from .common import SCENES, Claim, beat_modes, beating_runs, run_many, where
+from .common import SCENES, Claim, RunCache, beat_modes, beating_runs, run_many, where
 from .shapes import numerics
 
 NAME = "frequency"
@@ -306,14 +306,14 @@ def slack_spreads(rows, fits: dict, loads, slacks) -> tuple[dict, dict]:
     return spread, dense
 
 
-def compute(quick: bool, workers: int = 2) -> dict:
-    """Every number of the study (no files)."""
+def compute(quick: bool, workers: int = 2, cache: RunCache | None = None) -> dict:
+    """Every number of the study (no files); the beating runs from ``cache`` where given."""
     t_all = time.perf_counter()
     g = _grids(quick)
     runs, runtime = {}, {}
     for name, cases in g["cases"].items():
         t0 = time.perf_counter()
-        runs[name] = [_row(r) for r in beating_runs(cases, workers)]
+        runs[name] = [_row(r) for r in beating_runs(cases, workers, cache)]
         runtime[name] = time.perf_counter() - t0
     law = morrison_law(runs["morrison"], g["mn"], g["f_cr"])
     jumps = stokes_jumps(runs["jump_scan"], g["jn"]["loads"])
@@ -476,10 +476,10 @@ def _numbers(r: dict) -> dict:
                           for w in r["runs"]["jump_scan"]]}
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
+def run(quick: bool, out: Path, workers: int = 2, cache: RunCache | None = None) -> dict:
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    r = compute(quick, workers)
+    r = compute(quick, workers, cache)
     return {"name": NAME, "claims": claims(r), "numbers": _numbers(r),
             "outputs": write(r, out) + [str(_plot(r, out))], "runtime_s": time.perf_counter() - t_all}

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import write_csv
-from .common import Claim, beating_runs
+from .common import Claim, RunCache, beating_runs
 from .shapes import numerics
 
 NAME = "harmonics"
@@ -36,41 +36,62 @@ def harmonic_content(t, sig, f0):
     return freq, mag, float(harm / a1), float(outside)
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
+SLACKS = (0.9, 0.7)
+
+
+def compute(quick: bool, workers: int = 2, cache: RunCache | None = None) -> dict:
+    """The harmonic content of the mid-span shear force of each steady beat at 15 N/m."""
     t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     num = numerics(quick)
     cases = [(e, 15.0, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
-             for e in (0.9, 0.7)]
-    runs = beating_runs(cases, workers)
-    rows, panels = [], []
-    res = {}
-    for r in runs:
+             for e in SLACKS]
+    content = []
+    for r in beating_runs(cases, workers, cache):
         if r.steady_from is None:
-            rows.append((r.end_to_end, r.drag, None, None, None, "not steady"))
+            content.append({"end_to_end": r.end_to_end, "drag": r.drag, "f0": None})
             continue
         i0 = int(np.searchsorted(r.t, r.steady_from))
         t, sig = r.t[i0:], r.shear[i0:]
         freq, mag, ratio, outside = harmonic_content(t, sig, r.frequency_hz)
-        res[(r.end_to_end, r.drag)] = (ratio, outside)
-        rows.append((r.end_to_end, r.drag, r.frequency_hz, ratio, outside, ""))
-        panels.append({"end_to_end": r.end_to_end, "drag": r.drag, "freq": freq, "mag": mag,
-                       "t": t[-min(t.size, 300):], "sig": sig[-min(t.size, 300):],
-                       "f0": r.frequency_hz})
-    write_csv(out / "harmonics.csv", ["L_ee_over_L", "drag", "f0_hz", "max_harmonic_over_f0",
-                                      "power_fraction_outside_f0", "note"], rows)
-    from ..plots.studies import plot_harmonics
-    png = plot_harmonics(panels, out / "harmonics.png")
-    ok = [res[(e, "morrison")][1] < res[(e, "stokes")][1] for e in (0.9, 0.7)
-          if (e, "morrison") in res and (e, "stokes") in res]
-    text = "; ".join(f"{e}: harmonic power S {res[(e, 'stokes')][1]:.3f}, "
-                     f"M {res[(e, 'morrison')][1]:.3f}" for e in (0.9, 0.7)
-                     if (e, "morrison") in res and (e, "stokes") in res)
+        content.append({"end_to_end": r.end_to_end, "drag": r.drag, "f0": r.frequency_hz,
+                        "freq": freq, "mag": mag, "ratio": ratio, "outside": outside,
+                        "t": t[-min(t.size, 300):], "sig": sig[-min(t.size, 300):]})
+    return {"content": content, "runtime_s": time.perf_counter() - t_all}
+
+
+def _outside(r: dict) -> dict:
+    return {(c["end_to_end"], c["drag"]): c["outside"] for c in r["content"] if c["f0"]}
+
+
+def claims(r: dict) -> list[dict]:
+    """Morrison against Stokes harmonic power at each slack; the verdict computed from it."""
+    out = _outside(r)
+    both = [e for e in SLACKS if (e, "morrison") in out and (e, "stokes") in out]
+    ok = [out[(e, "morrison")] < out[(e, "stokes")] for e in both]
+    text = "; ".join(f"{e}: harmonic power S {out[(e, 'stokes')]:.3f}, "
+                     f"M {out[(e, 'morrison')]:.3f}" for e in both)
     verdict = "confirmed" if ok and all(ok) else ("partly" if any(ok) else "refuted")
-    claims = [Claim("Higher harmonics are damped more by Morrison than by Stokes drag",
-                    "Fig. 4 (qualitative)", text, "-", verdict,
-                    "fraction of the shear-force power outside the fundamental's band").as_dict()]
-    return {"name": NAME, "claims": claims, "numbers": {str(k): v for k, v in res.items()},
-            "outputs": [str(out / "harmonics.csv"), str(png)],
-            "runtime_s": time.perf_counter() - t_all}
+    return [Claim("Higher harmonics are damped more by Morrison than by Stokes drag",
+                  "Fig. 4 (qualitative)", text, "-", verdict,
+                  "fraction of the shear-force power outside the fundamental's band").as_dict()]
+
+
+def write(r: dict, out: Path) -> list[str]:
+    rows = [(c["end_to_end"], c["drag"], c["f0"], c.get("ratio"), c.get("outside"),
+             "" if c["f0"] else "not steady") for c in r["content"]]
+    return [str(write_csv(out / "harmonics.csv", ["L_ee_over_L", "drag", "f0_hz",
+                                                  "max_harmonic_over_f0",
+                                                  "power_fraction_outside_f0", "note"], rows))]
+
+
+def run(quick: bool, out: Path, workers: int = 2, cache: RunCache | None = None) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers, cache)
+    from ..plots.studies import plot_harmonics
+    png = plot_harmonics([c for c in r["content"] if c["f0"]], out / "harmonics.png")
+    numbers = {str((c["end_to_end"], c["drag"])): (c["ratio"], c["outside"])
+               for c in r["content"] if c["f0"]}
+    return {"name": NAME, "claims": claims(r), "numbers": numbers,
+            "outputs": write(r, out) + [str(png)], "runtime_s": time.perf_counter() - t_all}

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..files import plain_json
 from . import available
+from .common import RunCache
 
 
 def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
@@ -56,11 +57,12 @@ def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
                     done[name] = r
                     report(names.index(name) + 1, name, r)
     else:
+        cache = RunCache()
         for i, name in enumerate(names, 1):
             if progress:
                 print(f"rodstab reproduce: [{i}/{len(names)}] {name} ...", file=sys.stderr,
                       flush=True)
-            done[name] = _run_study(name, quick, out)
+            done[name] = _run_study(name, quick, out, cache)
             report(i, name, done[name])
     results = {name: done[name] for name in names}          # the registry's order
     outputs = [o for r in results.values() for o in r.get("outputs", [])]
@@ -72,7 +74,7 @@ def reproduce(out: Path, quick: bool = False, only: list[str] | None = None,
             "runtime_s": time.perf_counter() - t0, "outputs": outputs, "quick": quick}
 
 
-#: studies that share `rodstab.studies.common.beating_runs` (a per-process cache of runs)
+#: studies that share beating runs through one `rodstab.studies.common.RunCache`
 SHARED_RUNS = ("shapes", "harmonics", "frequency")
 #: the order in which the parallel tasks are queued, longest first (a scheduling hint from the
 #: quick run's times: the shared group about 135 s, boundary and regimes3d about 95 s each)
@@ -93,15 +95,19 @@ def _tasks(names: list[str]) -> list[list[str]]:
 
 
 def _run_studies(task: list[str], quick: bool, out: Path) -> list[dict]:
-    return [_run_study(name, quick, out) for name in task]
+    cache = RunCache()          # shared by the studies of the task that reuse beating runs
+    return [_run_study(name, quick, out, cache) for name in task]
 
 
-def _run_study(name: str, quick: bool, out: Path) -> dict:
+def _run_study(name: str, quick: bool, out: Path, cache: RunCache | None = None) -> dict:
     """One study's result, its claims as dicts (picklable across processes); a failure is
-    reported in it, not raised."""
+    reported in it, not raised.  The studies of `SHARED_RUNS` take their beating runs from
+    ``cache``."""
     t = time.perf_counter()
     try:
-        r = available()[name].run(quick, out)
+        study = available()[name]
+        r = (study.run(quick, out, cache=cache) if name in SHARED_RUNS and cache is not None
+             else study.run(quick, out))
     except Exception as exc:  # a failed study is reported, the others still run
         r = {"name": name, "claims": [], "numbers": {}, "outputs": [],
              "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}

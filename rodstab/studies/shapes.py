@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import write_csv
-from .common import Claim, beating_runs, where
+from .common import Claim, RunCache, beating_runs, where
 
 NAME = "shapes"
 
@@ -44,43 +44,67 @@ def one_period(run, n_frames: int = 10):
     return run.shapes[sel], run.shapes[dense]
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
+def compute(quick: bool, workers: int = 2, cache: RunCache | None = None) -> dict:
+    """The beating runs at 15 N/m for both drags and each slack (no files)."""
     t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     num = numerics(quick)
     slacks = (0.9, 0.7) if quick else (0.95, 0.9, 0.8, 0.7)
     cases = [(e, 15.0, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
              for e in slacks]
-    runs = beating_runs(cases, workers)
-    rows, panels = [], []
-    gif = None
-    from ..plots.studies import animate_beat, plot_shapes
-    for r in runs:
-        ten, dense = one_period(r)
-        rows.append((r.end_to_end, r.drag, r.frequency_hz, r.steady_from, r.amplitude,
-                     r.runtime_s, r.newton_mean, r.failure or ""))
-        if ten is not None:
-            panels.append({"end_to_end": r.end_to_end, "drag": r.drag, "shapes": ten,
-                           "frequency_hz": r.frequency_hz})
-            if where([r], end_to_end=0.9, drag="stokes"):
-                gif = animate_beat(dense, out / "beat_0.9_stokes.gif",
-                                   f"one beat, L_ee/L = 0.9, Stokes, {r.frequency_hz:.3f} Hz")
-    write_csv(out / "shapes.csv", ["L_ee_over_L", "drag", "frequency_hz", "steady_from_s",
-                                   "midspan_amplitude_m", "runtime_s", "newton_mean", "failure"],
-              rows)
-    png = plot_shapes(panels, out / "shapes.png")
-    fS = {r.end_to_end: r.frequency_hz for r in where(runs, drag="stokes")}
-    fM = {r.end_to_end: r.frequency_hz for r in where(runs, drag="morrison")}
+    runs = beating_runs(cases, workers, cache)
+    return {"numerics": num, "slacks": slacks, "runs": runs,
+            "frequency_stokes": {r.end_to_end: r.frequency_hz for r in where(runs, drag="stokes")},
+            "frequency_morrison": {r.end_to_end: r.frequency_hz
+                                   for r in where(runs, drag="morrison")},
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def claims(r: dict) -> list[dict]:
+    """The beats of the two drags differ when their frequencies differ by more than 5 %."""
+    fS, fM, slacks = r["frequency_stokes"], r["frequency_morrison"], r["slacks"]
     differ = all(fS[e] and fM[e] and abs(fS[e] / fM[e] - 1) > 0.05 for e in slacks)
-    claims = [Claim("Beating configurations differ significantly between Stokes and Morrison",
-                    "Fig. 3 (qualitative)",
-                    "; ".join(f"{e}: S {fS[e] or 0:.3f} Hz, M {fM[e] or 0:.3f} Hz" for e in slacks),
-                    "-", "confirmed" if differ else "refuted",
-                    "frequencies at |F| = 15 N/m differ by more than 5 % at every slack"
-                    ).as_dict()]
-    outputs = [str(out / "shapes.csv"), str(png)] + ([str(gif)] if gif else [])
-    notes = [] if gif else ["GIF skipped: pillow is not installed"]
-    return {"name": NAME, "claims": claims, "numbers": {"frequency_stokes": fS,
-                                                         "frequency_morrison": fM, "numerics": num},
-            "outputs": outputs, "notes": notes, "runtime_s": time.perf_counter() - t_all}
+    return [Claim("Beating configurations differ significantly between Stokes and Morrison",
+                  "Fig. 3 (qualitative)",
+                  "; ".join(f"{e}: S {fS[e] or 0:.3f} Hz, M {fM[e] or 0:.3f} Hz" for e in slacks),
+                  "-", "confirmed" if differ else "refuted",
+                  "frequencies at |F| = 15 N/m differ by more than 5 % at every slack").as_dict()]
+
+
+def write(r: dict, out: Path) -> list[str]:
+    rows = [(b.end_to_end, b.drag, b.frequency_hz, b.steady_from, b.amplitude, b.runtime_s,
+             b.newton_mean, b.failure or "") for b in r["runs"]]
+    return [str(write_csv(out / "shapes.csv", ["L_ee_over_L", "drag", "frequency_hz",
+                                               "steady_from_s", "midspan_amplitude_m",
+                                               "runtime_s", "newton_mean", "failure"], rows))]
+
+
+def plot(r: dict, out: Path) -> list[str]:
+    """Ten shapes over one beat per run, and a GIF of the 0.9 Stokes beat."""
+    from ..plots.studies import animate_beat, plot_shapes
+    panels, gif = [], None
+    for b in r["runs"]:
+        ten, dense = one_period(b)
+        if ten is None:
+            continue
+        panels.append({"end_to_end": b.end_to_end, "drag": b.drag, "shapes": ten,
+                       "frequency_hz": b.frequency_hz})
+        if where([b], end_to_end=0.9, drag="stokes"):
+            gif = animate_beat(dense, out / "beat_0.9_stokes.gif",
+                               f"one beat, L_ee/L = 0.9, Stokes, {b.frequency_hz:.3f} Hz")
+    return [str(plot_shapes(panels, out / "shapes.png"))] + ([str(gif)] if gif else [])
+
+
+def run(quick: bool, out: Path, workers: int = 2, cache: RunCache | None = None) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers, cache)
+    figures = plot(r, out)
+    notes = [] if any(f.endswith(".gif") for f in figures) else \
+        ["GIF skipped: pillow is not installed"]
+    return {"name": NAME, "claims": claims(r),
+            "numbers": {"frequency_stokes": r["frequency_stokes"],
+                        "frequency_morrison": r["frequency_morrison"],
+                        "numerics": r["numerics"]},
+            "outputs": write(r, out) + figures, "notes": notes,
+            "runtime_s": time.perf_counter() - t_all}

@@ -45,14 +45,10 @@ def _beat(nodes, dt, t_end):
     return bm["frequency_hz"], tr.runtime_s
 
 
-def run(quick: bool, out: Path, workers: int = 2) -> dict:
-    t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+def _fold_rows(quick: bool, sc, ref: float) -> list[dict]:
+    """The fold's error against Chebyshev N and against the simulator's nodes."""
     from ..stability import critical_load
     rows = []
-    sc = paper_scene(0.9, 0.0, "stokes")
-    ref = critical_load(sc, "follower_density", N=48, N_refine=64).value
     # below N = 32 no eigenvalue of this buckled rod is trusted (UnresolvedSpectrum)
     for N in ((32, 40) if quick else (32, 40, 48, 56)):
         t0 = time.perf_counter()
@@ -64,34 +60,61 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
         v, rt = static_fold(n)
         rows.append({"quantity": "F_cr fold", "knob": "simulator nodes", "setting": n,
                      "value": v, "error": abs(v / ref - 1), "runtime_s": rt})
+    return rows
+
+
+def _beat_rows(quick: bool, workers: int) -> list[dict]:
+    """The beating frequency's error against the nodes and against dt (the finest as
+    reference)."""
     t_end = 30.0 if quick else 60.0
     grid = [(n, 0.005, t_end) for n in ((16, 32, 64) if quick else (16, 32, 64, 128))]
     steps = [(32, dt, t_end) for dt in ((0.04, 0.02, 0.01, 0.005) if quick else
                                        (0.04, 0.02, 0.01, 0.005, 0.0025))]
     res = run_many(_beat, grid + steps, workers)
-    rg, rs = res[:len(grid)], res[len(grid):]
-    for (n, dt, _), (f, rt) in zip(grid, rg):
-        rows.append({"quantity": "beating frequency", "knob": "simulator nodes", "setting": n,
-                     "value": f, "error": abs(f / rg[-1][0] - 1) if f and rg[-1][0] else None,
-                     "runtime_s": rt})
-    for (n, dt, _), (f, rt) in zip(steps, rs):
-        rows.append({"quantity": "beating frequency", "knob": "dt", "setting": dt, "value": f,
-                     "error": abs(f / rs[-1][0] - 1) if f and rs[-1][0] else None,
-                     "runtime_s": rt})
+    rows = []
+    for knob, cases, out in (("simulator nodes", grid, res[:len(grid)]),
+                             ("dt", steps, res[len(grid):])):
+        f_ref = out[-1][0]
+        for (n, dt, _), (f, rt) in zip(cases, out):
+            rows.append({"quantity": "beating frequency", "knob": knob,
+                         "setting": n if knob == "simulator nodes" else dt, "value": f,
+                         "error": abs(f / f_ref - 1) if f and f_ref else None, "runtime_s": rt})
+    return rows
+
+
+def compute(quick: bool, workers: int = 2) -> dict:
+    """The work-precision rows of both solvers and the observed order of the box scheme."""
+    t_all = time.perf_counter()
+    from ..stability import critical_load
+    sc = paper_scene(0.9, 0.0, "stokes")
+    ref = critical_load(sc, "follower_density", N=48, N_refine=64).value
+    rows = _fold_rows(quick, sc, ref) + _beat_rows(quick, workers)
+    fold = [r for r in rows if r["knob"] == "simulator nodes" and r["quantity"] == "F_cr fold"]
+    order = -np.polyfit(np.log([r["setting"] for r in fold]),
+                        np.log([r["error"] for r in fold]), 1)[0]
+    return {"rows": rows, "spectral_ref": ref, "order": order,
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def claims(r: dict) -> list[dict]:
+    return [Claim("Box scheme second order in space (fold location)", "second order",
+                  f"observed order {r['order']:.2f}", f"reference N=64: {r['spectral_ref']:.6f} N/m",
+                  "confirmed" if abs(r["order"] - 2) < 0.3 else "partly").as_dict()]
+
+
+def run(quick: bool, out: Path, workers: int = 2) -> dict:
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = compute(quick, workers)
     keys = ["quantity", "knob", "setting", "value", "error", "runtime_s"]
-    write_csv(out / "work_precision.csv", keys, [[r[k] for k in keys] for r in rows])
+    csv_path = write_csv(out / "work_precision.csv", keys, [[w[k] for k in keys] for w in r["rows"]])
     from ..plots.studies import plot_work_precision
-    png = plot_work_precision(rows, out / "work_precision.png")
-    fold_rows = [r for r in rows if r["knob"] == "simulator nodes" and r["quantity"] == "F_cr fold"]
-    order = np.polyfit(np.log([r["setting"] for r in fold_rows]),
-                       np.log([r["error"] for r in fold_rows]), 1)[0]
-    claims = [Claim("Box scheme second order in space (fold location)", "second order",
-                    f"observed order {-order:.2f}", f"reference N=64: {ref:.6f} N/m",
-                    "confirmed" if abs(-order - 2) < 0.3 else "partly").as_dict()]
+    png = plot_work_precision(r["rows"], out / "work_precision.png")
     cal, cal_outputs = calibration(quick, out)
-    claims.append(cal)
-    return {"name": NAME, "claims": claims, "numbers": {"rows": rows, "spectral_ref": ref},
-            "outputs": [str(out / "work_precision.csv"), str(png)] + cal_outputs,
+    return {"name": NAME, "claims": claims(r) + [cal],
+            "numbers": {"rows": r["rows"], "spectral_ref": r["spectral_ref"]},
+            "outputs": [str(csv_path), str(png)] + cal_outputs,
             "runtime_s": time.perf_counter() - t_all}
 
 
