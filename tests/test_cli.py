@@ -60,3 +60,24 @@ def test_a_local_file_wins_over_a_shipped_name(tmp_path, monkeypatch):
 def test_version_is_the_installed_package_version():
     code, out, _ = run(["--version"])
     assert code == 0 and out.strip() == f"rodstab {version('rodstab')}"
+
+
+def test_paths_reports_brackets_that_hold_the_located_points():
+    # `paths` samples the load: its first unstable load and its folds carry the sampling error,
+    # and the exact points lie inside: Beck's flutter (mpmath) and the paper's rod's fold
+    # (located on its defining system by `critical_load`)
+    from rodstab import reference
+    from rodstab.model import load_scale
+    from rodstab.stability import critical_load
+    beck = load_scene(SCENES_DIR / "beck.toml")
+    exact = float(reference.beck_critical_load()[0]) * load_scale(beck, "tip_follower")
+    code, out, _ = run(["paths", "beck", "--to", "12", "--json"])
+    d = json.loads(out)
+    lo, hi = d["first_unstable_bracket"]
+    assert code == 0 and lo <= exact <= hi
+    assert d["errors"]["first_unstable_load"] >= abs(d["first_unstable_load"] - exact)
+    fold = critical_load(load_scene(SCENES_DIR / "prestressed_stokes.toml")).value
+    code, out, _ = run(["paths", "prestressed_stokes", "--to", "12", "--json"])
+    d = json.loads(out)
+    lo, hi = d["first_unstable_bracket"]
+    assert lo <= fold <= hi and d["errors"]["folds"][0] >= abs(d["folds"][0] - fold)

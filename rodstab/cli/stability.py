@@ -145,13 +145,40 @@ def cmd_paths(args) -> dict:
                                  for L, b, g, lam in zip(ep.load, ep.branch, ep.max_growth,
                                                          ep.eigenvalues)))
         outputs += [str(path), str(plot_paths(ep, out / "paths.png", title=Path(args.scene).stem))]
-    unstable = ep.load[ep.max_growth > 1e-9]
     lower = ep.branch == 0
+    first, bracket = _first_unstable(ep)
     return {"param": ep.param, "units": ep.units, "points": int(ep.load.size), "N": ep.N,
             "folds": [float(f) for f in ep.folds],
             "max_growth_before_first_fold": float(np.nanmax(ep.max_growth[lower])),
-            "first_unstable_load": float(unstable[0]) if unstable.size else None,
+            "first_unstable_load": first, "first_unstable_bracket": bracket,
+            # the path samples the load: a crossing or a fold is known to the sampling step
+            # (`rodstab critical` locates it on its defining system)
+            "errors": {"first_unstable_load": None if bracket is None
+                       else float(bracket[1] - bracket[0]),
+                       "folds": [float(w) for w in _fold_steps(ep)]},
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def _first_unstable(ep) -> tuple[float | None, list[float] | None]:
+    """The first sampled load with a growing trusted eigenvalue, and a bracket of loads that
+    holds the crossing: the step from the last stable sample, widened by the fold's own step
+    where the branch turns there (the load at a fold exceeds both samples around it)."""
+    growing = np.flatnonzero(ep.max_growth > 1e-9)
+    if growing.size == 0:
+        return None, None
+    i = int(growing[0])
+    lo, hi = sorted((float(ep.load[max(i - 1, 0)]), float(ep.load[i])))
+    turns = [int(j) for j in np.flatnonzero(np.diff(ep.branch) != 0) if i - 2 <= j <= i - 1]
+    if turns:
+        j = turns[0]
+        hi += abs(float(ep.load[j + 1] - ep.load[j]))
+    return float(ep.load[i]), [lo, hi]
+
+
+def _fold_steps(ep) -> list[float]:
+    """The sampling step at each fold: the load interval in which the branch turned."""
+    turns = np.flatnonzero(np.diff(ep.branch) != 0)
+    return [abs(float(ep.load[j + 1] - ep.load[j])) for j in turns]
 
 
 def _values(text: str) -> np.ndarray:
