@@ -80,13 +80,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
 
 
 def plain_json(value: Any) -> Any:
-    """``default=`` for `json.dumps`: numpy arrays and scalars as lists and numbers, the rest as
-    text."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)
+    """``default=`` for `json.dumps`: what `plain` converts (arrays, numpy scalars, complex
+    numbers, dataclasses), the rest as text."""
+    out = plain(value)
+    return str(value) if out is value else out
 
 
 def write_json(path: str | Path, value: Any, indent: int | None = 2) -> Path:
@@ -132,6 +129,21 @@ def plain(value: Any) -> Any:
     if isinstance(value, Path):
         return str(value)
     return value
+
+
+def finite_plain(value: Any) -> Any:
+    """`plain`, with NaN and infinities as None and anything else unknown as its repr: data
+    that strict JSON (``allow_nan=False``) accepts."""
+    value = plain(value)
+    if isinstance(value, dict):
+        return {k: finite_plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [finite_plain(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return repr(value)
 
 
 class PlainData:

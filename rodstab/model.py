@@ -113,16 +113,6 @@ def out_of_plane_ends(scene) -> tuple[EndCondition, EndCondition]:
     return tuple(e.out_of_plane_end for e in ends_of(scene))
 
 
-def in_plane_kinds(scene) -> tuple[str, str]:
-    """(left, right) end kinds as motion in the plane of the rod sees them."""
-    return end(scene.ends.left).in_plane, end(scene.ends.right).in_plane
-
-
-def out_of_plane_kinds(scene) -> tuple[str, str]:
-    """(left, right) end kinds as motion out of the plane of the rod sees them."""
-    return end(scene.ends.left).out_of_plane, end(scene.ends.right).out_of_plane
-
-
 @dataclass(frozen=True)
 class Load:
     """A follower load a scene can carry.

@@ -12,15 +12,13 @@ added by `register_quantity`, or named in a spec as ``"package.module:function"`
 """
 from __future__ import annotations
 
-import dataclasses
 import importlib
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
-import numpy as np
-
 from ..errors import ConvergenceError, SceneError
+from ..files import finite_plain
 from ..model import LOADS
 from ..scene import Scene
 
@@ -84,25 +82,8 @@ def _check_options(name: str, options: Mapping, allowed: Mapping[str, Any]) -> d
     return dict(options)
 
 
-def jsonable(value: Any) -> Any:
-    """A result made JSON-ready: numpy scalars to Python, arrays to lists, NaN/inf to None."""
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, complex):
-        return {"re": jsonable(value.real), "im": jsonable(value.imag)}
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return jsonable(dataclasses.asdict(value))
-    return repr(value)
+#: a result made JSON-ready for the store: numpy values plain, NaN and infinities as None
+jsonable = finite_plain
 
 
 # -- summary: a time run ------------------------------------------------------------------------
