@@ -83,10 +83,10 @@ def compute(quick: bool, workers: int = 2) -> BoundaryResult:
     curve_x = np.array([0.98, 0.9, 0.7, 0.5]) if quick else \
         np.array([0.98, 0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5])
     curves, spec_time = _spectral_curves(curve_x, ("stokes",) if quick else ("stokes", "morrison"))
-    # time-domain onset at every slack of the curve (Stokes; the quick run at both ends of
-    # its range alone); Morrison at fewer slacks, since the fold is drag-independent and the
-    # Morrison points only confirm that
-    stokes_x = (0.9, 0.5) if quick else tuple(float(e) for e in curve_x)
+    # time-domain onset at every slack of the curve (Stokes; the quick run at the paper's 0.9
+    # alone); Morrison at fewer slacks, since the fold is drag-independent and the Morrison
+    # points only confirm that
+    stokes_x = (0.9,) if quick else tuple(float(e) for e in curve_x)
     morrison_x = (0.9,) if quick else (0.98, 0.9, 0.8, 0.7, 0.6, 0.5)
     td = [(e, "stokes") for e in stokes_x] + [(e, "morrison") for e in morrison_x]
     grids = (32, 64) if quick else (64, 128)

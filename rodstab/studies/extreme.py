@@ -100,7 +100,8 @@ def cases(quick: bool):
                   {"rod.diameter": d, "rod.I1": 4.24e-10 * scale, "rod.I3": 8.48e-10 * scale,
                    "rod.mass_per_length": 0.2019 * (d / 0.0096) ** 2,
                    "loads.follower_density": 15.0 * scale}, {"nodes": 32}, T, False))
-    for e in (0.5, 0.4, 0.3):
+    # the quick run keeps the two slacks at which the rod reaches itself (a limit it reports)
+    for e in ((0.4, 0.3) if quick else (0.5, 0.4, 0.3)):
         c.append((f"L_ee/L = {e}", {"prestress.end_to_end": e, "loads.follower_density": 18.0},
                   {"nodes": 32}, T, False))
     c.append(("F = 10 F_cr (112 N/m)", {"loads.follower_density": 111.8}, {"nodes": 32},

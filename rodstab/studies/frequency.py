@@ -185,7 +185,7 @@ def _grids(quick: bool) -> dict:
     """The study's three sets of beating runs and their numerics: the shared load grid (both
     drags), the dedicated scan across the Stokes jump, the dense Morrison grid."""
     slacks = (0.9, 0.7) if quick else (0.95, 0.9, 0.8, 0.7)
-    loads = (13.0, 15.0, 18.0, 25.0) if quick else \
+    loads = (13.0, 15.0, 25.0) if quick else \
         (12.0, 13.0, 14.0, 15.0, 16.0, 18.0, 20.0, 22.0, 25.0, 28.0, 32.0, 36.0, 40.0, 50.0)
     num, jn, mn = numerics(quick), jump_numerics(quick), morrison_numerics(quick)
     # quick: Morrison on the shared grid only at the shapes' 15 N/m (its exponent comes from
