@@ -41,3 +41,15 @@ def test_run_stops_at_self_contact_and_keeps_what_it_computed():
     through = simulate(scene, nodes=65, dt=0.005, t_end=exc.time + 0.05, contact="ignore",
                        record=RecordSpec(every=10))
     assert through.t[-1] > exc.time
+
+
+def test_pruned_search_finds_the_pairs_the_full_one_does():
+    # a helix of 3 turns: asked only for pairs closer than r, the k-d tree search returns the
+    # full search's answer when some pair is that close, and a distance >= r when none is
+    s = np.linspace(0.0, 1.0, 301)
+    pos = np.stack([0.1 * np.cos(6 * np.pi * s), 0.1 * np.sin(6 * np.pi * s), 0.15 * s], axis=1)
+    h = float(np.linalg.norm(pos[1] - pos[0]))
+    for d in (1e-3, 2e-2):
+        full = closest_approach(pos, d, h)
+        assert closest_approach(pos, d, h, within=1.01 * full[0]) == full
+        assert closest_approach(pos, d, h, within=0.99 * full[0])[0] >= 0.99 * full[0]

@@ -71,6 +71,11 @@ class Checkpoint:
         How the run was started (``Trajectory.settings["initial_state"]``).
     fingerprint : str
         Content hash of the inputs that change the trajectory (see `run_fingerprint`).
+    control : dict or None
+        The step size controller's state (its proposed step, the current sub-step, the last
+        accepted step and its counts) when the run controls its time step.
+    control_rates : ndarray or None
+        The rates at the start of the last accepted sub-step (the controller's history).
     """
 
     step: int
@@ -87,11 +92,13 @@ class Checkpoint:
     records: dict
     initial_state: str
     fingerprint: str
+    control: dict | None = None
+    control_rates: np.ndarray | None = None
 
 
 def run_fingerprint(scene, *, nodes: int, dt: float, rho_inf: float, planar: bool,
                     space_weight: float, record, initial: np.ndarray | None,
-                    callables: Mapping[str, Any]) -> str:
+                    callables: Mapping[str, Any], time_rtol: float | None = None) -> str:
     """Content hash of what makes a trajectory (all but ``t_end``, so that a run can be extended).
 
     Parameters
@@ -110,6 +117,7 @@ def run_fingerprint(scene, *, nodes: int, dt: float, rho_inf: float, planar: boo
     return content_hash({
         "version": CHECKPOINT_VERSION, "scene": data, "nodes": nodes, "dt": dt,
         "rho_inf": rho_inf, "planar": bool(planar), "space_weight": space_weight,
+        "time_rtol": time_rtol,
         "record": dataclasses.asdict(record),
         "initial": None if initial is None else np.asarray(initial, float),
         "callables": {k: (None if f is None else getattr(f, "__qualname__", type(f).__name__))
@@ -131,11 +139,13 @@ def save_checkpoint(path: str | Path, ck: Checkpoint) -> Path:
     import io
     meta = {"version": CHECKPOINT_VERSION, "step": ck.step, "t": ck.t, "theta0": ck.theta0,
             "travel": ck.travel, "stats": ck.stats, "initial_state": ck.initial_state,
-            "fingerprint": ck.fingerprint, "records": sorted(ck.records)}
+            "fingerprint": ck.fingerprint, "records": sorted(ck.records), "control": ck.control}
     arrays = {"y": ck.y, "ydot": ck.ydot, "frame0": ck.frame0, "r0": ck.r0,
               "left_rate": ck.left_rate,
               "recorded_t": ck.recorded_t, "meta": np.array(json.dumps(meta))}
     arrays.update({f"rec_{k}": v for k, v in ck.records.items()})
+    if ck.control_rates is not None:
+        arrays["control_rates"] = ck.control_rates
     buf = io.BytesIO()
     np.savez(buf, **arrays)
     return atomic_write_bytes(path, buf.getvalue())
@@ -168,7 +178,8 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
                       travel=float(meta["travel"]), stats=dict(meta["stats"]),
                       recorded_t=data["recorded_t"],
                       records={k: data[f"rec_{k}"] for k in meta["records"]},
-                      initial_state=str(meta["initial_state"]), fingerprint=meta["fingerprint"])
+                      initial_state=str(meta["initial_state"]), fingerprint=meta["fingerprint"],
+                      control=meta.get("control"), control_rates=data.get("control_rates"))
 
 
 # -- glue used by the time loop --------------------------------------------------------------------
@@ -176,12 +187,19 @@ def capture(stepper, recorder, step: int, t: float, y, yd, initial_state: str,
             fingerprint: str) -> Checkpoint:
     """A checkpoint of a running `Stepper` / `_Recorder` pair after ``step`` steps."""
     records = {k: np.asarray(v) for k, v in recorder.data.items()}
+    control, rates = None, None
+    ctl = stepper.control
+    if ctl is not None:
+        control = dict(step=ctl.step, substep=stepper.dt, stats=dict(ctl.stats),
+                       last_step=None if ctl.history is None else ctl.history[1])
+        rates = None if ctl.history is None else np.array(ctl.history[0])
     return Checkpoint(step=step, t=t, y=np.array(y), ydot=np.array(yd),
                       theta0=float(stepper.theta0), frame0=np.array(stepper.frame0),
                       left_rate=np.array(stepper.left_rate),
                       r0=np.array(stepper.r0), travel=float(stepper.travel),
                       stats=dict(stepper.stats), recorded_t=np.asarray(recorder.t, float),
-                      records=records, initial_state=initial_state, fingerprint=fingerprint)
+                      records=records, initial_state=initial_state, fingerprint=fingerprint,
+                      control=control, control_rates=rates)
 
 
 def restore(ck: Checkpoint, stepper, recorder, fingerprint: str, path) -> None:
@@ -197,6 +215,12 @@ def restore(ck: Checkpoint, stepper, recorder, fingerprint: str, path) -> None:
     stepper.travel = ck.travel
     stepper.stats = {k: (float(v) if k == "max_residual" else int(v)) for k, v in ck.stats.items()}
     stepper.factors = None
+    if stepper.control is not None and ck.control is not None:
+        ctl, saved = stepper.control, ck.control
+        ctl.step, stepper.dt = saved["step"], saved["substep"]
+        ctl.stats = dict(saved["stats"])
+        ctl.history = None if saved["last_step"] is None else (np.array(ck.control_rates),
+                                                               saved["last_step"])
     recorder.t = [float(t) for t in ck.recorded_t]
     # rows of the saved arrays: np.asarray of these lists rebuilds the very same arrays
     recorder.data = {k: list(v) for k, v in ck.records.items()}

@@ -2,12 +2,16 @@
 
 The centreline is a polyline of N segments; two segments that are not neighbours along the rod
 (separated by more than two diameters of arc length) come into contact when their distance
-falls below the diameter.  All segment pairs are tested at once (O(N^2) work, vectorised), by the
-closest points of two segments (clamped parameters on both).
+falls below the diameter.  The pairs are tested at once (vectorised), by the closest points of two
+segments (clamped parameters on both).  A check that only needs to know whether some pair is
+closer than a distance r first keeps the pairs whose midpoints are within r + h of each other (a
+k-d tree, O(N log N)): two segments of length h whose midpoints are farther apart cannot come
+closer than r.
 """
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 def segment_distances(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -29,7 +33,8 @@ def segment_distances(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray
     return np.sqrt(np.einsum("...i,...i", diff, diff))
 
 
-def closest_approach(positions: np.ndarray, diameter: float, h: float):
+def closest_approach(positions: np.ndarray, diameter: float, h: float,
+                     within: float | None = None):
     """Smallest distance between non-neighbouring segments and where it occurs.
 
     Parameters
@@ -39,6 +44,10 @@ def closest_approach(positions: np.ndarray, diameter: float, h: float):
     diameter, h : float
         Rod diameter and segment length; segments closer than 2 d + h along the rod are
         neighbours and are not compared.
+    within : float, optional
+        Only distances below this one are wanted: pairs that cannot be closer are skipped.  The
+        answer is exact when it is below ``within``; otherwise it is some distance >= ``within``
+        (inf when no pair is left).  Default: all pairs.
 
     Returns
     -------
@@ -49,7 +58,13 @@ def closest_approach(positions: np.ndarray, diameter: float, h: float):
     """
     n = positions.shape[0] - 1
     gap = int(np.ceil(2 * diameter / h)) + 1
-    i, j = np.triu_indices(n, k=gap + 1)
+    if within is None:
+        i, j = np.triu_indices(n, k=gap + 1)
+    else:
+        mid = 0.5 * (positions[1:] + positions[:-1])
+        pairs = cKDTree(mid).query_pairs(within + h, output_type="ndarray")
+        pairs = pairs[np.abs(pairs[:, 1] - pairs[:, 0]) > gap]
+        i, j = pairs.min(axis=1), pairs.max(axis=1)
     if i.size == 0:
         return np.inf, -1, -1
     d = segment_distances(positions[i], positions[i + 1], positions[j], positions[j + 1])

@@ -27,15 +27,17 @@ from ..galpha import GeneralizedAlpha
 from ..model import end, out_of_plane_ends, time_scale
 from ..scene import Scene, require_untwisted
 from .banded import BandedSystem, SingularJacobian
-from .discrete import (F1, FF, FULL, K, K2, PLANAR, V, V1, V2, W, W1, W2, RodOperator,
-                       boundary_components)
+from .discrete import (F1, FF, FULL, K, K1, K2, K3, PLANAR, V, V1, V2, V3, W, W1, W2,
+                       RodOperator, boundary_components)
 from .closure import PlanarClamp, SpatialClamp
 from .contact import closest_approach
 from .kinematics import reconstruct, reconstruct_planar, rotation_exp
 from .static import StaticState, check_determinate_rest, static_state
+from .timecontrol import StepController
 
 CONTACT_EVERY = 5          # steps between self-contact checks
 REFACTOR_RATE = 0.25
+MIN_STEP_FRACTION = 1e-6   # smallest sub-step the step size control may take, in units of dt
 ROUNDOFF_FLOOR = 100.0
 
 DIFFERENTIAL = np.array([0, 1, 2, 3, 4, 5, 9, 10, 11])  # v, w, k carry a time derivative
@@ -195,6 +197,7 @@ class Stepper:
         self.follower_load = follower_load or (lambda t: scene.loads.follower_density)
         self.end_speed = end_speed
         self.factors = None
+        self.control = None      # a StepController when the time step is controlled
         self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0,
                       "halvings": 0}
         # left-end frame and position, carried in time when the left end is not clamped
@@ -422,6 +425,38 @@ class Stepper:
         self.accept(y0, y1, dt, t0 + dt)
         return y1, yd1
 
+    def advance_controlled(self, y0, yd0, t0, interval, tol, max_iter):
+        """Advance by ``interval`` in sub-steps that ``self.control`` (a `StepController`) keeps
+        within its local error tolerance; accepts each sub-step as it goes.  The rates are
+        shifted to each new sub-step length (see `rodstab.sim.timecontrol`)."""
+        control, t, t1 = self.control, t0, t0 + interval
+        y, yd_ref, h_ref, left_ref = y0, yd0, self.dt, self.left_rate
+        while t1 - t > 1e-9 * interval:
+            h = (t1 - t) / control.substeps(t1 - t)
+            if h < MIN_STEP_FRACTION * interval:
+                raise ConvergenceError(f"step size control: the step fell below "
+                                       f"{MIN_STEP_FRACTION:g} of dt", time=t)
+            self.dt = h                  # sub-steps of one length share the factorisation
+            yd = control.shifted_rates(yd_ref, h_ref, h)
+            # the left frame's rate (w at s = 0, whose derivative is the rate of w there)
+            self.left_rate = left_ref + control.shift * (h - h_ref) * yd_ref[0, W]
+            try:
+                y1, yd1 = self.step(y, yd, t, tol, max_iter, dt=h)
+            except ConvergenceError:
+                self.factors = None
+                control.reject(h, None)
+                continue
+            err = control.error(y1, yd, yd1, h)
+            if err is not None and err > 1.0:
+                control.reject(h, err)
+                self.stats["steps"] -= 1
+                continue
+            control.accept(yd, h, err)
+            self.accept(y, y1, h, t + h)
+            y, yd_ref, h_ref, left_ref, t = y1, yd1, h, self.left_rate, t + h
+        self.left_rate = left_ref
+        return y, yd_ref
+
     def _refactor_or_fail(self, yb, y1, y0, ga, dt, t0, it, norm):
         try:
             self.refactor(yb, y1, y0, ga, dt)
@@ -520,7 +555,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
              end_speed: Callable[[float], float] | None = None,
              space_weight: float = 0.5, progress: bool | Callable[[float], None] = False,
              checkpoint_every: float | None = None, checkpoint_path=None,
-             resume_from=None, contact: str = "stop", max_halvings: int = 4) -> Trajectory:
+             resume_from=None, contact: str = "stop", max_halvings: int = 4,
+             time_rtol: float | None = None) -> Trajectory:
     """Integrate a scene in time.
 
     Parameters
@@ -566,6 +602,11 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         Resume from this checkpoint instead of starting at t = 0.  The inputs must be those of
         the run that wrote it (checked by fingerprint; ``t_end`` may grow); the result is then
         bit for bit that of the uninterrupted run with the same ``checkpoint_every``.
+    time_rtol : float, optional
+        Control the local error in time to this relative tolerance
+        (`rodstab.sim.timecontrol`): dt is then the output step and the largest step, and each
+        output interval is cut into as many equal sub-steps as the error estimate asks for.
+        The controller's counts are in ``stats["time_control"]``.  Default: fixed steps of dt.
 
     Returns
     -------
@@ -589,10 +630,12 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     loads = dict(tip_load=tip_load, follower_load=follower_load, end_speed=end_speed)
     stepper = Stepper(scene, nodes, dt, rho_inf=rho_inf, planar=planar, space_weight=space_weight,
                       **loads)
+    if time_rtol is not None:
+        stepper.control = step_controller(scene, stepper, time_rtol)
     ck = _Checkpointing.of(scene, dt, checkpoint_every, checkpoint_path, resume_from,
                            dict(nodes=nodes, dt=dt, rho_inf=rho_inf, planar=planar,
                                 space_weight=space_weight, record=record, initial=initial,
-                                callables=loads))
+                                callables=loads, time_rtol=time_rtol))
     if ck.resumed is not None:
         start = ck.resumed.initial_state
     else:
@@ -605,7 +648,7 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         # the same keys whether the run finished or stopped early
         out = dict(nodes=nodes, dt=dt, rho_inf=rho_inf, t_end=t_reached,
                    space_weight=space_weight, planar=bool(planar),
-                   newton_tol=num.newton_tol, initial_state=start)
+                   newton_tol=num.newton_tol, initial_state=start, time_rtol=time_rtol)
         if ck.steps:
             out["checkpoint_every_steps"] = ck.steps
         if ck.resumed is not None:
@@ -627,7 +670,10 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
     for n in range(first, n_steps):
         t0, t1 = n * dt, (n + 1) * dt
         try:
-            y, yd = stepper.advance(y, yd, t0, dt, tol, max_iter, max_halvings)
+            if stepper.control is None:
+                y, yd = stepper.advance(y, yd, t0, dt, tol, max_iter, max_halvings)
+            else:
+                y, yd = stepper.advance_controlled(y, yd, t0, dt, tol, max_iter)
         except ConvergenceError as exc:
             exc.partial = partial(t0, failure=str(exc))
             raise
@@ -643,6 +689,22 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         if report and (n + 1) % max(1, n_steps // 20) == 0:
             report((n + 1) / n_steps)
     return recorder.result(y, stepper, time.perf_counter() - t_wall, settings(n_steps * dt))
+
+
+def step_controller(scene: Scene, stepper: Stepper, rtol: float) -> StepController:
+    """The controller of the local error in time for a stepper (see `rodstab.sim.timecontrol`).
+
+    Its norm holds the curvatures, and the velocities when the rod has mass.  The angular
+    velocities are left out: their own inertia (rho I, with I ~ d^2 A / 16) is negligible, so
+    w is set by the compatibility k_t = w_s + k x w almost algebraically, its error follows the
+    curvature's, and its rate carries the scheme's parasitic root (on the paper's rod it made the
+    estimate 10x larger than the curvature's)."""
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0.0 < rtol < 1.0:
+        raise SceneError("time_rtol", f"must be a number in (0, 1), got {rtol!r}")
+    dynamic = [K1, K2, K3] + ([V1, V2, V3] if scene.rod.mass_per_length > 0 else [])
+    columns = np.array([c for c in stepper.comps if c in dynamic])
+    scale = _scales(scene, stepper.op)[0][columns]
+    return StepController(float(rtol), stepper.ga, columns, scale)
 
 
 def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, planar: bool,
@@ -676,7 +738,7 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
 def _self_contact(scene: Scene, stepper: Stepper, recorder, y, t: float):
     """A `SelfContactError` when two non-neighbouring segments are closer than the diameter."""
     d = scene.rod.diameter
-    dist, i, j = closest_approach(recorder._positions(y), d, stepper.op.h)
+    dist, i, j = closest_approach(recorder._positions(y), d, stepper.op.h, within=d)
     if dist >= d:
         return None
     h = stepper.op.h
@@ -807,6 +869,8 @@ class _Recorder:
 
     def result(self, y, stepper, runtime, settings, failure=None):
         records = {k: np.asarray(v) for k, v in self.data.items()}
-        return Trajectory(t=np.asarray(self.t), records=records, state=y.copy(),
-                          stats=dict(stepper.stats), runtime_s=runtime, settings=settings,
-                          s=self.s.copy(), failure=failure)
+        stats = dict(stepper.stats)
+        if stepper.control is not None:
+            stats["time_control"] = dict(stepper.control.stats)
+        return Trajectory(t=np.asarray(self.t), records=records, state=y.copy(), stats=stats,
+                          runtime_s=runtime, settings=settings, s=self.s.copy(), failure=failure)
