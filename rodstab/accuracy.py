@@ -372,7 +372,9 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         step more than a multiple of ``numerics.t_end`` when this is not 0).
     **options
         Passed to `rodstab.sim.simulate` (``progress``, ``contact``, checkpoints; checkpoints
-        cannot be combined with ``until_steady``).
+        cannot be combined with ``until_steady``).  With ``time_rtol`` both runs control their
+        local error in time, the coarse one at ``REFINE**3`` times the tolerance: its steps are
+        then `REFINE` times longer, and the pair's difference still estimates both errors.
     """
     from .analysis import summary as summarise
     from .errors import SceneError
@@ -399,7 +401,10 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         return simulate(scene, record=record, nodes=n, dt=step, t_end=length + extra,
                         **{**opts, **workdir.options(n, length)})
 
+    time_rtol = options.get("time_rtol")
     quiet = {k: v for k, v in options.items() if k in ("contact",)}
+    if time_rtol is not None:
+        quiet["time_rtol"] = min(0.5, time_rtol * REFINE ** 3)
     L = scene.rod.length
     fine = run(nodes, dt, options)
     coarse_nodes = max(8, int(round(nodes / REFINE)))
@@ -436,7 +441,8 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
               converged=bool(converged), rtol=rtol,
               numerics={"nodes": nodes, "dt": dt, "coarse_nodes": coarse_nodes,
                         "coarse_dt": float(coarse.settings["dt"]), "chosen_by": "rodstab"
-                        if auto else "scene"},
+                        if auto else "scene", "time_rtol": fine.settings.get("time_rtol"),
+                        "coarse_time_rtol": coarse.settings.get("time_rtol")},
               runtime_s=float(runtime))
     return CheckedRun(trajectory=fine, summary=sf, coarse=coarse)
 

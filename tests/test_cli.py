@@ -81,3 +81,29 @@ def test_paths_reports_brackets_that_hold_the_located_points():
     d = json.loads(out)
     lo, hi = d["first_unstable_bracket"]
     assert lo <= fold <= hi and d["errors"]["folds"][0] >= abs(d["folds"][0] - fold)
+
+
+def _rod_file(tmp_path, end_to_end, load):
+    path = tmp_path / f"rod_{end_to_end}_{load}.toml"
+    path.write_text(f'[prestress]\nend_to_end = {end_to_end}\n[loads]\nfollower_density = {load}\n'
+                    f'[drag]\nlaw = "stokes"\n')
+    return str(path)
+
+
+@pytest.mark.parametrize("end_to_end, load, stable", [
+    (0.38, 0.0, False), (0.44, 0.0, True),     # either side of the load-free limit 0.4104
+    (0.5, 7.0, True), (0.5, 7.4, False),       # either side of the drift at 7.1991355 N/m
+])
+def test_spectrum_judges_both_families(tmp_path, end_to_end, load, stable):
+    # the planar state's stability in 3D: the out-of-plane family decides on either side of the
+    # load-free limit (GJ/EI = 0.8: L_ee/L = 0.4104, the 3D statics and shooting,
+    # tests/test_static3d.py) and of the out-of-plane drift at L_ee/L = 0.5
+    # (critical_load_out_of_plane, regression_values.DRIFT_AT_HALF); the in-plane family is
+    # stable at all four points (its fold at 0.5 lies at 12.94 N/m)
+    code, out, _ = run(["spectrum", _rod_file(tmp_path, end_to_end, load), "--json"])
+    d = json.loads(out)
+    assert code == 0 and d["in_plane_stable"] and d["out_of_plane"]["stable"] is stable
+    assert d["stable"] is stable
+    assert d["unstable_families"] == ([] if stable else ["out-of-plane"])
+    if not stable:   # a real eigenvalue: the rod leaves its plane without oscillating
+        assert d["out_of_plane"]["least_stable"][1] == 0.0

@@ -92,7 +92,8 @@ def test_keys_are_canonical():
         return prepare(spec_from_dict({"quantity": "critical", **data}, **kw))[1][0]
     base = key({"base": {"rod": {"length": 8}}})
     assert key({"base": {"rod": {"length": 8.0}}}) == base
-    assert key({"options": {"param": "follower_density", "N": 32}}) == base
+    assert key({"options": {"param": "follower_density", "family": "both"}}) == base
+    assert key({"options": {"N": 32}}) != base           # a fixed degree is another computation
     assert key({"base": {"rod": {"length": 8.0 + 1e-12}}}) != base
     assert key({"base": {"numerics": {"chebyshev_points": 33}}}) != base
     assert key({"options": {"N_refine": 40}}) != base
@@ -233,3 +234,16 @@ def test_spec_file_and_cli(tmp_path):
     direct = summary_quantity(spec.expand()[1].scene, {})
     assert float(rows[1]["amplitude"]) == direct["amplitude"]
     assert (out / "s.png").exists() and len(list((out / "store").glob("points/*/*.json"))) == 2
+
+
+def test_critical_sweep_chooses_its_resolution_and_reports_the_first_family(tmp_path):
+    # the paper's rod at L_ee/L = 0.5 (Stokes) loses stability out of its plane first (a drift
+    # at 7.1991355 N/m, the out-of-plane module at N = 40 / 56; the calibration set meets it
+    # to 1e-13 at N = 96 / 112); with no N the sweep picks the resolution as `critical` does
+    from regression_values import DRIFT_AT_HALF
+    spec = {"quantity": "critical", "base": {"prestress": {"end_to_end": 0.5}},
+            "axes": {"drag.law": ["stokes"]}}
+    p = run_sweep(spec, tmp_path, workers=1).points[0].result
+    assert (p["family"], p["kind"]) == ("out-of-plane", "drift")
+    assert p["value"] == pytest.approx(DRIFT_AT_HALF, abs=1e-6)
+    assert 0 < p["error_estimate"] < 1e-6

@@ -48,7 +48,7 @@ def cmd_simulate(args) -> dict:
         checkpoint = Path(args.out or ".") / f"{name}.checkpoint.npz"
     options = dict(progress=not args.json and sys.stderr.isatty(), contact=args.contact,
                    checkpoint_every=args.checkpoint_every, checkpoint_path=checkpoint,
-                   resume_from=args.resume)
+                   resume_from=args.resume, time_rtol=args.time_rtol)
     try:
         run = checked_simulate(scene, spec, until_steady=args.until_steady, **options)
     except ConvergenceError as exc:
@@ -124,6 +124,9 @@ def register(sub, common) -> None:
     s.add_argument("--nodes", type=int)
     s.add_argument("--rtol", type=float, help="relative tolerance of the summary numbers "
                                               "(default 1e-2)")
+    s.add_argument("--time-rtol", type=float, dest="time_rtol",
+                   help="control the local error of each time step to this relative tolerance; "
+                        "dt is then the output step and the largest step (default: fixed steps)")
     s.add_argument("--until-steady", type=int, default=0, dest="until_steady", metavar="K",
                    help="while the motion is not steady, double the run's length, at most K "
                         "times (default 0)")

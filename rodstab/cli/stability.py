@@ -81,12 +81,16 @@ def _errors(sp, which) -> list[float]:
 def cmd_spectrum(args) -> dict:
     t0 = time.perf_counter()
     scene = _scene(args)
-    _, sp = _resolved_spectrum(scene, args.chebyshev_points)
+    base, sp = _resolved_spectrum(scene, args.chebyshev_points)
     if not sp.trusted.any():
         raise UnresolvedSpectrum(f"no eigenvalue agrees between N = {sp.N} and {sp.N2}, the "
                                  f"finest resolutions tried", N=sp.N, partial=sp)
     lam = sp.trusted_eigenvalues
     least, _ = sp.least_stable()
+    off, off_spectrum = _out_of_plane_family(scene, base, args.chebyshev_points)
+    in_plane_stable = bool(least.real <= 1e-7 * sp.rate)
+    unstable = [f for f, ok in (("in-plane", in_plane_stable),
+                                ("out-of-plane", off.get("stable", True))) if not ok]
     outputs = []
     out = _out(args)
     if out is not None:
@@ -94,15 +98,47 @@ def cmd_spectrum(args) -> dict:
         data = {"N": sp.N, "N2": sp.N2, "drift_tol": sp.drift_tol, "trust": sp.trust.to_dict(),
                 "rate": sp.rate,
                 "trusted": [_pair(z) for z in lam],
-                "drift": [float(d) for d in sp.drift[sp.trusted]]}
+                "drift": [float(d) for d in sp.drift[sp.trusted]], "out_of_plane": off}
         write_json(out / "spectrum.json", data, indent=1)
         outputs += [str(out / "spectrum.json"),
-                    str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem))]
-    return {"N": sp.N, "N2": sp.N2, "trust": sp.trust.to_dict(), "count": int(lam.size),
-            "trusted": [_pair(z) for z in lam],
+                    str(plot_spectrum(sp, out / "spectrum.png", title=Path(args.scene).stem,
+                                      other=off_spectrum))]
+    return {"family": "in-plane", "N": sp.N, "N2": sp.N2, "trust": sp.trust.to_dict(),
+            "count": int(lam.size), "trusted": [_pair(z) for z in lam],
             "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
-            "stable": bool(least.real <= 1e-7 * sp.rate),
+            "in_plane_stable": in_plane_stable, "out_of_plane": off,
+            "stable": not unstable, "unstable_families": unstable,
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def _out_of_plane_family(scene: Scene, base, N: int | None):
+    """(JSON block, OutOfPlaneSpectrum or None) of the out-of-plane perturbations of the planar
+    state: its trusted eigenvalues with their errors, the least stable one and whether it is
+    stable (the neutral symmetry modes left out); N raised as for the in-plane family while
+    nothing is trusted.  A failure is reported in the block, not raised."""
+    from ..stability import outofplane
+    try:
+        trust = outofplane.tracker_trust()
+        sp = outofplane.spectrum(scene, base, trust=trust)
+        n = base.N
+        while not sp.trusted.any() and N is None and [m for m in AUTO_N if m > n]:
+            n = [m for m in AUTO_N if m > n][0]
+            sp = outofplane.spectrum(scene, _base(scene, n), trust=trust)
+    except (ConvergenceError, SceneError) as exc:
+        return {"family": "out-of-plane", "failure": str(exc)}, None
+    if not sp.trusted.any():
+        return {"family": "out-of-plane", "N": sp.N, "N2": sp.N2,
+                "failure": f"no out-of-plane eigenvalue agrees between N = {sp.N} and "
+                           f"{sp.N2}"}, sp
+    lam = sp.trusted_eigenvalues
+    # the searches' verdict: real parts below the rounding guard are no growth
+    growth = sp.trust.growth(lam, lam, sp.rate)
+    least = lam[int(np.argmax(growth))]
+    return {"family": "out-of-plane", "N": sp.N, "N2": sp.N2, "trust": sp.trust.to_dict(),
+            "count": int(lam.size), "trusted": [_pair(z) for z in lam],
+            "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
+            "neutral": int(sp.neutral_eigenvalues.size),
+            "stable": bool(growth.max() <= 1e-7)}, sp
 
 
 def cmd_modes(args) -> dict:

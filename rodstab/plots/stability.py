@@ -13,7 +13,8 @@ from .style import save, style as _plt
 KIND_MARKERS = {"fold": "o", "hopf": "s", "flutter": "^", "divergence": "v", "drift": "D"}
 
 
-def plot_spectrum(sp, path: str | Path, title: str = "", zoom: float | None = None) -> Path:
+def plot_spectrum(sp, path: str | Path, title: str = "", zoom: float | None = None,
+                  other=None) -> Path:
     """Eigenvalues in the complex plane: trusted (filled) and untrusted (grey crosses).
 
     Parameters
@@ -22,13 +23,19 @@ def plot_spectrum(sp, path: str | Path, title: str = "", zoom: float | None = No
     zoom : float, optional
         Half-width of a second panel around the origin (1/s); default 4 |lambda| of the
         least-stable trusted eigenvalue.
+    other : rodstab.stability.Spectrum, optional
+        The out-of-plane family's spectrum, drawn beside (its trusted eigenvalues, squares).
     """
     plt = _plt()
     lam, ok = sp.eigenvalues, sp.trusted
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax in axes:
         ax.plot(lam[~ok].real, lam[~ok].imag, "x", color="0.6", ms=4, label="untrusted")
-        ax.plot(lam[ok].real, lam[ok].imag, "o", ms=4, label="trusted")
+        ax.plot(lam[ok].real, lam[ok].imag, "o", ms=4,
+                label="trusted" if other is None else "trusted, in-plane")
+        if other is not None:
+            off = other.eigenvalues[other.trusted]
+            ax.plot(off.real, off.imag, "s", ms=4, mfc="none", label="trusted, out-of-plane")
         ax.axvline(0.0, color="k", lw=0.6)
         ax.set_xlabel(r"Re $\lambda$ (1/s)")
         ax.set_ylabel(r"Im $\lambda$ (rad/s)")

@@ -370,8 +370,17 @@ def _pencil(scene: Scene, base: BaseState, pivot: int | None = None):
     return dops, defl, ops, pivot
 
 
+def tracker_trust(drift_tol: float = 1e-6) -> TrustPolicy:
+    """The trust policy of the out-of-plane searches (`OutOfPlaneTracker`): slow modes trusted
+    to `SLOW_DRIFT_TOL`, real parts below `ROUNDING_GUARD` |lambda| taken as rounding, growth
+    confirmed at N2."""
+    return TrustPolicy(drift_tol=drift_tol, slow_drift_tol=SLOW_DRIFT_TOL,
+                       rounding_guard=ROUNDING_GUARD, confirm=True)
+
+
 def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = None,
-             N2: int | None = None, drift_tol: float = 1e-6) -> OutOfPlaneSpectrum:
+             N2: int | None = None, drift_tol: float = 1e-6,
+             trust: TrustPolicy | None = None) -> OutOfPlaneSpectrum:
     """Out-of-plane spectrum about ``base`` (default: the scene's planar equilibrium).
 
     Parameters
@@ -383,6 +392,9 @@ def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = Non
         Defaults ``scene.numerics.chebyshev_points`` (or base.N) and 1.5 N.
     drift_tol : float
         Largest relative drift of a trusted eigenvalue.
+    trust : TrustPolicy, optional
+        Default: the drift test alone, ``TrustPolicy(drift_tol)``; `tracker_trust` is the
+        policy of the critical-load searches.
 
     Returns
     -------
@@ -407,7 +419,7 @@ def spectrum(scene: Scene, base: BaseState | None = None, *, N: int | None = Non
         V = np.stack([defl.expand(V[:, j], safe[j]) for j in range(lam.size)], axis=1) \
             if lam.size else V
         V = V / np.linalg.norm(V, axis=0)
-    trust = TrustPolicy(drift_tol=drift_tol)
+    trust = TrustPolicy(drift_tol=drift_tol) if trust is None else trust
     return OutOfPlaneSpectrum(eigenvalues=lam, modes=V, N=base.N, N2=N2, drift=d,
                               trusted=trust.trusted(lam, lam2, rate), neutral_eigenvalues=zeros,
                               neutral_mode=x0, neutral_residual=res, drift_tol=drift_tol,
@@ -513,8 +525,7 @@ class OutOfPlaneTracker:
         self.hi = OutOfPlaneBranch(scene, param, N2, self.lo.state(next(iter(self.lo.cache))))
         self.rate = 1.0 / time_scale(scene)
         self.drift_tol = drift_tol
-        self.trust = TrustPolicy(drift_tol=drift_tol, slow_drift_tol=SLOW_DRIFT_TOL,
-                                 rounding_guard=ROUNDING_GUARD, confirm=True)
+        self.trust = tracker_trust(drift_tol)
         self.scene = scene
         # a second symmetry mode left after the deflation (the rigid out-of-plane turn about
         # a pin of a straight rod): exactly neutral at every load, no loss of stability; a

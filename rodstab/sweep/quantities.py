@@ -121,34 +121,51 @@ register_quantity("summary", summary_quantity, primary="frequency_hz",
 # -- critical: the spectral critical load -------------------------------------------------------
 def _resolve_critical(scene: Scene, options: dict) -> dict:
     from ..stability import default_param
-    opts = _check_options("critical", options, {"param": None, "N": None, "N_refine": None})
+    opts = _check_options("critical", options, {"param": None, "N": None, "N_refine": None,
+                                                "family": None})
     param = opts.get("param") or default_param(scene)
     if param not in LOADS:
         raise SceneError("spec.options.param", f"must be {' | '.join(LOADS)}, got {param!r}")
-    out = {"param": param, "N": opts.get("N", scene.numerics.chebyshev_degree)}
-    out["N_refine"] = opts.get("N_refine", out["N"] + 16)
+    family = opts.get("family", "both")
+    if family not in CRITICAL_FAMILIES:
+        raise SceneError("spec.options.family",
+                         f"must be {' | '.join(CRITICAL_FAMILIES)}, got {family!r}")
+    # no N: the resolution is chosen to meet the scene's rtol, as `rodstab critical` does
+    out = {"param": param, "family": family,
+           "N": opts.get("N", scene.numerics.chebyshev_points)}
+    out["N_refine"] = opts.get("N_refine", None if out["N"] is None else out["N"] + 16)
     for k in ("N", "N_refine"):
         v = out[k]
-        if isinstance(v, bool) or not isinstance(v, int) or not 8 <= v <= 4096:
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int)
+                              or not 8 <= v <= 4096):
             raise SceneError(f"spec.options.{k}", f"must be an integer in [8, 4096], got {v!r}")
     return out
 
 
+#: the ``family`` option of the critical quantity, as `rodstab critical --family`
+CRITICAL_FAMILIES = ("both", "in-plane")
+
+
 def critical_quantity(scene: Scene, options: dict) -> dict:
-    """`rodstab.stability.critical_load`: value, kind, frequency, error estimate, run time."""
+    """The first loss of stability (`rodstab.stability.critical_load`, or with ``family`` both
+    `rodstab.stability.outofplane.critical_load_3d`): value, kind, family, frequency, error
+    estimate, run time."""
     from ..stability import critical_load
+    from ..stability.outofplane import critical_load_3d
+    solve = critical_load_3d if options.get("family", "both") == "both" else critical_load
     try:
-        cp = critical_load(scene, options["param"], N=options["N"], N_refine=options["N_refine"])
+        cp = solve(scene, options["param"], N=options["N"], N_refine=options["N_refine"])
     except ConvergenceError as exc:
         return {"param": options["param"], "failure": str(exc)}
     keep = ("param", "value", "units", "kind", "frequency", "error_estimate", "runtime_s", "N",
-            "N_coarse", "value_coarse", "dimensionless", "family")
-    return {k: jsonable(getattr(cp, k)) for k in keep if hasattr(cp, k)}
+            "N_coarse", "value_coarse", "dimensionless", "family", "stable_at_zero")
+    data = {**cp.to_dict(), "family": getattr(cp, "family", "in-plane")}
+    return {k: jsonable(data[k]) for k in keep if k in data}
 
 
 register_quantity("critical", critical_quantity, resolve=_resolve_critical, primary="value",
-                  columns=("param", "value", "units", "kind", "frequency", "error_estimate",
-                           "runtime_s"))
+                  columns=("param", "value", "units", "kind", "family", "frequency",
+                           "error_estimate", "runtime_s"))
 
 
 # -- onset: time-domain onset, from rodstab.onset when that module exists ---------------------
