@@ -107,3 +107,31 @@ def test_spectrum_judges_both_families(tmp_path, end_to_end, load, stable):
     assert d["unstable_families"] == ([] if stable else ["out-of-plane"])
     if not stable:   # a real eigenvalue: the rod leaves its plane without oscillating
         assert d["out_of_plane"]["least_stable"][1] == 0.0
+
+
+def test_modes_give_the_out_of_plane_growth_of_the_simulators_pencil(tmp_path):
+    # at L_ee/L = 0.38, below the load-free limit, the planar state leaves its plane along a
+    # real out-of-plane mode: `modes` (Chebyshev) against the simulator's own discrete pencil
+    # (box scheme, O(h^2)) on 65 and 129 nodes, Richardson-extrapolated
+    from rodstab.sim import static_state
+    from rodstab.sim.static3d import out_of_plane_growth
+    path = _rod_file(tmp_path, 0.38, 0.0)
+    code, out, _ = run(["modes", path, "--json", "--count", "2"])
+    first, error = json.loads(out)["out_of_plane"]["eigenvalues"][0], \
+        json.loads(out)["out_of_plane"]["errors"][0]
+    scene = load_scene(path)
+    g = [out_of_plane_growth(scene, static_state(scene, n).state_vector())[0] for n in (65, 129)]
+    pencil = g[1] + (g[1] - g[0]) / 3
+    assert code == 0 and first[1] == 0.0 and first[0] > 0
+    assert first[0] == pytest.approx(pencil, rel=3e-5)     # measured: 5e-6 (1.5363094, 1.5363172)
+    assert error < 1e-6 * first[0]
+
+
+def test_paths_says_when_the_planar_state_is_unstable_out_of_its_plane(tmp_path):
+    # below the load-free limit (L_ee/L = 0.4104 for GJ/EI = 0.8) the in-plane paths are stable
+    # up to 10 N/m, yet the planar state is not where the rod rests: `paths` says so
+    code, out, _ = run(["paths", _rod_file(tmp_path, 0.38, 10.0), "--json", "--points", "12"])
+    d = json.loads(out)
+    assert code == 0 and d["first_unstable_load"] is None
+    assert d["first_unstable_family"] == "out-of-plane"
+    assert d["out_of_plane"]["value"] == 0.0 and d["out_of_plane"]["stable_at_zero"] is False

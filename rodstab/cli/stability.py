@@ -145,22 +145,38 @@ def cmd_modes(args) -> dict:
     t0 = time.perf_counter()
     scene = _scene(args)
     base, sp = _resolved_spectrum(scene, args.chebyshev_points)
-    idx = np.flatnonzero(sp.trusted)
-    # one member of each conjugate pair (Im >= 0); least stable first, and among equally stable
-    # ones (an undamped spectrum is all neutral) the lowest frequency first
-    lam_t = sp.eigenvalues[idx]
-    idx = idx[lam_t.imag >= -1e-12 * np.abs(lam_t)]
-    lam_t = sp.eigenvalues[idx]
-    idx = idx[np.lexsort((np.abs(lam_t.imag), -np.round(lam_t.real / sp.rate, 6)))][:args.count]
+    idx = _leading(sp, np.flatnonzero(sp.trusted), args.count)
     lam = sp.eigenvalues[idx]
+    off, off_sp = _out_of_plane_family(scene, base, args.chebyshev_points)
+    off_idx = np.zeros(0, int)
+    if off_sp is not None and "failure" not in off:
+        off_idx = _leading(off_sp, np.flatnonzero(off_sp.trusted), args.count)
+        off = {"family": "out-of-plane", "N": off_sp.N,
+               "eigenvalues": [_pair(z) for z in off_sp.eigenvalues[off_idx]],
+               "errors": _errors(off_sp, off_idx)}
     outputs = []
     out = _out(args)
     if out is not None:
-        from ..plots.stability import plot_modes
+        from ..plots.stability import plot_modes, plot_out_of_plane_modes
         outputs.append(str(plot_modes(base, lam, sp.modes[:, idx], out / "modes.png",
                                       title=Path(args.scene).stem)))
-    return {"N": sp.N, "eigenvalues": [_pair(z) for z in lam], "errors": _errors(sp, idx),
+        if off_idx.size:
+            outputs.append(str(plot_out_of_plane_modes(
+                off_sp.eigenvalues[off_idx], off_sp.modes[:, off_idx], base,
+                out / "modes_out_of_plane.png", title=Path(args.scene).stem)))
+    return {"family": "in-plane", "N": sp.N, "eigenvalues": [_pair(z) for z in lam],
+            "errors": _errors(sp, idx), "out_of_plane": off,
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def _leading(sp, idx: np.ndarray, count: int) -> np.ndarray:
+    """The first ``count`` of the eigenvalues ``sp.eigenvalues[idx]``: one member of each
+    conjugate pair (Im >= 0), least stable first, and among equally stable ones (an undamped
+    spectrum is all neutral) the lowest frequency first."""
+    lam_t = sp.eigenvalues[idx]
+    idx = idx[lam_t.imag >= -1e-12 * np.abs(lam_t)]
+    lam_t = sp.eigenvalues[idx]
+    return idx[np.lexsort((np.abs(lam_t.imag), -np.round(lam_t.real / sp.rate, 6)))][:count]
 
 
 def cmd_paths(args) -> dict:
@@ -183,7 +199,12 @@ def cmd_paths(args) -> dict:
         outputs += [str(path), str(plot_paths(ep, out / "paths.png", title=Path(args.scene).stem))]
     lower = ep.branch == 0
     first, bracket = _first_unstable(ep)
-    return {"param": ep.param, "units": ep.units, "points": int(ep.load.size), "N": ep.N,
+    off = _out_of_plane_path(scene, ep)
+    first_family = "in-plane" if first is not None else None
+    if off["value"] is not None and (first is None or off["value"] < first):
+        first_family = "out-of-plane"
+    return {"family": "in-plane", "param": ep.param, "units": ep.units,
+            "points": int(ep.load.size), "N": ep.N,
             "folds": [float(f) for f in ep.folds],
             "max_growth_before_first_fold": float(np.nanmax(ep.max_growth[lower])),
             "first_unstable_load": first, "first_unstable_bracket": bracket,
@@ -192,7 +213,32 @@ def cmd_paths(args) -> dict:
             "errors": {"first_unstable_load": None if bracket is None
                        else float(bracket[1] - bracket[0]),
                        "folds": [float(w) for w in _fold_steps(ep)]},
+            "out_of_plane": off, "first_unstable_family": first_family,
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
+
+
+def _out_of_plane_path(scene: Scene, ep) -> dict:
+    """The out-of-plane family along the same planar branch, up to the path's largest load (and
+    below its first fold): its first loss of stability located on its defining system
+    (`critical_load_out_of_plane`, with its error estimate), 0 where the planar state is
+    unstable out of its plane without load, None with the reason where it stays stable."""
+    from ..model import load_scale
+    from ..stability.bifurcation import NoInstability, UnstableAtRest
+    from ..stability.outofplane import critical_load_out_of_plane
+    top = float(np.nanmax(ep.load))
+    fold = float(ep.folds[0]) if len(ep.folds) else None
+    try:
+        cp = critical_load_out_of_plane(scene, ep.param, load_max=top / load_scale(scene, ep.param),
+                                        fold_at=fold)
+    except UnstableAtRest as exc:
+        return {"family": "out-of-plane", "value": 0.0, "stable_at_zero": False,
+                "error_estimate": 0.0, "reason": str(exc)}
+    except NoInstability as exc:
+        return {"family": "out-of-plane", "value": None, "reason": str(exc)}
+    except ConvergenceError as exc:
+        return {"family": "out-of-plane", "value": None, "failure": str(exc)}
+    return {"family": "out-of-plane", "value": cp.value, "kind": cp.kind,
+            "frequency": cp.frequency, "error_estimate": cp.error_estimate, "N": cp.N}
 
 
 def _first_unstable(ep) -> tuple[float | None, list[float] | None]:

@@ -56,6 +56,46 @@ def plot_spectrum(sp, path: str | Path, title: str = "", zoom: float | None = No
     return save(fig, path)
 
 
+def plot_out_of_plane_modes(lam: Sequence[complex], modes: np.ndarray, base,
+                            path: str | Path, title: str = "") -> Path:
+    """Out-of-plane eigenmodes along s: the displacement normal to the plane u2 and the twist
+    phi3 (real parts at one phase, each scaled to its own maximum).
+
+    Parameters
+    ----------
+    lam : sequence of complex, length k
+    modes : ndarray, shape (4 (N+1), k)
+        Modes (u2/L, phi1, phi3, n2 L^2/EI2) on the Chebyshev points of ``base``, as in
+        `rodstab.stability.outofplane.OutOfPlaneSpectrum.modes`.
+    base : rodstab.stability.base_state.BaseState
+    """
+    plt = _plt()
+    k = len(lam)
+    n1 = base.s.size
+    s = np.linspace(0.0, base.s[-1], 241)
+    P = base.interpolation(s)
+    fig, axes = plt.subplots(k, 1, figsize=(7, 1.9 * k), squeeze=False)
+    for j in range(k):
+        v = modes[:, j]
+        u2, phi3 = P @ v[:n1], P @ v[2 * n1:3 * n1]
+        # one phase for both (that of the larger part), each curve scaled to its own maximum:
+        # torsion modes barely move the centreline, bending ones barely twist
+        lead = u2 if np.max(np.abs(u2)) >= np.max(np.abs(phi3)) else phi3
+        phase = np.exp(-1j * np.angle(lead[np.argmax(np.abs(lead))]))
+        ax = axes[j, 0]
+        for curve, label in ((u2, "$u_2$"), (phi3, r"$\phi_3$ (twist)")):
+            size = np.max(np.abs(curve))
+            if size > 1e-9 * max(np.max(np.abs(u2)), np.max(np.abs(phi3))):
+                ax.plot(s, (curve * phase).real / size, label=f"{label} / max")
+        ax.axhline(0.0, color="0.7", lw=0.6)
+        ax.set_title(rf"$\lambda$ = {lam[j].real:.4g} {lam[j].imag:+.4g} i (1/s)", fontsize=8)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("s (m)")
+    if title:
+        fig.suptitle(f"{title}: out-of-plane modes")
+    return save(fig, path)
+
+
 def plot_modes(base, lam: Sequence[complex], modes: np.ndarray, path: str | Path,
                title: str = "") -> Path:
     """Eigenmode shapes about a base state: the centreline displaced by the real part of each
