@@ -78,11 +78,14 @@ def test_max_deflection_maximises_the_interpolant():
 
 
 def test_automatic_resolution_at_large_slack():
-    """L_ee/L = 0.5 failed at N = 32; the default chooses N from the base state's Chebyshev
-    tail and raises it until the error estimate is below 1e-8 of the value."""
+    """At L_ee/L = 0.5, N = 32 resolves the fold only to ~1e-6 (its estimate: 8e-6 against an
+    actual 1e-8; the search used to fail there, having nothing trusted on the way); the default
+    chooses N from the base state's Chebyshev tail and raises it until the error estimate is
+    below 1e-8 of the value."""
     sc = scene_from_dict({**PAPER, "prestress": {"end_to_end": 0.5}})
-    with pytest.raises(ConvergenceError):
-        bf.critical_load(sc, N=32)
+    coarse = bf.critical_load(sc, N=32)
+    assert abs(coarse.value - FOLD_AT_HALF) <= coarse.error_estimate
+    assert coarse.error_estimate > 1e-8 * coarse.value
     cp = bf.critical_load(sc)
     assert cp.kind == "fold" and cp.N_coarse >= 40
     assert cp.error_estimate < 1e-8 * cp.value

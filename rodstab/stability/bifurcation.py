@@ -240,6 +240,7 @@ class PlanarTracker:
         self.drift_tol = drift_tol
         self.trust = TrustPolicy(drift_tol=drift_tol)
         self._memo: dict[float, np.ndarray] = {}
+        self.resolved_once = False      # a full (N and N2) spectrum was computed
         # symmetry modes: eigenvalues exactly 0 at zero load (e.g. the rigid rotation about the
         # pin of a pinned-free rod, neutral at every follower load) are left out of the growth
         lam0, _ = self.spectrum(self.lo.state(next(iter(self.lo.cache))).params[param]
@@ -257,7 +258,11 @@ class PlanarTracker:
 
     def growth(self, p: float):
         """(max Re lambda T, eigenvalue, mode) of the least-stable trusted eigenvalue."""
+        screened = screened_growth(self, p)
+        if screened is not None:
+            return screened
         lam, _ = self.spectrum(p, vectors=False)
+        self.resolved_once = True
         lam = _without_neutral(lam, self.neutral, self.rate)
         if lam.size == 0:
             raise UnresolvedSpectrum(f"no eigenvalue agrees between N = {self.lo.N} and "
@@ -268,6 +273,32 @@ class PlanarTracker:
         k = int(np.argmax(g + 1e-12 * np.abs(lam.imag)))
         # the mode of that one eigenvalue only (all vectors cost as much as the spectrum)
         return g[k], lam[k], _LazyMode(self.lo, p, lam[k])
+
+
+def screened_growth(tracker, p: float):
+    """The tracker's growth at p from the spectrum at N alone, when that already settles it.
+
+    A trusted growth is at most the largest (Re lambda - rounding guard |lambda|) / rate over
+    all the eigenvalues at N (the trust test only removes eigenvalues, the confirmation at N2
+    only lowers real parts).  When that bound is not growth the point is stable whatever N2
+    says, and the N2 spectrum (3.4 times the cost at N2 = 1.5 N; its base state is still
+    solved) is skipped; the bound is
+    returned as the growth, with its eigenvalue and no mode (stable points need none).  Returns
+    None, for the full test, when the bound shows growth or before the tracker has once
+    checked its resolution (a first full test, which raises when nothing is trusted).
+    """
+    if not tracker.resolved_once:
+        return None
+    # the N2 branch is still followed through p (its base states continue from the nearest
+    # one solved: skipping points would make a long jump near a fold land on another branch)
+    tracker.hi.state(p)
+    lam, _ = eigenvalues(tracker.lo.ops(p), vectors=False)
+    lam = lam[not_neutral(lam, tracker.neutral, tracker.rate)]
+    if lam.size == 0:
+        return None
+    g = tracker.trust.growth(lam, lam, tracker.rate)
+    k = int(np.argmax(g))
+    return None if is_unstable(g[k]) else (float(g[k]), lam[k], None)
 
 
 def not_neutral(lam: np.ndarray, neutral: int, rate: float) -> np.ndarray:

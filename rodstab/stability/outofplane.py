@@ -527,6 +527,7 @@ class OutOfPlaneTracker:
         self.drift_tol = drift_tol
         self.trust = tracker_trust(drift_tol)
         self.scene = scene
+        self.resolved_once = False      # a full (N and N2) spectrum was computed
         # a second symmetry mode left after the deflation (the rigid out-of-plane turn about
         # a pin of a straight rod): exactly neutral at every load, no loss of stability; a
         # real eigenvalue meeting it is a drift (`defining.drift_point`)
@@ -556,7 +557,11 @@ class OutOfPlaneTracker:
         part, ~1e-8 of its modulus, is not resolved at N = 32; an instability is only taken
         where the nearest eigenvalue at N2 shows it too, and above `ROUNDING_GUARD` |lambda|.
         """
+        screened = bifurcation.screened_growth(self, p)
+        if screened is not None:
+            return screened
         lam, V, near = self.spectrum(p, with_fine=True)
+        self.resolved_once = True
         if lam.size == 0:
             raise UnresolvedSpectrum(f"no out-of-plane eigenvalue agrees between N = "
                                      f"{self.lo.N} and {self.hi.N} (unresolved at this N)",
