@@ -186,6 +186,7 @@ def test_error_estimates_are_calibrated_full_set():
     assert s["bounded_fraction"] >= 0.9 and s["worst_ratio"] <= 3.0
 
 
+@pytest.mark.slow            # about a minute; the default run keeps the other checks
 def test_onset_error_bar_covers_the_overdamped_filament():
     # the time-domain Hopf of the overdamped clamped-free filament on 32 nodes, its estimate
     # from a second location on 16: against beta_cr = 76.1021... (mpmath)

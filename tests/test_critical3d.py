@@ -23,6 +23,7 @@ def test_any_follower_load_turns_the_twisted_rod_and_none_turns_the_planar_one()
     assert drift_solvability(planar, rest, "follower_density") < 1e-3 * SOLVABILITY_TOL
 
 
+@pytest.mark.slow            # about a minute; the default run keeps the other checks
 def test_the_twisted_rod_whirls_at_a_rate_proportional_to_the_load():
     """3D runs from the unloaded twisted rest state at L_ee/L = 0.35 (33 nodes, dt = 0.01 s,
     60 s): a rigid turn about the chord at 0.02231 Hz under 0.25 N/m and 0.08815 Hz under 1 N/m,

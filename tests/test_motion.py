@@ -144,6 +144,7 @@ def _whirl_run(beta, nodes, dt, t_end):
     return classify_motion(tr.t, tr.records["positions"], 1.0, start=0.7)
 
 
+@pytest.mark.slow            # about a minute; the default run keeps the other checks
 def test_overdamped_filament_whirls_at_the_hopf_frequency_near_onset():
     """Past its Hopf point the 3D overdamped clamped-free filament (uniform follower load) leaves
     planar beating for a whirl, a rigid rotation, as its planar cycle's out-of-plane multiplier
