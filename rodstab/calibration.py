@@ -193,6 +193,20 @@ def cases() -> list[Case]:
                     buckled_answer,
                     lambda: _spectral_frequency(buckled.with_values(**{"drag.law": "none"}),
                                                 lambda: buckled_answer()[0]), quick=False))
+    out.extend(_shipped_cases())
+    return out
+
+
+def _shipped_cases() -> list[Case]:
+    """`critical` on every shipped scene, as a user runs it (by name, no numerics), against the
+    same search at N = 96 / 112 (the shipped rods have rotary inertia and drag, which the
+    closed forms leave out)."""
+    from .scene import load_scene, shipped_scenes
+    out = []
+    for name, path in sorted(shipped_scenes().items()):
+        sc = load_scene(path)
+        out.append(Case(f"shipped scene {name}", "critical", lambda sc=sc: _critical(sc),
+                        lambda sc=sc: _refined_critical(sc), quick=False))
     return out
 
 

@@ -46,7 +46,7 @@ from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
 from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
-from .eigen import TrustPolicy, default_refinement, eigenvalues
+from .eigen import TrustPolicy, default_refinement, eigenvalue_text, eigenvalues
 from .eigen import mode as eigen_mode
 from .defining import (drift_point, flutter_from_bracket, flutter_point, fold_system, hopf_point,
                        real_crossing, real_vector)
@@ -590,7 +590,7 @@ def _critical(scene0: Scene, param: str, N: int, N_refine: int | None, t0: float
     g, lam0, _ = tracker.growth(p)
     if is_unstable(g):
         raise UnstableAtRest(f"the equilibrium is already unstable (in its plane) at {param} = 0: "
-                             f"eigenvalue {lam0:.4g} rad/s", lam0, N)
+                             f"eigenvalue {eigenvalue_text(lam0)}", lam0, N)
     while True:
         p_new = p + h
         if p_new > load_max:

@@ -213,6 +213,15 @@ def drift(lam: np.ndarray, lam_fine: np.ndarray, rate: float) -> np.ndarray:
     return dist / np.maximum(np.abs(lam), rate)
 
 
+def eigenvalue_text(lam: complex) -> str:
+    """An eigenvalue for a message: its growth rate (1/s) and, when it oscillates, its angular
+    frequency (rad/s)."""
+    lam = complex(lam)
+    if lam.imag == 0.0:
+        return f"{lam.real:.4g} 1/s (real)"
+    return f"{lam.real:.4g} 1/s {'+' if lam.imag > 0 else '-'} {abs(lam.imag):.4g} i rad/s"
+
+
 @dataclass(frozen=True)
 class TrustPolicy(PlainData):
     """When an eigenvalue computed at degree N is trusted, and when its real part is growth.

@@ -63,7 +63,8 @@ from .bifurcation import is_unstable
 from .defining import real_vector
 from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
                          solve_at)
-from .eigen import Spectrum, TrustPolicy, default_refinement, drift, eigenvalues
+from .eigen import (Spectrum, TrustPolicy, default_refinement, drift, eigenvalue_text,
+                    eigenvalues)
 from ..model import UNITS, end, out_of_plane_ends, time_scale
 from .linear import Operators, drag_coefficients
 
@@ -727,7 +728,7 @@ def _out_of_plane_at(scene: Scene, scene0: Scene, param: str, N: int, N_refine: 
         _, lam0, _ = tracker.growth(0.0)
         raise bifurcation.UnstableAtRest(
             f"the planar equilibrium is already unstable out of its plane at {param} = 0: "
-            f"eigenvalue {lam0:.4g} rad/s", lam0, N)
+            f"eigenvalue {eigenvalue_text(lam0)}", lam0, N)
     if at_fold and fold_at is None:
         ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine)
         fold_at = ip.value if ip.kind == "fold" else None

@@ -144,7 +144,8 @@ def jump_numerics(quick: bool) -> dict:
     """
     if quick:
         # 0.95 only: at 0.9 the jump needs dt = 0.0025 s (at 0.005 s no jump up to 34 N/m)
-        return {"nodes": 96, "dt": 0.005, "t_end": 40.0, "loads": {0.95: (20.0, 26.0, 29.0)}}
+        # 30 s: ~150 periods of the 5 Hz mode, its POD settled from ~10 s on
+        return {"nodes": 96, "dt": 0.005, "t_end": 30.0, "loads": {0.95: (20.0, 26.0, 29.0)}}
     return {"nodes": 128, "dt": 0.0025, "t_end": 60.0,
             "loads": {0.9: (28.0, 30.0, 32.0, 34.0, 35.0, 36.0, 37.0, 38.0, 40.0, 44.0),
                       0.95: (16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 34.0)}}
@@ -154,7 +155,8 @@ def morrison_numerics(quick: bool) -> dict:
     """Dense Morrison grid for alpha: F = k F_cr, k = 2 ... 6."""
     ks = (2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0)
     if quick:
-        return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9,), "k": ks}
+        return {"nodes": 32, "dt": 0.01, "t_end": 32.0, "slacks": (0.9,),
+                "k": (2.0, 3.0, 4.0, 5.0, 6.0)}
     return {"nodes": 128, "dt": 0.005, "t_end": 60.0, "slacks": (0.9, 0.8, 0.7), "k": ks}
 
 
@@ -189,12 +191,13 @@ def _grids(quick: bool) -> dict:
         (12.0, 13.0, 14.0, 15.0, 16.0, 18.0, 20.0, 22.0, 25.0, 28.0, 32.0, 36.0, 40.0, 50.0)
     num, jn, mn = numerics(quick), jump_numerics(quick), morrison_numerics(quick)
     # quick: Morrison on the shared grid only at the shapes' 15 N/m (its exponent comes from
-    # the dense Morrison grid)
+    # the dense Morrison grid), and the 0.7 slack only there too (the first jump is read at 0.9)
     drag_loads = {"stokes": loads, "morrison": (15.0,) if quick else loads}
+    at_slack = {e: (15.0,) if quick and e != 0.9 else loads for e in slacks}
     f_cr = spectral_onsets(tuple(slacks) + tuple(mn["slacks"]))
     cases = {
         "grid": [(e, F, d, num["nodes"], num["dt"], num["t_end"]) for d in ("stokes", "morrison")
-                 for e in slacks for F in drag_loads[d] if F > f_cr[e]],
+                 for e in slacks for F in drag_loads[d] if F > f_cr[e] and F in at_slack[e]],
         "jump_scan": [(e, F, "stokes", jn["nodes"], jn["dt"], jn["t_end"])
                       for e, Fs in jn["loads"].items() for F in Fs],
         "morrison": [(e, round(k * f_cr[e], 2), "morrison", mn["nodes"], mn["dt"], mn["t_end"])
