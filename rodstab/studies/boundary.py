@@ -99,11 +99,12 @@ def compute(quick: bool, workers: int = 2) -> BoundaryResult:
           for r in run_many(_onset_case, cases, workers)}
     points = [_point(e, d, by[(e, d, grids[0])], by[(e, d, grids[1])], grids, curve_x, curves)
               for e, d in td]
-    # hysteresis at L_ee/L = 0.9; the full run lowers the load (3 % steps) until the beating
-    # dies, then brackets the lower end of the bistable window to 0.12 % of the fold
-    stages, refine = (6, 0) if quick else (30, 2)
-    hcases = [(0.9, d, grids[0], by[(0.9, d, grids[0])]["lo"], by[(0.9, d, grids[0])]["hi"],
-               stages, refine) for d in (("stokes",) if quick else ("stokes", "morrison"))]
+    # hysteresis at L_ee/L = 0.9: the full run lowers the load (3 % steps) until the beating
+    # dies, then brackets the lower end of the bistable window to 0.12 % of the fold.  The
+    # quick run leaves it out: on its 32 nodes six stages did not reach the window's end (the
+    # cycles study locates that end as a fold of cycles)
+    hcases = [] if quick else [(0.9, d, grids[0], by[(0.9, d, grids[0])]["lo"],
+                                by[(0.9, d, grids[0])]["hi"], 30, 2) for d in ("stokes", "morrison")]
     hyst = run_many(_hysteresis_case, hcases, workers)
     return BoundaryResult(curve_x, curves, spec_time, points, grids, hyst,
                           time.perf_counter() - t_all)
@@ -144,7 +145,6 @@ def claims(r: BoundaryResult) -> list[dict]:
     # the paper's bound on the drag difference; the spectral curves (a fold is static) differ
     # by rounding, the time-domain points by their own error (their brackets)
     drag_bound = 1e-3
-    h0 = r.hysteresis[0]
     g0, g1 = r.grids
     return [
         Claim("F_cr rises as L_ee/L falls (more pre-stress, larger F_cr)",
@@ -171,14 +171,17 @@ def claims(r: BoundaryResult) -> list[dict]:
               "-", f"worst {100 * r.worst:.3f} % (Richardson {g0}/{g1} nodes); "
               f"{100 * r.worst_fine:.3f} % at {g1} nodes alone", "reference",
               "confirmed" if r.worst < 5e-3 else "refuted").as_dict(),
-        Claim("Hysteresis at L_ee/L = 0.9 (Stokes)", "not discussed",
-              f"beating persists down to {min(h0['persists']):.3f} N/m, "
-              + (f"dies at {h0['dies']:.3f} N/m" if h0["dies"] is not None else
-                 "not seen to die (lower the load further)")
-              if h0["persists"] else "no beating state found", "-",
-              "new" if h0["loop"] else "not checked",
-              "bistable window below the fold: the onset is subcritical").as_dict(),
-    ]
+    ] + [_hysteresis_claim(h) for h in r.hysteresis[:1]]
+
+
+def _hysteresis_claim(h0: dict) -> dict:
+    return Claim("Hysteresis at L_ee/L = 0.9 (Stokes)", "not discussed",
+                 f"beating persists down to {min(h0['persists']):.3f} N/m, "
+                 + (f"dies at {h0['dies']:.3f} N/m" if h0["dies"] is not None else
+                    "not seen to die (lower the load further)")
+                 if h0["persists"] else "no beating state found", "-",
+                 "new" if h0["loop"] else "not checked",
+                 "bistable window below the fold: the onset is subcritical").as_dict()
 
 
 def write(r: BoundaryResult, out: Path) -> list[str]:
