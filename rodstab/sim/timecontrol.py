@@ -141,10 +141,6 @@ class StepController:
         factor = FAILED_SOLVE_SHRINK if err is None else min(SAFETY, self._factor(err))
         self.step = h * factor
 
-    def restart(self) -> None:
-        """Forget the rate history (the rates jump, e.g. after a change of the equations)."""
-        self.history = None
-
     @staticmethod
     def _factor(err: float) -> float:
         if err == 0.0:

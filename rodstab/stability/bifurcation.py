@@ -282,10 +282,10 @@ def screened_growth(tracker, p: float):
     all the eigenvalues at N (the trust test only removes eigenvalues, the confirmation at N2
     only lowers real parts).  When that bound is not growth the point is stable whatever N2
     says, and the N2 spectrum (3.4 times the cost at N2 = 1.5 N; its base state is still
-    solved) is skipped; the bound is
-    returned as the growth, with its eigenvalue and no mode (stable points need none).  Returns
-    None, for the full test, when the bound shows growth or before the tracker has once
-    checked its resolution (a first full test, which raises when nothing is trusted).
+    solved) is skipped; the bound is returned as the growth, with its eigenvalue and no mode
+    (stable points need none).  Returns None, for the full test, when the bound shows growth
+    or before the tracker has once checked its resolution (a first full test, which raises when
+    nothing is trusted).
     """
     if not tracker.resolved_once:
         return None
