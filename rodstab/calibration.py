@@ -199,15 +199,25 @@ def cases() -> list[Case]:
 
 def _shipped_cases() -> list[Case]:
     """`critical` on every shipped scene, as a user runs it (by name, no numerics), against the
-    same search at N = 96 / 112 (the shipped rods have rotary inertia and drag, which the
-    closed forms leave out)."""
+    same search refined (the shipped rods have rotary inertia and drag, which the closed forms
+    leave out)."""
     from .scene import load_scene, shipped_scenes
     out = []
     for name, path in sorted(shipped_scenes().items()):
         sc = load_scene(path)
         out.append(Case(f"shipped scene {name}", "critical", lambda sc=sc: _critical(sc),
-                        lambda sc=sc: _refined_critical(sc), quick=False))
+                        lambda sc=sc: _best_refined_critical(sc), quick=False))
     return out
+
+
+def _best_refined_critical(scene: Scene):
+    """The refined search at N = 64 / 80 or 96 / 112, whichever estimates its own error smaller:
+    rounding grows with N, and for the pinned-free drift (a deflated neutral mode) it dominates
+    from N = 80 on (estimates 1.5e-9 at 64 / 80, 1.5e-8 at 96 / 112)."""
+    from .stability.outofplane import critical_load_3d
+    runs = [critical_load_3d(scene, N=n, N_refine=n + 16) for n in (64, 96)]
+    best = min(runs, key=lambda cp: cp.error_estimate)
+    return best.value, f"Chebyshev N = {best.N_coarse} / {best.N}"
 
 
 def calibrate(selected: list[Case] | None = None, quick: bool = True) -> list[CalibrationRow]:
