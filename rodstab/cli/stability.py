@@ -91,6 +91,9 @@ def cmd_spectrum(args) -> dict:
     in_plane_stable = bool(least.real <= 1e-7 * sp.rate)
     unstable = [f for f, ok in (("in-plane", in_plane_stable),
                                 ("out-of-plane", off.get("stable", True))) if not ok]
+    # an unresolved out-of-plane family leaves the verdict open unless the in-plane one is
+    # already unstable
+    stable = False if unstable else (None if "failure" in off else True)
     outputs = []
     out = _out(args)
     if out is not None:
@@ -107,7 +110,7 @@ def cmd_spectrum(args) -> dict:
             "count": int(lam.size), "trusted": [_pair(z) for z in lam],
             "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
             "in_plane_stable": in_plane_stable, "out_of_plane": off,
-            "stable": not unstable, "unstable_families": unstable,
+            "stable": stable, "unstable_families": unstable,
             "runtime_s": time.perf_counter() - t0, "outputs": outputs}
 
 
