@@ -70,10 +70,12 @@ def _beat_rows(quick: bool, workers: int) -> list[dict]:
     grid = [(n, 0.005, t_end) for n in ((16, 32, 64) if quick else (16, 32, 64, 128))]
     steps = [(32, dt, t_end) for dt in ((0.04, 0.02, 0.01, 0.005) if quick else
                                        (0.04, 0.02, 0.01, 0.005, 0.0025))]
-    res = run_many(_beat, grid + steps, workers)
+    # the 32-node run at dt 0.005 s belongs to both scans: run it once
+    unique = list(dict.fromkeys(grid + steps))
+    done = dict(zip(unique, run_many(_beat, unique, workers)))
     rows = []
-    for knob, cases, out in (("simulator nodes", grid, res[:len(grid)]),
-                             ("dt", steps, res[len(grid):])):
+    for knob, cases in (("simulator nodes", grid), ("dt", steps)):
+        out = [done[c] for c in cases]
         f_ref = out[-1][0]
         for (n, dt, _), (f, rt) in zip(cases, out):
             rows.append({"quantity": "beating frequency", "knob": knob,
