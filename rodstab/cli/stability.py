@@ -16,7 +16,8 @@ from ..files import write_csv, write_json
 from ..scene import Scene, load_scene
 from ..stability.base_state import equilibrium
 from ..model import UNITS
-from ..stability.bifurcation import AUTO_N, SECOND_KEYS, boundary, default_param, resolution
+from ..stability.bifurcation import (SECOND_KEYS, boundary, default_param, is_unstable,
+                                     next_degree, resolution)
 from ..stability.eigen import spectrum
 from ..stability.paths import eigen_paths
 
@@ -65,10 +66,10 @@ def _resolved_spectrum(scene: Scene, N: int | None):
     while True:
         base = _base(scene, n)
         sp = spectrum(scene, base)
-        bigger = [m for m in AUTO_N if m > n]
-        if sp.trusted.any() or not bigger:
+        finer = next_degree(n)
+        if sp.trusted.any() or finer is None:
             return base, sp
-        n = bigger[0]
+        n = finer
 
 
 def _errors(sp, which) -> list[float]:
@@ -88,7 +89,7 @@ def cmd_spectrum(args) -> dict:
     lam = sp.trusted_eigenvalues
     least, _ = sp.least_stable()
     off, off_spectrum = _out_of_plane_family(scene, base, args.chebyshev_points)
-    in_plane_stable = bool(least.real <= 1e-7 * sp.rate)
+    in_plane_stable = not is_unstable(least.real / sp.rate)
     unstable = [f for f, ok in (("in-plane", in_plane_stable),
                                 ("out-of-plane", off.get("stable", True))) if not ok]
     # an unresolved out-of-plane family leaves the verdict open unless the in-plane one is
@@ -124,8 +125,8 @@ def _out_of_plane_family(scene: Scene, base, N: int | None):
         trust = outofplane.tracker_trust()
         sp = outofplane.spectrum(scene, base, trust=trust)
         n = base.N
-        while not sp.trusted.any() and N is None and [m for m in AUTO_N if m > n]:
-            n = [m for m in AUTO_N if m > n][0]
+        while not sp.trusted.any() and N is None and next_degree(n) is not None:
+            n = next_degree(n)
             sp = outofplane.spectrum(scene, _base(scene, n), trust=trust)
     except (ConvergenceError, SceneError) as exc:
         return {"family": "out-of-plane", "failure": str(exc)}, None
@@ -141,7 +142,7 @@ def _out_of_plane_family(scene: Scene, base, N: int | None):
             "count": int(lam.size), "trusted": [_pair(z) for z in lam],
             "errors": _errors(sp, sp.trusted), "least_stable": _pair(least),
             "neutral": int(sp.neutral_eigenvalues.size),
-            "stable": bool(growth.max() <= 1e-7)}, sp
+            "stable": not is_unstable(growth.max())}, sp
 
 
 def cmd_modes(args) -> dict:

@@ -63,8 +63,7 @@ def closest_approach(positions: np.ndarray, diameter: float, h: float,
     else:
         mid = 0.5 * (positions[1:] + positions[:-1])
         pairs = cKDTree(mid).query_pairs(within + h, output_type="ndarray")
-        pairs = pairs[np.abs(pairs[:, 1] - pairs[:, 0]) > gap]
-        i, j = pairs.min(axis=1), pairs.max(axis=1)
+        i, j = pairs[pairs[:, 1] - pairs[:, 0] > gap].T     # query_pairs gives i < j
     if i.size == 0:
         return np.inf, -1, -1
     d = segment_distances(positions[i], positions[i + 1], positions[j], positions[j + 1])

@@ -477,7 +477,7 @@ def at_resolution(scene0: Scene, N: int | None, rtol: float, attempt):
                 # orders of magnitude): the error is not the resolution's, more N cannot help
                 break
             best, failures = current, 0
-        N = _next_N(N)
+        N = next_degree(N)
     if best is not None:
         return best
     if isinstance(last_error, np.linalg.LinAlgError):
@@ -511,7 +511,8 @@ def resolution(scene: Scene, N0: int | None = None, tail_tol: float = TAIL_TOL) 
     return candidates[-1]
 
 
-def _next_N(N: int) -> int | None:
+def next_degree(N: int) -> int | None:
+    """The next degree of `AUTO_N` above N (None past the last)."""
     bigger = [n for n in AUTO_N if n > N]
     return bigger[0] if bigger else None
 
@@ -805,9 +806,9 @@ def _continue(sc: Scene, param: str, second: str, v: float, prev, history, check
         fine = solve_at_N(N + 16, found)
         fine["kind"] = found["kind"]
         err = abs(fine["p"] - found["p"])
-        if rtol is None or err <= rtol * abs(fine["p"]) or _next_N(N) is None:
+        if rtol is None or err <= rtol * abs(fine["p"]) or next_degree(N) is None:
             break
-        N = _next_N(N)
+        N = next_degree(N)
         found = solve_at_N(N, found)
     g = np.nan
     if check:
