@@ -1,4 +1,4 @@
-"""Command line of the periodic-orbit package: ``rodstab orbit SCENE``."""
+"""Command line of the periodic-orbit package: ``rodstab orbit``, ``orbits`` and ``window``."""
 from __future__ import annotations
 
 import sys
@@ -61,6 +61,35 @@ def cmd_orbits(args) -> dict:
     return result
 
 
+def cmd_window(args) -> dict:
+    from ..orbit.window import window_end
+    scene = load_scene(args.scene)
+    param = args.param or ("tip_follower" if scene.loads.tip_follower and
+                           not scene.loads.follower_density else "follower_density")
+    w = window_end(scene, param, nodes=args.nodes, dt=args.dt, stage=args.stage,
+                   stage_time=args.stage_time, check=not args.no_check,
+                   run_checks=not args.no_runs, max_points=args.max_points,
+                   progress=_progress(args))
+    result = w.to_dict()
+    if not args.json:      # the text report: the branch and the sweep in one line each
+        pts = w.branch.points
+        result["branch"] = (f"{len(pts)} cycles from {pts[0].value:.6g} to "
+                            f"{pts[-1].value:.6g}, stopped at: {w.branch.stopped}")
+        result["sweep"] = " ".join(f"{s.value:.4g}" + ("" if s.moving else " (rest)")
+                                   for s in w.sweep)
+    if args.out:
+        from ..plots.orbit import plot_window_end
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        name = Path(args.scene).stem
+        cols, rows = w.branch.table()
+        csv = out / f"{name}_window_branch.csv"
+        np.savetxt(csv, rows, delimiter=",", header=",".join(cols), comments="")
+        png = plot_window_end(w, out / f"{name}_window.png", title=name)
+        result["outputs"] = [str(csv), str(png)]
+    return result
+
+
 def _rest_critical(scene, param):
     """The rest state's first loss of stability in the parameter (for the branch diagram), or
     None when the spectral search finds none."""
@@ -99,3 +128,21 @@ def register(subparsers, common) -> None:
     p.add_argument("--t-end", type=float, dest="t_end", help="length of the settling run (s)")
     p.add_argument("--out", help="folder for the CSV and the branch diagram")
     p.set_defaults(func=cmd_orbits)
+
+    p = common(subparsers.add_parser(
+        "window", help="lower the load from a beating state and locate where the beating "
+                       "branch ends: the fold of cycles at the end of the bistable window"))
+    p.add_argument("--param", choices=["follower_density", "tip_follower"])
+    p.add_argument("--nodes", type=int, default=64)
+    p.add_argument("--dt", type=float, default=0.01)
+    p.add_argument("--stage", type=float, default=0.05,
+                   help="each sweep stage lowers the load by this fraction of the scene's")
+    p.add_argument("--stage-time", type=float, default=20.0, dest="stage_time",
+                   help="seconds per sweep stage")
+    p.add_argument("--max-points", type=int, default=30, dest="max_points")
+    p.add_argument("--no-check", action="store_true", dest="no_check",
+                   help="skip locating the fold again at 3/4 of the nodes and 4/3 of the step")
+    p.add_argument("--no-runs", action="store_true", dest="no_runs",
+                   help="skip the time runs either side of the fold")
+    p.add_argument("--out", help="folder for the branch CSV and the figure")
+    p.set_defaults(func=cmd_window)

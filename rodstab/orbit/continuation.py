@@ -35,6 +35,9 @@ MAX_CORRECTOR = 8
 LOCATE_ITERATIONS = 8
 #: a bifurcation is located when its defining function is below this
 LOCATE_TOL = 1e-8
+#: beside a fold of cycles, an in-plane crossing whose multiplier's argument is below this
+#: (rad) is the fold's own multiplier at +1, not a torus or a branch point
+FOLD_ARGUMENT = 0.3
 
 
 @dataclass(frozen=True)
@@ -251,7 +254,8 @@ class _Continuer:
 def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = None,
                    dt: float | None = None, first_step: float | None = None,
                    max_points: int = 40, families=("in-plane", "out-of-plane"),
-                   check: bool = True, guess=None, progress=None) -> CycleBranch:
+                   check: bool = True, guess=None, until_fold: bool = False,
+                   progress=None) -> CycleBranch:
     """Continue the cycle of a scene in a load from the scene's value towards ``to``.
 
     Parameters
@@ -271,6 +275,8 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
         from the fine one's bracketing point), for its ``error_estimate``.
     guess : (PeriodMap, x, period), optional
         Start from this cycle (at the scene's load) instead of a settling run.
+    until_fold : bool
+        Stop at the first fold of cycles (one point past the turn, so that it is located).
     """
     from .cycle import periodic_orbit
     t_wall = time.perf_counter()
@@ -285,7 +291,7 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
     cont = _Continuer(scene, param, fine.nodes, fine.steps, fine.period, p_ref,
                       fine.shooting.state, families)
     points, stopped = _follow(cont, fine, p0, to, first_step or 0.02 * abs(to - p0),
-                              max_points, progress)
+                              max_points, progress, until_fold)
     bifs = _detect(cont, points, progress)
     if check and bifs:
         bifs = [_with_error(scene, cont, b, families, progress) for b in bifs]
@@ -294,7 +300,7 @@ def continue_cycle(scene: Scene, param: str, to: float, *, nodes: int | None = N
 
 
 def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, max_points: int,
-            progress):
+            progress, until_fold: bool = False):
     """Branch points from a converged `Cycle` at p0 towards ``to``; (points, why it stopped)."""
     n = cont.pmap.size
     u = np.concatenate([start.shooting.state, [1.0 * start.period / cont.T_ref,
@@ -323,51 +329,74 @@ def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, ma
                      f"{'stable' if pt.stable else 'unstable'}")
         if (points[-1].value - to) * direction >= 0:
             return points, "reached"
+        if until_fold and len(points) > 2 and points[-1].dp_ds * points[-2].dp_ds < 0:
+            return points, "fold"
         ds = min(ds * 1.4, ds_max) if its <= 3 else (ds * 0.7 if its >= 6 else ds)
     return points, "max_points"
 
 
 def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", families,
                 progress) -> "Bifurcation":
-    """The bifurcation located again on the coarser discretisation, on a short coarse branch
-    started from the fine branch's point before it; error = |fine - coarse| / ((4/3)^2 - 1)."""
+    """The bifurcation located again at 3/4 of the nodes and 4/3 of the step (`relocate`);
+    error = |fine - coarse| / ((4/3)^2 - 1)."""
     from dataclasses import replace
 
     from ..accuracy import REFINE
+    pm = fine_cont.pmap
+    coarse = relocate(scene, fine_cont.param, bif, from_nodes=pm.nodes, from_steps=pm.steps,
+                      nodes=int(round(pm.nodes / REFINE)), steps=int(round(pm.steps / REFINE)),
+                      families=families, p_ref=fine_cont.p_ref, progress=progress)
+    if coarse is None:
+        return bif
+    return replace(bif, error_estimate=abs(bif.value - coarse.value) / (REFINE ** 2 - 1),
+                   coarse_value=coarse.value)
+
+
+def relocate(scene: Scene, param: str, bif: "Bifurcation", *, from_nodes: int, from_steps: int,
+             nodes: int, steps: int, start: "BranchPoint | None" = None,
+             families=("in-plane",), p_ref: float | None = None,
+             progress=None) -> "Bifurcation | None":
+    """A bifurcation of a branch computed at ``from_nodes`` and ``from_steps`` per period,
+    located again at ``nodes`` and ``steps``, on a short branch started from a point of that
+    branch before it (``start``; default the point bracketing it on the near side); None when
+    the other discretisation does not show it (or its branch fails).
+
+    For a fold the short branch stops one point past its turn.  The fold moves with the
+    discretisation, so a start close to it may lie past the other discretisation's fold, where
+    there is no cycle: give a ``start`` further back when the shift may exceed the bracket.
+    For a crossing the short branch starts three brackets before and goes six past, since the
+    crossing moves by the discretisation error, which can exceed the bracket several times."""
     from .cycle import converge_cycle, resample
     a, b = bif.bracket
-    pm = fine_cont.pmap
-    c_nodes, c_steps = int(round(pm.nodes / REFINE)), int(round(pm.steps / REFINE))
+    p_ref = p_ref or max(abs(bif.value), 1e-300)
     width = b.value - a.value
     if bif.kind == "fold":
-        # from before the turn, on through it (the branch comes back, so no end is reached)
+        a = start or a
         p_start, reach = a.value, a.value + 4.0 * (bif.value - a.value)
-        step = 0.5 * max(abs(width), abs(bif.value - a.value), 1e-6 * fine_cont.p_ref)
+        step = 0.5 * max(abs(width) if start is None else 0.0, abs(bif.value - a.value),
+                         1e-6 * p_ref)
     else:
-        # the coarse crossing moves by the discretisation error, which can exceed the fine
-        # bracket several times: start three brackets before it and go six past
         p_start, reach = a.value - 3.0 * width, b.value + 6.0 * width
         step = 0.5 * abs(width)
-    at_start = scene.with_values(**{f"loads.{fine_cont.param}": p_start})
+    at_start = scene.with_values(**{f"loads.{param}": p_start})
+    at_a = scene.with_values(**{f"loads.{param}": a.value})
     if progress:
-        progress(f"orbits: {bif.kind} at {bif.value:.8g} again at {c_nodes} nodes")
+        progress(f"orbits: {bif.kind} at {bif.value:.8g} again at {nodes} nodes, "
+                 f"{steps} steps per period")
     try:
-        coarse_map = PeriodMap(at_start, c_nodes, c_steps)
-        x = resample(pm, a.state[:pm.size], coarse_map)
-        start = converge_cycle(at_start, c_nodes, c_steps, x, a.period, families=())
-        cont = _Continuer(at_start, fine_cont.param, c_nodes, c_steps, start.period,
-                          fine_cont.p_ref, start.shooting.state, families)
-        points, _ = _follow(cont, start, p_start, reach, step, 20, None)
+        fine_map = PeriodMap(at_a, from_nodes, from_steps)
+        x = resample(fine_map, a.state[:fine_map.size], PeriodMap(at_start, nodes, steps))
+        start = converge_cycle(at_start, nodes, steps, x, a.period, families=())
+        cont = _Continuer(at_start, param, nodes, steps, start.period, p_ref,
+                          start.shooting.state, families)
+        points, _ = _follow(cont, start, p_start, reach, step, 20, None,
+                            until_fold=bif.kind == "fold")
         same = [c for c in _detect(cont, points, None) if c.kind == bif.kind]
     except ConvergenceError as exc:
         if progress:
-            progress(f"orbits: the check at {c_nodes} nodes failed ({exc})")
-        same = []
-    if not same:
-        return bif
-    coarse = min(same, key=lambda c: abs(c.value - bif.value))
-    return replace(bif, error_estimate=abs(bif.value - coarse.value) / (REFINE ** 2 - 1),
-                   coarse_value=coarse.value)
+            progress(f"orbits: the check at {nodes} nodes failed ({exc})")
+        return None
+    return min(same, key=lambda c: abs(c.value - bif.value)) if same else None
 
 
 def _multiplier_crossings(a: BranchPoint, b: BranchPoint):
@@ -408,12 +437,19 @@ def _detect(cont: _Continuer, points: list, progress) -> list:
                 progress(f"orbits: fold at {bifs[-1].value:.8g}")
     for k, (a, b) in enumerate(zip(points[:-1], points[1:])):
         for kind, fam, ma, mb in _multiplier_crossings(a, b):
-            if kind == "branch-point" and {k, k + 1} & folds:
-                continue             # the second multiplier at 1 of a fold, located above
+            if {k, k + 1} & folds and fam == "in-plane" and _near_one(ma, mb):
+                # the fold's own multiplier through +1 (beside the phase's 1, with which it
+                # can pair into a complex couple of small argument), located above as the fold
+                continue
             bifs.append(_locate(cont, a, b, kind, fam, (ma, mb)))
             if progress:
                 progress(f"orbits: {kind} at {bifs[-1].value:.8g}")
     return sorted(bifs, key=lambda b: -b.value)
+
+
+def _near_one(ma: complex, mb: complex) -> bool:
+    """Whether a crossing is of a multiplier near +1 (argument below `FOLD_ARGUMENT`)."""
+    return abs(np.angle(0.5 * (ma + mb))) < FOLD_ARGUMENT
 
 
 def _locate(cont: _Continuer, a: BranchPoint, b: BranchPoint, kind: str, fam,

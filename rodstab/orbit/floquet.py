@@ -20,6 +20,9 @@ from .period_map import OUT_OF_PLANE, PeriodMap
 #: multipliers computed per family (the rest are below the smallest of these in modulus)
 LEADING = 6
 
+#: eigenvectors aligned with a symmetry direction to this fraction of the best alignment are
+#: candidates for its trivial multiplier (see `leading_multipliers`)
+ALIGN_TIE = 0.9
 
 @dataclass(frozen=True)
 class Multipliers:
@@ -44,7 +47,10 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
                         symmetry: np.ndarray | None = None) -> Multipliers:
     """The k multipliers of largest modulus of the operator ``apply`` on R^size; the one whose
     eigenvector is most nearly parallel to ``symmetry`` (a neutral direction the equations
-    give) is marked trivial."""
+    give) is marked trivial.  Near a fold of cycles a second multiplier nears 1 with an
+    eigenvector that turns into the same direction (the monodromy's Jordan block at the fold):
+    among the vectors aligned within `ALIGN_TIE` of the best, the multiplier nearest 1 is the
+    symmetry's, whose value is 1 up to the step map's error."""
     op = LinearOperator((size, size), matvec=lambda v: apply(np.asarray(v).ravel()), dtype=float)
     k = min(k, size - 2)
     try:
@@ -69,7 +75,8 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
         g = symmetry / max(np.linalg.norm(symmetry), 1e-300)
         align = [abs(np.vdot(vecs[:m, j], g)) / max(np.linalg.norm(vecs[:m, j]), 1e-300)
                  for j in range(vals.size)]
-        trivial = int(np.argmax(align))
+        tied = [j for j in range(vals.size) if align[j] >= ALIGN_TIE * max(align)]
+        trivial = int(min(tied, key=lambda j: abs(vals[j] - 1.0)))
     return Multipliers(vals, vecs, family, trivial)
 
 

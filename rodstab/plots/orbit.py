@@ -88,3 +88,38 @@ def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -
     ax2.set_title("cycle amplitude (mid-span)")
     fig.suptitle(title)
     return save(fig, path)
+
+
+def plot_window_end(window, path: str | Path, title: str = "") -> Path:
+    """The end of the bistable window (a `rodstab.orbit.window.WindowEnd`): the time sweep's
+    stages (filled: beating, with the shear's frequency; crosses: at rest, drawn at 0 Hz), the
+    continued cycle branch (solid: stable, dotted: unstable), its fold, and the time runs either
+    side of the fold."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    moving = [s for s in window.sweep if s.moving and s.frequency_hz]
+    ax.plot([s.value for s in moving], [s.frequency_hz for s in moving], "o", color="0.4",
+            ms=5, label="time sweep, beating")
+    rest = [s.value for s in window.sweep if not s.moving]
+    ax.plot(rest, [0.0] * len(rest), "x", color="0.4", ms=7, label="time sweep, at rest")
+    pts = window.branch.points
+    p = np.array([q.value for q in pts])
+    f = np.array([1.0 / q.period for q in pts])
+    stable = np.array([q.stable for q in pts])
+    for j in range(len(p) - 1):
+        both = stable[j] and stable[j + 1]
+        ax.plot(p[j:j + 2], f[j:j + 2], color="C0", lw=1.8 if both else 1.0,
+                ls="-" if both else ":")
+    ax.plot(p, f, ".", color="C0", ms=4, label="cycle branch (dotted: unstable)")
+    ax.plot(window.value, window.frequency_hz, "v", color="C3", ms=9,
+            label=f"fold of cycles {window.value:.5g}")
+    for s, mark, lab in ((window.above, "^", "run above the fold"),
+                         (window.below, "s", "run below the fold")):
+        if s is not None:
+            ax.plot(s.value, s.frequency_hz if s.moving and s.frequency_hz else 0.0, mark,
+                    color="C2", ms=7, mfc="none", label=lab)
+    ax.set_xlabel(f"{window.param} ({load(window.param).units})")
+    ax.set_ylabel("frequency (Hz)")
+    ax.legend(fontsize=7)
+    ax.set_title(title or "end of the bistable window")
+    return save(fig, path)

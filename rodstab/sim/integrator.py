@@ -198,8 +198,8 @@ class Stepper:
         self.end_speed = end_speed
         self.factors = None
         self.control = None      # a StepController when the time step is controlled
-        self.stats = {"steps": 0, "newton_iterations": 0, "factorizations": 0, "max_residual": 0.0,
-                      "halvings": 0}
+        self.stats = {"steps": 0, "solves": 0, "newton_iterations": 0, "factorizations": 0,
+                      "max_residual": 0.0, "halvings": 0}
         # left-end frame and position, carried in time when the left end is not clamped
         self.theta0, self.frame0, self.r0 = 0.0, np.eye(3), np.zeros(3)
         self.left_rate = np.zeros(3)
@@ -402,7 +402,7 @@ class Stepper:
             norm = new
         if ga is not self.ga or dt != self.dt:
             self.factors = None
-        self.stats["steps"] += 1
+        self.stats["solves"] += 1          # accepted steps are counted by `accept`
         self.stats["newton_iterations"] += it
         self.stats["max_residual"] = max(self.stats["max_residual"], float(norm))
         return y1, yd1
@@ -449,7 +449,6 @@ class Stepper:
             err = control.error(y1, yd, yd1, h)
             if err is not None and err > 1.0:
                 control.reject(h, err)
-                self.stats["steps"] -= 1
                 continue
             control.accept(yd, h, err)
             self.accept(y, y1, h, t + h)
@@ -465,7 +464,9 @@ class Stepper:
                                    residual=float(norm)) from None
 
     def accept(self, y0, y1, dt, t1):
-        """Carry the left-end frame and the right end's travel to the new step."""
+        """Carry the left-end frame and the right end's travel to the new step (and count it:
+        ``stats["steps"]`` are accepted steps, ``stats["solves"]`` every Newton solve)."""
+        self.stats["steps"] += 1
         if not self.left_end.clamps:
             w = 0.5 * (y0[0, W] + y1[0, W])
             half = self.frame0 @ rotation_exp((0.5 * dt * w)[None])[0]
@@ -489,7 +490,6 @@ class Stepper:
         tau = substep * self.dt
         saved = (self.theta0, self.frame0.copy(), self.r0.copy(), self.travel)
         y1, _ = self.step(y0, np.zeros_like(y0), 0.0, tol, max_iter, ga=_BackwardEuler, dt=tau)
-        self.stats["steps"] -= 1
         self.theta0, self.frame0, self.r0, self.travel = saved
         self.left_rate = np.array(y0[0, W], float)      # phi_dot at t = 0 is w(0)
         yd0 = np.zeros_like(y0)

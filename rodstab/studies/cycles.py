@@ -27,6 +27,9 @@ BRANCH_TO = 12.0            # N/m, how far down the full run continues
 #: the full run's scan of planar cycles in 3D: slacks, and loads as multiples of F_cr
 SCAN_SLACKS = (0.6, 0.7, 0.8, 0.9, 0.95)
 SCAN_RATIOS = (1.15, 1.35)
+#: the full run's ends of the bistable window (slack, drag law), at the boundary study's
+#: time-domain numerics (64 nodes, dt 0.01 s), each from a time sweep down from 15 N/m
+WINDOW_CASES = ((0.9, "stokes"), (0.9, "morrison"), (0.8, "stokes"), (0.95, "stokes"))
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,9 @@ class CyclesResult:
     scan : list of dict
         Full run only: the planar cycle at each (slack, load) of the scan, its leading
         multipliers of both families with their errors, or why there is none.
+    windows : tuple of (slack, drag, WindowEnd or str)
+        Full run only: the located end of the bistable window of each `WINDOW_CASES` entry
+        (`rodstab.orbit.window.window_end`), or why it was not found.
     runtime_s : float
     """
 
@@ -52,6 +58,7 @@ class CyclesResult:
     branch: object
     runtime_s: float
     scan: tuple = ()
+    windows: tuple = ()
 
 
 def compute(quick: bool) -> CyclesResult:
@@ -60,13 +67,27 @@ def compute(quick: bool) -> CyclesResult:
     t0 = time.perf_counter()
     scene = load_scene(SCENES / "prestressed_stokes.toml")
     orbit = periodic_orbit(scene)
-    branch, scan = None, ()
+    branch, scan, windows = None, (), ()
     if not quick:
         branch = continue_cycle(scene, "follower_density", BRANCH_TO, first_step=0.3,
                                 max_points=40)
         scan = tuple(_scan(scene))
+        windows = tuple(_windows(scene, WINDOW_CASES))
     return CyclesResult(orbit, float(orbit.settle["frequency_hz"]), branch,
-                        time.perf_counter() - t0, scan)
+                        time.perf_counter() - t0, scan, windows)
+
+
+def _windows(scene, cases, **numerics):
+    """(slack, drag, WindowEnd or the reason there is none) for each case."""
+    from ..errors import RodstabError
+    from ..orbit.window import window_end
+    for e, drag in cases:
+        sc = scene.with_values(**{"prestress.end_to_end": e, "loads.follower_density": LOAD,
+                                  "drag.law": drag})
+        try:
+            yield e, drag, window_end(sc, **numerics)
+        except RodstabError as exc:
+            yield e, drag, str(exc)
 
 
 def _scan(scene):
@@ -138,7 +159,34 @@ def claims(result: CyclesResult) -> list[Claim]:
         out += _branch_claims(result.branch)
     if result.scan:
         out.append(_scan_claim(result.scan))
+    out += [_window_claim(e, drag, w) for e, drag, w in result.windows]
     return out
+
+
+def _window_claim(e: float, drag: str, w) -> Claim:
+    """Where the beating reached by lowering the load ends, and what the rod does below."""
+    from ..orbit.window import CHECK_MARGIN, CHECK_PERIODS
+    what = f"Lowering the load, the beating ends at a fold of cycles (L_ee/L = {e}, {drag})"
+    if isinstance(w, str):
+        return Claim(what, "not discussed", "-", w, "not checked", "no fold located")
+    rest = next((s.value for s in w.sweep if not s.moving), None)
+    err = "" if w.error_estimate is None else f" +- {w.error_estimate:.1e}"
+    computed = f"fold {w.value:.5f}{err} N/m at {w.frequency_hz:.4f} Hz"
+    if w.below is None:
+        below, verdict = "not run", "not checked"
+    elif not w.below.moving:
+        below, verdict = "the rod comes to rest", "confirmed"
+    else:
+        freq = w.below.frequency_hz
+        below = ("the rod moves on" + (f" at {freq:.3f} Hz" if freq else "")
+                 + ": another motion carries the window further down")
+        verdict = "partly"
+    return Claim(what, "not discussed (time-domain sweep: beating seen down to "
+                 f"{min(s.value for s in w.sweep if s.moving):.3g} N/m, at rest at "
+                 f"{rest:.3g} N/m)", "-",
+                 computed, verdict,
+                 f"{w.nodes} nodes, {w.steps} steps per period; {CHECK_PERIODS} periods "
+                 f"{100 * CHECK_MARGIN:.1f} % below the fold: {below}")
 
 
 def _scan_claim(scan) -> Claim:
@@ -199,12 +247,36 @@ def write(result: CyclesResult, out: Path) -> list[str]:
                 "mu_in_error", "mu_out", "mu_out_error", "note"]
         files.append(write_csv(out / "cycles_3d_scan.csv", keys,
                                [[r.get(k, "") for k in keys] for r in result.scan]))
+    if result.windows:
+        files += _write_windows(result.windows, out)
     if result.branch is not None:
         cols, table = result.branch.table()
         files.append(write_csv(out / "cycles_branch.csv", cols, table.tolist()))
         files.append(plot_branch(result.branch, out / "cycles_branch.png",
                                  "cycle branch, L_ee/L = 0.9, Stokes"))
     return [str(f) for f in files]
+
+
+def _write_windows(windows, out: Path) -> list:
+    from ..plots.orbit import plot_window_end
+    keys = ["end_to_end", "drag", "fold", "error_estimate", "frequency_hz", "start",
+            "last_beating_stage", "first_rest_stage", "below_moving", "below_frequency_hz",
+            "above_frequency_hz", "nodes", "steps_per_period", "runtime_s", "note"]
+    rows, files = [], []
+    for e, drag, w in windows:
+        if isinstance(w, str):
+            rows.append([e, drag] + [""] * (len(keys) - 3) + [w])
+            continue
+        beating = [s.value for s in w.sweep if s.moving]
+        rest = [s.value for s in w.sweep if not s.moving]
+        rows.append([e, drag, w.value, w.error_estimate, w.frequency_hz, w.start, min(beating),
+                     rest[0] if rest else "", w.below.moving if w.below else "",
+                     w.below.frequency_hz if w.below else "",
+                     w.above.frequency_hz if w.above else "", w.nodes, w.steps, w.runtime_s,
+                     ""])
+        files.append(plot_window_end(w, out / f"cycles_window_{e}_{drag}.png",
+                                     f"end of the bistable window, L_ee/L = {e}, {drag}"))
+    return [write_csv(out / "cycles_window.csv", keys, rows)] + files
 
 
 def run(quick: bool, out: Path) -> dict:
@@ -218,5 +290,11 @@ def run(quick: bool, out: Path) -> dict:
                "leading_in_plane": o.leading("in-plane")[0]}
     if result.branch is not None:
         numbers["bifurcations"] = [b.to_dict() for b in result.branch.bifurcations]
+    if result.windows:
+        numbers["window_ends"] = [
+            {"end_to_end": e, "drag": d, **({"note": w} if isinstance(w, str) else
+                                            {"fold": w.value, "error_estimate": w.error_estimate,
+                                             "ends_at_rest": w.ends_at_rest})}
+            for e, d, w in result.windows]
     return {"name": NAME, "claims": claims(result), "numbers": numbers,
             "outputs": write(result, out), "runtime_s": result.runtime_s}
