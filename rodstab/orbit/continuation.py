@@ -38,6 +38,9 @@ LOCATE_TOL = 1e-8
 #: beside a fold of cycles, an in-plane crossing whose multiplier's argument is below this
 #: (rad) is the fold's own multiplier at +1, not a torus or a branch point
 FOLD_ARGUMENT = 0.3
+#: a bifurcation located again on another discretisation is the same one when its frequency
+#: is within this fraction of the first's
+SAME_BIFURCATION = 0.05
 
 
 @dataclass(frozen=True)
@@ -396,6 +399,10 @@ def relocate(scene: Scene, param: str, bif: "Bifurcation", *, from_nodes: int, f
         if progress:
             progress(f"orbits: the check at {nodes} nodes failed ({exc})")
         return None
+    # another discretisation's branch can reach a different bifurcation of the same kind (on
+    # another cycle): only one at nearly the same frequency is this one
+    same = [c for c in same if abs(c.frequency_hz - bif.frequency_hz)
+            <= SAME_BIFURCATION * bif.frequency_hz]
     return min(same, key=lambda c: abs(c.value - bif.value)) if same else None
 
 

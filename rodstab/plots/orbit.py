@@ -94,9 +94,28 @@ def plot_window_end(window, path: str | Path, title: str = "") -> Path:
     """The end of the bistable window (a `rodstab.orbit.window.WindowEnd`): the time sweep's
     stages (filled: beating, with the shear's frequency; crosses: at rest, drawn at 0 Hz), the
     continued cycle branch (solid: stable, dotted: unstable), its fold, and the time runs either
-    side of the fold."""
+    side of the fold; on the right the same near the fold."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax in axes:
+        _draw_window(ax, window)
+    near = [q for q in window.branch.points
+            if abs(q.value - window.value) < 0.03 * abs(window.value)]
+    checks = [s for s in (window.above, window.below) if s is not None]
+    xs = [q.value for q in near] + [s.value for s in checks] + [window.value]
+    ys = ([1.0 / q.period for q in near] + [s.frequency_hz or 0.0 for s in checks]
+          + [window.frequency_hz])
+    for lim, vals in ((axes[1].set_xlim, xs), (axes[1].set_ylim, ys)):
+        pad = 0.1 * max(max(vals) - min(vals), 1e-3 * max(abs(v) for v in vals))
+        lim(min(vals) - pad, max(vals) + pad)
+    axes[1].set_title("near the fold")
+    axes[0].legend(fontsize=7)
+    axes[0].set_title("the sweep and the branch")
+    fig.suptitle(title or "end of the bistable window")
+    return save(fig, path)
+
+
+def _draw_window(ax, window) -> None:
     moving = [s for s in window.sweep if s.moving and s.frequency_hz]
     ax.plot([s.value for s in moving], [s.frequency_hz for s in moving], "o", color="0.4",
             ms=5, label="time sweep, beating")
@@ -112,7 +131,7 @@ def plot_window_end(window, path: str | Path, title: str = "") -> Path:
                 ls="-" if both else ":")
     ax.plot(p, f, ".", color="C0", ms=4, label="cycle branch (dotted: unstable)")
     ax.plot(window.value, window.frequency_hz, "v", color="C3", ms=9,
-            label=f"fold of cycles {window.value:.5g}")
+            label=f"fold of cycles {window.value:.5g} (located again at dt)")
     for s, mark, lab in ((window.above, "^", "run above the fold"),
                          (window.below, "s", "run below the fold")):
         if s is not None:
@@ -120,6 +139,3 @@ def plot_window_end(window, path: str | Path, title: str = "") -> Path:
                     color="C2", ms=7, mfc="none", label=lab)
     ax.set_xlabel(f"{window.param} ({load(window.param).units})")
     ax.set_ylabel("frequency (Hz)")
-    ax.legend(fontsize=7)
-    ax.set_title(title or "end of the bistable window")
-    return save(fig, path)

@@ -181,10 +181,9 @@ def _window_claim(e: float, drag: str, w) -> Claim:
         below = ("the rod moves on" + (f" at {freq:.3f} Hz" if freq else "")
                  + ": another motion carries the window further down")
         verdict = "partly"
-    return Claim(what, "not discussed (time-domain sweep: beating seen down to "
-                 f"{min(s.value for s in w.sweep if s.moving):.3g} N/m, at rest at "
-                 f"{rest:.3g} N/m)", "-",
-                 computed, verdict,
+    swept = (f"sweep: beating down to {min(s.value for s in w.sweep if s.moving):.4g} N/m, "
+             f"at rest at {rest:.4g} N/m")
+    return Claim(what, "not discussed", swept, computed, verdict,
                  f"{w.nodes} nodes, {w.steps} steps per period; {CHECK_PERIODS} periods "
                  f"{100 * CHECK_MARGIN:.1f} % below the fold: {below}")
 
