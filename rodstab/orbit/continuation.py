@@ -114,8 +114,10 @@ class Bifurcation:
     bracket : (BranchPoint, BranchPoint)
         The branch points it was found between.
     error_estimate : float or None
-        |value - coarse_value| / ((4/3)^2 - 1), the same bifurcation located at 3/4 of the
-        nodes and 4/3 of the step (None when not checked, or not found there).
+        (|value - coarse_value| + |value - coarse_step_value|) / ((4/3)^2 - 1) (None when
+        not checked, or not found on a coarser discretisation).
+    coarse_value, coarse_step_value : float or None
+        The same bifurcation located at 3/4 of the nodes, and at 4/3 of the step.
     """
 
     kind: str
@@ -127,6 +129,7 @@ class Bifurcation:
     bracket: tuple = field(default=(), repr=False, compare=False)
     error_estimate: float | None = None
     coarse_value: float | None = None
+    coarse_step_value: float | None = None
 
     def to_dict(self) -> dict:
         m = self.multiplier
@@ -134,7 +137,8 @@ class Bifurcation:
                 "multiplier": None if m is None else [float(np.real(m)), float(np.imag(m))],
                 "residual": float(self.residual), "located": bool(self.located),
                 "between": [p.value for p in self.bracket],
-                "error_estimate": self.error_estimate, "coarse_value": self.coarse_value}
+                "error_estimate": self.error_estimate, "coarse_value": self.coarse_value,
+                "coarse_step_value": self.coarse_step_value}
 
 
 @dataclass(frozen=True)
@@ -340,19 +344,26 @@ def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, ma
 
 def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", families,
                 progress) -> "Bifurcation":
-    """The bifurcation located again at 3/4 of the nodes and 4/3 of the step (`relocate`);
-    error = |fine - coarse| / ((4/3)^2 - 1)."""
+    """The bifurcation located again at 3/4 of the nodes, and apart from that at 4/3 of the
+    step (`relocate`); error = the sum of the two changes, each over (4/3)^2 - 1.  The two
+    parts are kept apart because their signs can differ: at the fold that ends the Stokes
+    beating one refinement of both at once moved it 25 times less than either alone."""
     from dataclasses import replace
 
     from ..accuracy import REFINE
     pm = fine_cont.pmap
-    coarse = relocate(scene, fine_cont.param, bif, from_nodes=pm.nodes, from_steps=pm.steps,
-                      nodes=int(round(pm.nodes / REFINE)), steps=int(round(pm.steps / REFINE)),
-                      families=families, p_ref=fine_cont.p_ref, progress=progress)
-    if coarse is None:
-        return bif
-    return replace(bif, error_estimate=abs(bif.value - coarse.value) / (REFINE ** 2 - 1),
-                   coarse_value=coarse.value)
+    again = []
+    for n, k in ((int(round(pm.nodes / REFINE)), pm.steps),
+                 (pm.nodes, int(round(pm.steps / REFINE)))):
+        c = relocate(scene, fine_cont.param, bif, from_nodes=pm.nodes, from_steps=pm.steps,
+                     nodes=n, steps=k, families=families, p_ref=fine_cont.p_ref,
+                     progress=progress)
+        if c is None:
+            return bif
+        again.append(c.value)
+    error = sum(abs(bif.value - v) for v in again) / (REFINE ** 2 - 1)
+    return replace(bif, error_estimate=error, coarse_value=again[0],
+                   coarse_step_value=again[1])
 
 
 def relocate(scene: Scene, param: str, bif: "Bifurcation", *, from_nodes: int, from_steps: int,

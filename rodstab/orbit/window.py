@@ -148,14 +148,16 @@ def window_end(scene: Scene, param: str = "follower_density", *, nodes: int = 64
     param : {"follower_density", "tip_follower"}
         The load lowered.
     nodes, dt : int, float
-        The resolution of the sweep and of the branch (its steps per period are fixed at the
-        first cycle's period / dt).
+        The resolution of the sweep, of the branch (whose steps per period are those of its
+        first cycle, period / dt) and of the fold, located again at round(period / dt) steps
+        when the branch's step has drifted from dt by more than `DT_MATCH`.
     stage : float
         Each sweep stage lowers the load by this fraction of the scene's load.
     stage_time : float
         Seconds per stage (the first stage runs twice as long, from the perturbation).
     check : bool
-        Locate the fold again at 3/4 of the nodes and 4/3 of the step, for its error estimate.
+        Locate the fold again at 3/4 of the nodes, and apart from that at 4/3 of the step, for
+        its error estimate (the sum of the two parts).
     run_checks : bool
         Run the time runs either side of the fold (`CHECK_PERIODS` periods each).
     max_points : int
