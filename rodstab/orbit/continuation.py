@@ -344,24 +344,33 @@ def _follow(cont: _Continuer, start, p0: float, to: float, first_step: float, ma
 
 def _with_error(scene: Scene, fine_cont: _Continuer, bif: "Bifurcation", families,
                 progress) -> "Bifurcation":
-    """The bifurcation located again at 3/4 of the nodes, and apart from that at 4/3 of the
-    step (`relocate`); error = the sum of the two changes, each over (4/3)^2 - 1.  The two
-    parts are kept apart because their signs can differ: at the fold that ends the Stokes
-    beating one refinement of both at once moved it 25 times less than either alone."""
+    pm = fine_cont.pmap
+    return with_error_estimate(scene, fine_cont.param, bif, nodes=pm.nodes, steps=pm.steps,
+                               families=families, p_ref=fine_cont.p_ref, progress=progress)
+
+
+def with_error_estimate(scene: Scene, param: str, bif: "Bifurcation", *, nodes: int,
+                        steps: int, start: "BranchPoint | None" = None,
+                        start_steps: int | None = None, families=("in-plane",),
+                        p_ref: float | None = None, progress=None) -> "Bifurcation":
+    """``bif`` (located at ``nodes`` and ``steps`` per period) with its error estimate: located
+    again at 3/4 of the nodes, and apart from that at 4/3 of the step (`relocate`, from
+    ``start``, a branch point at ``start_steps``, default its own bracket), the error is the
+    sum of the two changes, each over (4/3)^2 - 1.  The two parts are kept apart because their
+    signs can differ: at the fold that ends the Stokes beating one refinement of both at once
+    moved it 25 times less than either alone.  A part whose relocation fails stays None, and
+    so does the estimate."""
     from dataclasses import replace
 
     from ..accuracy import REFINE
-    pm = fine_cont.pmap
     again = []
-    for n, k in ((int(round(pm.nodes / REFINE)), pm.steps),
-                 (pm.nodes, int(round(pm.steps / REFINE)))):
-        c = relocate(scene, fine_cont.param, bif, from_nodes=pm.nodes, from_steps=pm.steps,
-                     nodes=n, steps=k, families=families, p_ref=fine_cont.p_ref,
+    for n, k in ((int(round(nodes / REFINE)), steps), (nodes, int(round(steps / REFINE)))):
+        c = relocate(scene, param, bif, from_nodes=nodes, from_steps=start_steps or steps,
+                     nodes=n, steps=k, start=start, families=families, p_ref=p_ref,
                      progress=progress)
-        if c is None:
-            return bif
-        again.append(c.value)
-    error = sum(abs(bif.value - v) for v in again) / (REFINE ** 2 - 1)
+        again.append(None if c is None else c.value)
+    error = (None if None in again else
+             sum(abs(bif.value - v) for v in again) / (REFINE ** 2 - 1))
     return replace(bif, error_estimate=error, coarse_value=again[0],
                    coarse_step_value=again[1])
 

@@ -21,11 +21,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..accuracy import REFINE
 from ..analysis import dominant_frequency
 from ..errors import ConvergenceError, RodstabError, SceneError
 from ..model import load
 from ..scene import Scene
-from .continuation import CycleBranch, continue_cycle, relocate
+from .continuation import CycleBranch, continue_cycle, relocate, with_error_estimate
 from .cycle import periodic_orbit
 from .period_map import PeriodMap
 
@@ -195,13 +196,15 @@ def window_end(scene: Scene, param: str = "follower_density", *, nodes: int = 64
     back = _back_from(branch, folds[0])
     fold, steps = _at_requested_step(scene, param, folds[0], back, nodes, branch.steps, dt,
                                      progress)
-    errors = (_errors(scene, param, fold, back, nodes, branch.steps, steps, progress) if check
-              else (None, None))
+    if check:
+        fold = with_error_estimate(scene, param, fold, nodes=nodes, steps=steps, start=back,
+                                   start_steps=branch.steps, progress=progress)
+    errors = tuple(None if v is None else abs(v - fold.value) / (REFINE ** 2 - 1)
+                   for v in (fold.coarse_value, fold.coarse_step_value))
     above = below = None
     if run_checks:
         above, below = _either_side(scene, key, fold, nodes, steps, dt, progress)
-    total = None if None in errors else errors[0] + errors[1]
-    return WindowEnd(param, float(fold.value), total, *errors, float(fold.frequency_hz),
+    return WindowEnd(param, float(fold.value), fold.error_estimate, *errors, float(fold.frequency_hz),
                      bool(fold.located), p_start, sweep, branch, above, below, nodes, steps,
                      time.perf_counter() - t_wall, fold)
 
@@ -229,18 +232,6 @@ def _at_requested_step(scene, param, fold, back, nodes, steps, dt, progress):
         raise NoWindowEnd(f"the fold at {fold.value:.6g} (dt {period / steps:.4g} s) was not "
                           f"found again at dt {period / k:.4g} s")
     return again, k
-
-
-def _errors(scene, param, fold, back, nodes, branch_steps, steps, progress):
-    """(error_space, error_time): the fold again at 3/4 of the nodes, and at 4/3 of the step
-    (from ``back``, a point of the branch at ``branch_steps``)."""
-    from ..accuracy import REFINE
-    out = []
-    for n, k in ((int(round(nodes / REFINE)), steps), (nodes, int(round(steps / REFINE)))):
-        again = relocate(scene, param, fold, from_nodes=nodes, from_steps=branch_steps,
-                         nodes=n, steps=k, start=back, progress=progress)
-        out.append(None if again is None else abs(again.value - fold.value) / (REFINE ** 2 - 1))
-    return tuple(out)
 
 
 def _judge(traj, value: float, length: float) -> SweepStage:

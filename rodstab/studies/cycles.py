@@ -4,7 +4,10 @@ Physics: past the rest state's first loss of stability the pre-stressed rod beat
 is not bracketed by time runs but converged as a fixed point of the simulator's period map
 (`rodstab.orbit`), with its Floquet multipliers in and out of the plane, each number with the
 two-resolution error estimate.  The full run also continues the cycle down in the load, which
-locates where the branch ends (a fold of cycles), and any loss of planar stability on the way.
+locates where the branch ends (a fold of cycles), and any loss of planar stability on the way;
+and, at several slacks and both drags, it lowers the load from 15 N/m by a time sweep and
+locates the fold of cycles where the beating it follows ends (`rodstab.orbit.window`), with
+time runs either side saying whether the rod comes to rest there.
 
 The study is data: `compute` returns a frozen `CyclesResult`, `claims` derives every verdict from
 its numbers and error bars, `write` puts the CSV, NPZ and figures on disk.
@@ -77,7 +80,7 @@ def compute(quick: bool) -> CyclesResult:
                         time.perf_counter() - t0, scan, windows)
 
 
-def _windows(scene, cases, **numerics):
+def _windows(scene, cases):
     """(slack, drag, WindowEnd or the reason there is none) for each case."""
     from ..errors import RodstabError
     from ..orbit.window import window_end
@@ -85,7 +88,7 @@ def _windows(scene, cases, **numerics):
         sc = scene.with_values(**{"prestress.end_to_end": e, "loads.follower_density": LOAD,
                                   "drag.law": drag})
         try:
-            yield e, drag, window_end(sc, **numerics)
+            yield e, drag, window_end(sc)
         except RodstabError as exc:
             yield e, drag, str(exc)
 
