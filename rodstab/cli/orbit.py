@@ -133,8 +133,8 @@ def register(subparsers, common) -> None:
         "window", help="lower the load from a beating state and locate where the beating "
                        "branch ends: the fold of cycles at the end of the bistable window"))
     p.add_argument("--param", choices=["follower_density", "tip_follower"])
-    p.add_argument("--nodes", type=int, default=64)
-    p.add_argument("--dt", type=float, default=0.01)
+    p.add_argument("--nodes", type=int, help="default: the scene's, else 64")
+    p.add_argument("--dt", type=float, help="default: the scene's, else 0.01 s")
     p.add_argument("--stage", type=float, default=0.05,
                    help="each sweep stage lowers the load by this fraction of the scene's")
     p.add_argument("--stage-time", type=float, default=20.0, dest="stage_time",

@@ -24,6 +24,7 @@ LEADING = 6
 #: candidates for its trivial multiplier (see `leading_multipliers`)
 ALIGN_TIE = 0.9
 
+
 @dataclass(frozen=True)
 class Multipliers:
     """Leading Floquet multipliers of one family, largest modulus first.

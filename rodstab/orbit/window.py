@@ -38,6 +38,10 @@ CHECK_MARGIN = 0.005
 #: and last this many periods of the cycle at the fold
 CHECK_PERIODS = 60
 MAX_STAGES = 40
+#: resolution when neither the call nor the scene's [numerics] gives one: the boundary study's
+#: time-domain numerics, at which a case takes 5 to 16 minutes (the error estimate says how far
+#: it is from converged: 0.4-0.7 % at the paper's rod)
+WINDOW_NODES, WINDOW_DT = 64, 0.01
 #: the fold is located again when the branch's step there (period / steps) is further than
 #: this fraction from the requested dt (the branch keeps its first cycle's steps per period)
 DT_MATCH = 0.02
@@ -136,8 +140,8 @@ class NoWindowEnd(RodstabError):
     """The sweep or the branch did not reach a fold of cycles (the message says which)."""
 
 
-def window_end(scene: Scene, param: str = "follower_density", *, nodes: int = 64,
-               dt: float = 0.01, stage: float = 0.05, stage_time: float = 20.0,
+def window_end(scene: Scene, param: str = "follower_density", *, nodes: int | None = None,
+               dt: float | None = None, stage: float = 0.05, stage_time: float = 20.0,
                check: bool = True, run_checks: bool = True, max_points: int = 30,
                progress=None) -> WindowEnd:
     """Locate the fold of cycles that ends the beating when the load is lowered.
@@ -148,8 +152,9 @@ def window_end(scene: Scene, param: str = "follower_density", *, nodes: int = 64
         A scene that beats at its own load from its initial perturbation.
     param : {"follower_density", "tip_follower"}
         The load lowered.
-    nodes, dt : int, float
-        The resolution of the sweep, of the branch (whose steps per period are those of its
+    nodes, dt : int, float, optional
+        Default: the scene's numerics, else `WINDOW_NODES` and `WINDOW_DT`.  The resolution
+        of the sweep, of the branch (whose steps per period are those of its
         first cycle, period / dt) and of the fold, located again at round(period / dt) steps
         when the branch's step has drifted from dt by more than `DT_MATCH`.
     stage : float
@@ -171,6 +176,8 @@ def window_end(scene: Scene, param: str = "follower_density", *, nodes: int = 64
         within ``max_points``.
     """
     t_wall = time.perf_counter()
+    nodes = nodes or scene.numerics.nodes or WINDOW_NODES
+    dt = dt or scene.numerics.dt or WINDOW_DT
     load(param)  # a registered load, or a SceneError naming them
     key = f"loads.{param}"
     p0 = float(getattr(scene.loads, param))
