@@ -169,6 +169,17 @@ def _mid_x(traj) -> np.ndarray:
     return traj.records["positions"][:, 0, 0]
 
 
+#: a stage moves when the mid-span's x spans more than this fraction of L over its last third
+MOVING_SPAN = 0.02
+
+
+def mid_span_excursion(traj, length: float) -> float:
+    """Peak-to-peak of the mid-span x (the first recorded position) over the run's last third,
+    over ``length``: the measure by which a load-lowering stage still moves."""
+    x = _mid_x(traj)
+    return float(np.ptp(x[-max(3, x.size // 3):]) / length)
+
+
 def probe(scene: Scene, param: str, value: float, *, start: float, ramp_time: float,
           hold_time: float, nodes: int, dt: float, rho_inf: float, jump_tol: float = 0.02,
           lin_tol: float = 0.005, sigma_tol: float | None = None, record_dt: float | None = None,
@@ -426,7 +437,7 @@ def _classify(scene, probes, lo, hi):
 
 def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, dt: float,
                rho_inf: float, factor_up: float = 1.2, step: float = 0.03, stages: int = 8,
-               stage_time: float | None = None, amp_tol: float = 0.02,
+               stage_time: float | None = None, amp_tol: float = MOVING_SPAN,
                refine: int = 0) -> Hysteresis:
     """Sweep the load down from a large-amplitude state and see where the motion dies.
 
@@ -455,8 +466,7 @@ def sweep_down(scene: Scene, param: str, high: float, lo: float, *, nodes: int, 
             # large-amplitude motion can need a finer step than the onset probes
             traj = simulate(sc, t_end=t_stage, dt=0.5 * dt, nodes=nodes, rho_inf=rho_inf,
                             record=replace(spec, every=2 * spec.every), initial=state, planar=True)
-        x = _mid_x(traj)
-        return float(np.ptp(x[-max(3, x.size // 3):]) / L), traj.state
+        return mid_span_excursion(traj, L), traj.state
 
     state = None
     persists, amps, dies = [], [], None

@@ -131,6 +131,14 @@ class Bifurcation:
     coarse_value: float | None = None
     coarse_step_value: float | None = None
 
+    @property
+    def error_parts(self) -> tuple:
+        """(space, time): |value - coarse_value| and |value - coarse_step_value|, each over
+        (4/3)^2 - 1 (None where not located again)."""
+        from ..accuracy import REFINE
+        return tuple(None if v is None else abs(self.value - v) / (REFINE ** 2 - 1)
+                     for v in (self.coarse_value, self.coarse_step_value))
+
     def to_dict(self) -> dict:
         m = self.multiplier
         return {"kind": self.kind, "value": self.value, "frequency_hz": self.frequency_hz,
@@ -369,10 +377,9 @@ def with_error_estimate(scene: Scene, param: str, bif: "Bifurcation", *, nodes: 
                      nodes=n, steps=k, start=start, families=families, p_ref=p_ref,
                      progress=progress)
         again.append(None if c is None else c.value)
-    error = (None if None in again else
-             sum(abs(bif.value - v) for v in again) / (REFINE ** 2 - 1))
-    return replace(bif, error_estimate=error, coarse_value=again[0],
-                   coarse_step_value=again[1])
+    located = replace(bif, coarse_value=again[0], coarse_step_value=again[1])
+    parts = located.error_parts
+    return replace(located, error_estimate=None if None in parts else sum(parts))
 
 
 def relocate(scene: Scene, param: str, bif: "Bifurcation", *, from_nodes: int, from_steps: int,

@@ -19,20 +19,16 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
-from ..accuracy import REFINE
 from ..analysis import dominant_frequency
 from ..errors import ConvergenceError, RodstabError, SceneError
 from ..model import load
+from ..onset.detect import MOVING_SPAN, mid_span_excursion
 from ..scene import Scene
 from .continuation import CycleBranch, continue_cycle, relocate, with_error_estimate
 from .cycle import periodic_orbit
 from .period_map import PeriodMap
 
-#: a stage (or a check run) beats when the mid-span's x spans more than this fraction of L
-#: over the last third of the run
-MOVING_SPAN = 0.02
 #: the check runs sit this fraction of the load either side of the fold
 CHECK_MARGIN = 0.005
 #: and last this many periods of the cycle at the fold
@@ -206,14 +202,12 @@ def window_end(scene: Scene, param: str = "follower_density", *, nodes: int | No
     if check:
         fold = with_error_estimate(scene, param, fold, nodes=nodes, steps=steps, start=back,
                                    start_steps=branch.steps, progress=progress)
-    errors = tuple(None if v is None else abs(v - fold.value) / (REFINE ** 2 - 1)
-                   for v in (fold.coarse_value, fold.coarse_step_value))
     above = below = None
     if run_checks:
         above, below = _either_side(scene, key, fold, nodes, steps, dt, progress)
-    return WindowEnd(param, float(fold.value), fold.error_estimate, *errors, float(fold.frequency_hz),
-                     bool(fold.located), p_start, sweep, branch, above, below, nodes, steps,
-                     time.perf_counter() - t_wall, fold)
+    return WindowEnd(param, float(fold.value), fold.error_estimate, *fold.error_parts,
+                     float(fold.frequency_hz), bool(fold.located), p_start, sweep, branch, above,
+                     below, nodes, steps, time.perf_counter() - t_wall, fold)
 
 
 def _back_from(branch: CycleBranch, fold):
@@ -244,9 +238,8 @@ def _at_requested_step(scene, param, fold, back, nodes, steps, dt, progress):
 def _judge(traj, value: float, length: float) -> SweepStage:
     """A run's end: the mid-span x span (in L) over its last third, and the dominant frequency
     of the mid-span shear over its last half (None at rest, or when under two periods fit)."""
-    third, half = max(3, traj.t.size // 3), max(3, traj.t.size // 2)
-    x = traj.records["positions"][-third:, 0, 0]
-    span = float(np.ptp(x) / length)
+    half = max(3, traj.t.size // 2)
+    span = mid_span_excursion(traj, length)
     moving = span > MOVING_SPAN
     freq = (dominant_frequency(traj.t[-half:], traj.records["shear_midspan"][-half:])
             if moving else None)
