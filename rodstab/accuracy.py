@@ -34,8 +34,8 @@ import numpy as np
 
 from .files import PlainData
 
-from .scene import Scene, require_untwisted
-from .sim.discrete import F3
+from .scene import Scene
+from .sim.discrete import F3, K3
 from .sim.static import check_determinate_rest
 
 __all__ = ["RestState", "rest_state", "STATIC_RTOL", "CheckedRun", "checked_simulate",
@@ -55,7 +55,8 @@ class RestState:
     Attributes
     ----------
     compression : float
-        N, magnitude of the internal force along the chord at s = 0.
+        N, the internal force along the chord at s = 0, compressive positive (negative: a
+        tension, as in a rod twisted past Greenhill's load).
     max_deflection : float
         m, largest distance of the rod from its chord.
     error_estimate : float
@@ -86,6 +87,9 @@ class RestState:
         1/s, the planar state's largest real out-of-plane eigenvalue where it was checked.
     positions : ndarray or None
         m, (n, 3) centreline of a 3D state.
+    torque, torque_error : float
+        N m, the moment about the chord at the left clamp (GJ k3 there) and its error
+        estimate: that of the twist (``prestress.twist``), zero for an untwisted rod.
     note : str
         Why the planar state is reported although it is unstable out of its plane (the rod
         has no rest state: it drifts), else empty.
@@ -110,6 +114,8 @@ class RestState:
     non_planarity: float = 0.0
     out_of_plane_growth: float | None = None
     positions: np.ndarray | None = field(default=None, repr=False)
+    torque: float = 0.0
+    torque_error: float = 0.0
     note: str = ""
     runtime_s: float = 0.0
 
@@ -127,6 +133,7 @@ class RestState:
                 "state": self.state, "plane_angle": self.plane_angle,
                 "non_planarity": self.non_planarity,
                 "out_of_plane_growth": self.out_of_plane_growth,
+                "torque": self.torque, "torque_error": self.torque_error,
                 **({"note": self.note} if self.note else {}),
                 "method": self.method, "resolution": list(self.resolution),
                 "runtime_s": self.runtime_s}
@@ -158,7 +165,10 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     t0 = time.perf_counter()
     rtol = (scene.numerics.rtol or STATIC_RTOL) if rtol is None else rtol
     check_determinate_rest(scene)
-    require_untwisted(scene, "static")
+    if scene.prestress.twist != 0.0:
+        # never planar: the 3D state followed along the twist path (rodstab.sim.static3d)
+        out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, None)
+        return dataclasses.replace(out, runtime_s=time.perf_counter() - t0)
     growth, planar = _planar_out_of_plane_growth(scene)
     if growth is None or growth <= 0.0:
         if scene.numerics.nodes is not None:
@@ -210,9 +220,14 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) ->
     the difference from the one before.  The shape is the finest grid's."""
     from .sim.static3d import refine, spatial_rest_state
 
+    GJ = scene.rod.GJ
+
     def numbers(st):
-        comp = abs(float(st.state[0, F3]))          # the left clamp's frame is e1, e2, e3
-        return np.array([comp, float(np.max(np.hypot(st.positions[:, 0], st.positions[:, 1])))])
+        # the left clamp's frame is e1, e2, e3: -f3 is the compression (negative: a tension,
+        # as in a rod twisted past Greenhill's load), GJ k3 the moment about the chord
+        return np.array([-float(st.state[0, F3]),
+                         float(np.max(np.hypot(st.positions[:, 0], st.positions[:, 1]))),
+                         GJ * float(st.state[0, K3])])
 
     # the planar state already solved on the first grid (by the stability check) is reused
     reuse = planar is not None and planar.s.size == nodes + 1
@@ -229,7 +244,7 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) ->
         extrapolated.append((4 * values[-1] - values[-2]) / 3)
         if len(extrapolated) >= 2:
             err = np.abs(extrapolated[-1] - extrapolated[-2])
-            if err[0] <= rtol * extrapolated[-1][0]:
+            if err[0] <= rtol * abs(extrapolated[-1][0]):
                 break
     fine = states[-1]
     planar = fine.planar
@@ -244,7 +259,8 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) ->
                      resolution=tuple(st.s.size for st in states), s=fine.s, x=pos[:, 0],
                      z=pos[:, 2], theta=theta, f3=fine.state[:, 8], planar=planar, state=kind,
                      plane_angle=angle, non_planarity=fine.non_planarity,
-                     out_of_plane_growth=growth, positions=pos)
+                     out_of_plane_growth=growth, positions=pos,
+                     torque=float(extrapolated[-1][2]), torque_error=float(err[2]))
 
 
 def _grid_rest(scene: Scene, nodes: int, rtol: float) -> RestState:

@@ -113,6 +113,15 @@ def out_of_plane_ends(scene) -> tuple[EndCondition, EndCondition]:
     return tuple(e.out_of_plane_end for e in ends_of(scene))
 
 
+def clamp_frame(turns: float) -> np.ndarray:
+    """The right clamp's frame (columns the directors) for ``prestress.twist`` = ``turns``: the
+    left clamp's, the identity, turned about the chord e3 by that many turns (right-handed about
+    e3, the direction from the left end to the right)."""
+    angle = 2.0 * np.pi * turns
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 @dataclass(frozen=True)
 class Load:
     """A follower load a scene can carry.

@@ -351,8 +351,9 @@ class Scene:
 
     @property
     def is_planar(self) -> bool:
-        """True when nothing drives motion out of the (e1, e3) plane."""
-        return self.perturbation.plane == "in"
+        """True when nothing drives motion out of the (e1, e3) plane: no out-of-plane
+        disturbance and no twist (a twisted rod is never planar)."""
+        return self.perturbation.plane == "in" and self.prestress.twist == 0.0
 
     def with_values(self, **dotted: Any) -> "Scene":
         """A copy with some values changed, by dotted key: ``scene.with_values(**{"loads.tip_follower": 2.0})``."""

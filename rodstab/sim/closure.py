@@ -83,14 +83,17 @@ class PlanarClamp:
 
 class SpatialClamp:
     """3D right-end conditions: R_N = target (3 rows) and, for a clamp, the orientation error
-    e = vee(log(Lambda_N)) (3 rows, target frame the identity); for a hinge (a revolute joint
+    e = vee(log(Lambda_T' Lambda_N)) (3 rows, Lambda_T the clamp's frame: the identity, or turned
+    about the chord for a twisted rod); for a hinge (a revolute joint
     about e2) the hinge axis a2 = Lambda_N e2 kept on e2: its e1 and e3 components (2 rows).
 
     Jacobian: a change d k_bar_i turns everything beyond interval i by the inertial rotation
     d phi = Lambda_i J_r(h k_bar_i) h d k_bar_i (J_r the right Jacobian of SO(3)); interval i's own
     tangent turns by Lambda_{i-1} H_i J_r(h k_bar_i / 2) (h / 2) d k_bar_i (H_i its half-step
     rotation).  Then d R_N = d phi x (R_N - R_i) + h d phi_half x t_i, d e = J_l(e)^{-1} d phi
-    and d a2 = d phi x a2.
+    and d a2 = d phi x a2.  The error is the rotation from the clamp's frame to the rod's, small
+    near a solution however many turns the clamp has made (the turns are counted by the path
+    that led there, not by the error).
 
     Parameters
     ----------
@@ -98,10 +101,13 @@ class SpatialClamp:
         Interval length and weight.
     orientation : {"all", "axis", "none"}
         What the end's frame keeps (`rodstab.model.EndCondition.orientation`).
+    frame : ndarray, shape (3, 3), optional
+        The clamp's frame Lambda_T (columns the directors); default the identity.
     """
 
-    def __init__(self, h: float, a: float, orientation: str):
+    def __init__(self, h: float, a: float, orientation: str, frame: np.ndarray | None = None):
         self.h, self.a, self.orientation = h, a, orientation
+        self.frame = np.eye(3) if frame is None else np.asarray(frame, float)
         self.clamped = orientation == "all"
         self.rows = 3 + {"all": 3, "axis": 2, "none": 0}[orientation]
 
@@ -113,7 +119,7 @@ class SpatialClamp:
         kb, frames, pos = self._shape(kappa, frame0, r0)
         out = [pos[-1] - target]
         if self.clamped:
-            out.append(_rotation_log(frames[-1]))
+            out.append(_rotation_log(self.frame.T @ frames[-1]))
         elif self.orientation == "axis":
             out.append(frames[-1][[0, 2], 1])
         return np.concatenate(out)
@@ -134,8 +140,7 @@ class SpatialClamp:
               - h * _skew_batch(tangent) @ turn_half)                     # (N, 3, 3)
         blocks = [dR]
         if self.clamped:
-            e = _rotation_log(frames[-1])
-            blocks.append(_left_jacobian_inverse(e)[None] @ turn)
+            blocks.append(self._orientation_rows(frames)[None] @ turn)
         elif self.orientation == "axis":
             blocks.append(self._axis_rows(frames)[None] @ turn)
         D = np.concatenate(blocks, axis=1)                               # (N, rows, 3)
@@ -147,10 +152,14 @@ class SpatialClamp:
             return dk
         turn_rows = [-_skew_batch((pos[-1] - pos[0])[None])[0]]
         if self.clamped:
-            turn_rows.append(_left_jacobian_inverse(_rotation_log(frames[-1])))
+            turn_rows.append(self._orientation_rows(frames))
         elif self.orientation == "axis":
             turn_rows.append(self._axis_rows(frames))
         return dk, np.concatenate(turn_rows, axis=0)
+
+    def _orientation_rows(self, frames) -> np.ndarray:
+        """d e / d phi = J_l(e)^{-1} Lambda_T' (the turn d phi in inertial components)."""
+        return _left_jacobian_inverse(_rotation_log(self.frame.T @ frames[-1])) @ self.frame.T
 
     @staticmethod
     def _axis_rows(frames) -> np.ndarray:

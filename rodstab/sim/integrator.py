@@ -24,8 +24,8 @@ from ..drag import DRAG_LAWS, drag_prefactors
 from ..errors import ConvergenceError, SceneError, SelfContactError
 from ..files import PlainData
 from ..galpha import GeneralizedAlpha
-from ..model import end, out_of_plane_ends, time_scale
-from ..scene import Scene, require_untwisted
+from ..model import clamp_frame, end, out_of_plane_ends, time_scale
+from ..scene import Scene
 from .banded import BandedSystem, SingularJacobian
 from .discrete import (F1, FF, FULL, K, K1, K2, K3, PLANAR, V, V1, V2, V3, W, W1, W2,
                        RodOperator, boundary_components)
@@ -171,6 +171,11 @@ class Stepper:
                  planar: bool | None = None, space_weight: float = 0.5, tip_load=None,
                  follower_load=None, end_speed=None):
         planar = scene.is_planar if planar is None else planar
+        if scene.prestress.twist != 0.0 and (planar or end_speed is not None):
+            raise SceneError("prestress.twist", f"= {scene.prestress.twist:g}: a twisted rod "
+                                                "moves in 3D and its clamp is turned before the "
+                                                "run (planar runs and an end approach in time "
+                                                "are not allowed)")
         self.scene = scene
         self.op = operator_for(scene, nodes, space_weight)
         self.ga = GeneralizedAlpha.from_rho_inf(rho_inf)
@@ -213,7 +218,8 @@ class Stepper:
             if planar:
                 self.clamp = PlanarClamp(self.op.h, space_weight, right_end.in_plane_end.clamps)
             else:
-                self.clamp = SpatialClamp(self.op.h, space_weight, right_end.orientation)
+                self.clamp = SpatialClamp(self.op.h, space_weight, right_end.orientation,
+                                          frame=clamp_frame(scene.prestress.twist))
             self.geo_local = np.flatnonzero(rcols3 < 6)          # replaced rows within right BCs
             self.geo_rows = self.system.n - nb + self.geo_local   # global row indices
             self.geo_cols = self.system.n - self.nc + np.array([pos[c] for c in rcols3[self.geo_local]])
@@ -516,9 +522,11 @@ def _perturbed_initial_state(scene: Scene, base: StaticState, nodes: int, planar
     L = scene.rod.length
     if pert.amplitude == 0.0:
         return y0
-    if pert.plane in ("in", "both") and not end(scene.ends.left).clamps:
+    if pert.plane in ("in", "both") and (not end(scene.ends.left).clamps
+                                         or scene.prestress.twist != 0.0):
         # a pinned (or free) end turns freely under follower loads: no static shape holds the
-        # disturbance, so give it as a bending velocity field instead (see `Perturbation`)
+        # disturbance, so give it as a bending velocity field instead (see `Perturbation`); so
+        # too for a twisted rod, whose disturbed shape would need the 3D statics
         s = base.s
         w2 = _reference_speed(scene) * pert.amplitude * (np.pi / L) * np.cos(np.pi * s / L)
         h = s[1] - s[0]
@@ -623,7 +631,6 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         planar = scene.is_planar
     if contact not in ("stop", "ignore"):
         raise SceneError("contact", f"must be stop or ignore, got {contact!r}")
-    require_untwisted(scene, "simulate")
     if scene.rod.mass_per_length == 0 and not scene.drag.model.acts:
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
     t_wall = time.perf_counter()
@@ -714,6 +721,11 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
     scene's perturbation."""
     if initial is not None:
         return initial, "given"
+    if scene.prestress.twist != 0.0 and base is None:
+        from .static3d import twisted_rest_state
+        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
+        return (_perturbed_initial_state(scene, base, nodes, planar),
+                "twisted rest state (the twist applied with the approach)")
     base_scene = scene
     if base is None:
         check_determinate_rest(scene)

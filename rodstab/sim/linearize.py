@@ -19,7 +19,7 @@ from .banded import BandedSystem
 from .discrete import boundary_components
 from .closure import SpatialClamp
 from .integrator import operator_for
-from ..model import end
+from ..model import clamp_frame, end
 
 
 # Transverse in-plane subset (v1, w2, f1, k2): about a straight rod with no axial force it
@@ -59,7 +59,8 @@ def _assemble(scene, y_rest, comps, space_weight, held):
     if held == "position" and end(scene.ends.left).held and end(scene.ends.right).held:
         # as in the time integrator: the right end's velocity rows become the linearised
         # condition that the reconstructed end stays on the clamp (rodstab.sim.closure)
-        clamp = SpatialClamp(op.h, space_weight, end(scene.ends.right).orientation)
+        clamp = SpatialClamp(op.h, space_weight, end(scene.ends.right).orientation,
+                             frame=clamp_frame(scene.prestress.twist))
         G = clamp.jacobian(y_rest[:, 9:12], np.eye(3), np.zeros(3))   # rows R1 R2 R3 (e1 e2 e3)
         full = [c for c in boundary_components(scene.ends.right, planar=False)]
         geometric = {c: g for g, c in enumerate(c for c in full if c < 6)}   # its clamp rows

@@ -11,10 +11,17 @@ end's: its fixed force and curvature components (`rodstab.model.ENDS`) and, for 
 geometric closure of `rodstab.sim.closure` (the reconstructed end reaches its support and, for a
 clamp, its frame).  The left end is clamped.
 
-The planar rest state (`rodstab.sim.static.static_state`) is always a solution.  Where the
-planar state has a real out-of-plane eigenvalue in the right half-plane (the simulator's pencil,
-`rodstab.sim.linearize`), the rest state is the one the rod settles into when let go from the
-planar one along that mode (`spatial_rest_state`).
+The planar rest state (`rodstab.sim.static.static_state`) is always a solution of the untwisted
+rod.  Where the planar state has a real out-of-plane eigenvalue in the right half-plane (the
+simulator's pencil, `rodstab.sim.linearize`), the rest state is the one the rod settles into when
+let go from the planar one along that mode (`spatial_rest_state`).
+
+A twisted rod (``prestress.twist``: the right clamp turned about the chord) is never planar.
+Its rest state is followed from the nearly straight rod along the path on which the twist is
+applied with the approach of the ends: at path parameter tau, L_ee / L = 1 - tau (1 - e) and
+the clamp has turned tau T turns, from a small tau (the planar state there, barely bent) to
+tau = 1 (`twisted_rest_state`).  The turns are counted by that path; the clamp condition sees
+them only modulo one.
 """
 from __future__ import annotations
 
@@ -25,16 +32,16 @@ import numpy as np
 
 from ..errors import ConvergenceError, NothingFound, SceneError
 from ..files import PlainData
-from ..model import end
-from ..scene import Scene, require_untwisted
+from ..model import clamp_frame, end
+from ..scene import Scene
 from .closure import SpatialClamp
 from .discrete import FULL
 from .integrator import operator_for
 from .kinematics import principal_plane, reconstruct
 from .static import static_state
 
-__all__ = ["SpatialRest", "NoRestState", "spatial_rest_state", "refine", "out_of_plane_growth",
-           "turns_freely", "OUT_OF_PLANE"]
+__all__ = ["SpatialRest", "NoRestState", "spatial_rest_state", "twisted_rest_state", "refine",
+           "out_of_plane_growth", "turns_freely", "OUT_OF_PLANE"]
 
 #: out-of-plane unknowns (v2, w1, w3, f2, k1, k3)
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
@@ -68,7 +75,8 @@ class SpatialRest(PlainData):
         90 for a rod that has turned its buckling plane.
     growth : float
         Largest real part (1/s) of the planar state's non-neutral out-of-plane eigenvalues (the
-        reason a non-planar state was sought when positive).
+        reason a non-planar state was sought when positive); nan for a twisted rod, whose state
+        does not branch from a planar one.
     iterations : int
     residual : float
         Largest scaled residual at the solution.
@@ -151,7 +159,7 @@ def _out_of_plane_modes(scene: Scene, state: np.ndarray):
 def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: float = 0.5,
                        planar=None, growth: float | None = None) -> SpatialRest:
     """The rest state of a scene in 3D: the planar one where it is stable out of its plane,
-    else the non-planar one that branches from it.
+    else the non-planar one that branches from it; for a twisted rod `twisted_rest_state`.
 
     Where the planar state has a growing real out-of-plane mode (a static instability), the
     rod is let go from it along that mode: an overdamped copy (no mass, Stokes drag: the rest
@@ -184,8 +192,9 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
     if not end(scene.ends.left).clamps:
         raise SceneError("ends.left", f"= {scene.ends.left!r}: 3D rest states need a clamped "
                                       "left end")
-    require_untwisted(scene, "the 3D statics")
     nodes = nodes or scene.numerics.grid_nodes
+    if scene.prestress.twist != 0.0:
+        return twisted_rest_state(scene, nodes, space_weight=space_weight)
     base = planar if planar is not None else static_state(scene, nodes, space_weight=space_weight)
     problem = _Statics(scene, nodes, space_weight)
     y0 = base.state_vector()
@@ -208,6 +217,63 @@ def spatial_rest_state(scene: Scene, nodes: int | None = None, *, space_weight: 
                                f"(growth {growth:.4g} 1/s) but the relaxed rod returned to it",
                                time=None, iteration=its, residual=out.residual, partial=out)
     return out
+
+
+#: first step of the twist path's parameter tau, and the smallest before giving up
+TWIST_PATH_STEP, TWIST_PATH_MIN_STEP = 1.0 / 16, 1.0 / 4096
+
+
+def twisted_rest_state(scene: Scene, nodes: int, *, space_weight: float = 0.5) -> SpatialRest:
+    """The rest state of a rod whose right clamp is turned by ``prestress.twist`` turns.
+
+    Followed in tau from the barely bent planar state at tau = `TWIST_PATH_STEP` to tau = 1,
+    with L_ee / L = 1 - tau (1 - e) and the twist tau T (the twist applied with the approach):
+    Newton at each tau from the secant predictor, the step in tau grown after an easy solve and
+    halved after a failed one.
+
+    Raises
+    ------
+    ConvergenceError
+        When the step falls below `TWIST_PATH_MIN_STEP` (a fold of the twisted branch, or a
+        bifurcation on it), with the parameters reached; ``partial`` is the last state found.
+    """
+    t0 = time.perf_counter()
+    e, T = scene.prestress.end_to_end, scene.prestress.twist
+    problem = _Statics(scene, nodes, space_weight)
+
+    def at(tau):
+        problem.set_path(1.0 - tau * (1.0 - e), tau * T)
+
+    tau = TWIST_PATH_STEP
+    start = scene.with_values(**{"prestress.end_to_end": 1.0 - tau * (1.0 - e),
+                                 "prestress.twist": 0.0})
+    y = static_state(start, nodes, space_weight=space_weight).state_vector()
+    at(tau)
+    y, total = problem.newton(y)
+    previous, step = None, TWIST_PATH_STEP
+    while tau < 1.0:
+        trial_tau = min(1.0, tau + step)
+        guess = y if previous is None else y + (y - previous[1]) * ((trial_tau - tau)
+                                                                    / (tau - previous[0]))
+        at(trial_tau)
+        problem.turn = None
+        try:
+            trial, its = problem.newton(guess, max_iter=15)
+        except ConvergenceError as exc:
+            step *= 0.5
+            if step < TWIST_PATH_MIN_STEP:
+                at(tau)
+                raise ConvergenceError(
+                    f"3D statics: the twisted rest state could not be followed past "
+                    f"{tau * T:.4g} turns at L_ee/L = {1.0 - tau * (1.0 - e):.8g} (a fold or "
+                    f"a bifurcation of the twisted branch)", time=None, iteration=exc.iteration,
+                    residual=exc.residual,
+                    partial=problem.result(y, float("nan"), total, t0)) from None
+            continue
+        previous, y, tau, total = (tau, y), trial, trial_tau, total + its
+        if its <= 4:
+            step = min(2.0 * step, 0.25)
+    return problem.result(y, float("nan"), total, t0)
 
 
 def _relaxed(scene: Scene, y0: np.ndarray, nodes: int, space_weight: float, *,
@@ -294,8 +360,8 @@ class _Statics:
         self.values = np.zeros(len(self.fixed))
         if right.free:
             self.values[self.fixed.index(8)] = -scene.loads.tip_follower
-        self.clamp = (SpatialClamp(self.op.h, space_weight, right.orientation)
-                      if right.held else None)
+        self.clamp = (SpatialClamp(self.op.h, space_weight, right.orientation,
+                                   frame=clamp_frame(scene.prestress.twist)) if right.held else None)
         self.target = np.array([0.0, 0.0, scene.prestress.end_to_end * L])
         self.follower = scene.loads.follower_density
         # rest states of a rod that turns freely about its chord form one-parameter families:
@@ -310,6 +376,11 @@ class _Statics:
         fixed_scale = [EI / L ** 2 if c < 9 else 1 / L for c in self.fixed]
         self.row = np.r_[np.tile(np.r_[np.full(3, EI / L ** 3), np.full(3, EI / L ** 2)],
                                  nodes - 1), fixed_scale, geo]
+
+    def set_path(self, end_to_end: float, twist: float) -> None:
+        """Hold the right end at L_ee / L = ``end_to_end``, its clamp turned ``twist`` turns."""
+        self.target = np.array([0.0, 0.0, end_to_end * self.L])
+        self.clamp.frame = clamp_frame(twist)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         r = self.op.residual(np.zeros_like(y), y, self.follower)[:, :6].ravel()
