@@ -9,7 +9,8 @@ import pytest
 
 from rodstab.motion import classify_motion
 from rodstab.sim import RecordSpec, simulate
-from rodstab.sim.critical3d import SOLVABILITY_TOL, drift_solvability, spatial_critical_load
+from rodstab.sim.critical3d import (SOLVABILITY_TOL, drift_rate, drift_solvability,
+                                     spatial_critical_load)
 from rodstab.sim.static3d import spatial_rest_state
 from rodstab.studies.common import paper_scene
 
@@ -29,6 +30,7 @@ def test_the_twisted_rod_whirls_at_a_rate_proportional_to_the_load():
     60 s): a rigid turn about the chord at 0.02231 Hz under 0.25 N/m and 0.08815 Hz under 1 N/m,
     a ratio of 3.951 for loads 4 apart (the drift's rate is linear in the load at first)."""
     rest = spatial_rest_state(paper_scene(0.35, 0.0), 33)
+    predicted = drift_rate(paper_scene(0.35, 0.0), rest, "follower_density")   # rad/s per N/m
     rates = []
     for F in (0.25, 1.0):
         sc = paper_scene(0.35, F)
@@ -39,3 +41,5 @@ def test_the_twisted_rod_whirls_at_a_rate_proportional_to_the_load():
         assert m.label == "whirling" and not m.planar
         rates.append(abs(m.frequencies["rotation"]))
     assert rates[1] / rates[0] == pytest.approx(4.0, rel=0.03)
+    # the rate the statics predicts, on the same grid: 0.5615 rad/s per N/m against 0.5607
+    assert 2 * np.pi * rates[0] / 0.25 == pytest.approx(abs(predicted), rel=0.01)

@@ -5,11 +5,13 @@ import numpy as np
 import pytest
 
 from rodstab.errors import SceneError
+from rodstab.motion import classify_motion
 from rodstab.scene import Scene, scene_from_dict
 from rodstab.sim import simulate
 from rodstab.sim.discrete import FULL, F3, K3
 from rodstab.sim.integrator import RecordSpec
 from rodstab.sim.linearize import discrete_modes
+from rodstab.sim.critical3d import drift_rate, spatial_critical_load
 from rodstab.sim.static3d import refine, resolved_band, twisted_rest_state
 
 
@@ -97,13 +99,38 @@ def test_time_run_near_a_twisted_rest_state_decays_at_its_least_stable_rate():
     assert rate == pytest.approx(lam[k].real, rel=0.01)
 
 
+def test_follower_load_turns_the_twisted_rod_at_the_rate_its_statics_predict():
+    """A twisted rest state is non-planar at any slack, so a follower load has a moment about
+    the chord and the rod has no rest state under it: it whirls.  The rate from the pencil and
+    the load's residual (`drift_rate`, 33 points) against a 3D time run under 1 N/m on the
+    same grid, over its last 20 s (the rate is linear in the load at first: measured 0.08 %
+    apart under 0.5 N/m, 0.33 % under 1 N/m); the
+    extrapolated rate, -0.3593 rad/s per N/m, carries an estimate below 1e-4 of it."""
+    scene = twisted(0.5, 0.9, **{"loads.follower_density": 1.0})
+    critical = spatial_critical_load(scene, "follower_density")
+    assert critical.kind == "drift" and critical.value == 0.0
+    assert critical.drift_rate_error < 1e-4 * abs(critical.drift_rate)
+    unloaded = twisted(0.5, 0.9)
+    predicted = drift_rate(unloaded, twisted_rest_state(unloaded, 33), "follower_density")
+    assert abs(predicted - critical.drift_rate) < 0.05 * abs(critical.drift_rate)
+    L = scene.rod.length
+    run = simulate(scene, t_end=40.0, dt=0.02, nodes=33, planar=False,
+                   record=RecordSpec(every=5, shear_midspan=False, closure=False,
+                                     positions_at=(0.5 * L, 0.25 * L, 0.75 * L)))
+    assert run.settings["initial_state"].startswith("unloaded twisted rest state")
+    motion = classify_motion(run.t, run.records["positions"], L)
+    assert motion.label == "whirling"
+    measured = 2 * np.pi * motion.frequencies["rotation"] / 1.0       # rad/s per N/m
+    assert measured == pytest.approx(predicted, rel=0.01)
+
+
 def test_undisturbed_twisted_rod_stays_at_its_rest_state_in_a_time_run():
     """The time stepper holds the turned clamp as the statics does: from the twisted rest state
     with no disturbance, 200 steps stay on it to 1e-9 of its curvature."""
     scene = twisted(0.5, 0.9, **{"perturbation.amplitude": 0.0})
     rest = twisted_rest_state(scene, 33)
     run = simulate(scene, t_end=0.4, dt=0.002, nodes=33, planar=False)
-    assert run.settings["initial_state"].startswith("twisted rest state")
+    assert run.settings["initial_state"].startswith("twisted rest state under")
     scale = np.max(np.abs(rest.state[:, 9:12]))
     assert np.max(np.abs(run.state[:, 9:12] - rest.state[:, 9:12])) < 1e-9 * scale
 
@@ -119,3 +146,19 @@ def test_twist_needs_both_ends_clamped():
         scene_from_dict({"prestress": {"end_to_end": 0.9, "twist": 0.5},
                          "ends": {"right": "pinned"}})
     assert Scene().is_planar and not twisted(0.5, 0.9).is_planar
+
+
+def test_static_of_a_twisted_rod_reports_the_3d_state_its_compression_and_its_end_moment():
+    """`rest_state` (the `static` command) on the barely slack rod twisted one turn: the
+    Richardson ladder's compression meets Greenhill's at its end moment (to the O(slack)
+    shift, 1e-5), and the moment meets 2 pi T GJ / L; both converged with their estimates."""
+    from rodstab.accuracy import rest_state
+    scene = twisted(1.0, 1.0 - 1e-5)
+    rod = scene.rod
+    L, EI = rod.length, rod.EI2
+    st = rest_state(scene)
+    assert st.state == "non-planar" and not st.planar and st.converged
+    assert st.torque == pytest.approx(2 * np.pi * rod.GJ / L, rel=1e-4)
+    assert st.torque_error < 1e-6 * st.torque
+    ref = greenhill_compression(st.torque * L / EI, 24.0) * EI / L ** 2
+    assert st.compression == pytest.approx(ref, rel=1e-4)

@@ -84,6 +84,8 @@ def cmd_critical(args) -> dict:
     scene = with_numerics(load_scene(args.scene), chebyshev_points=args.chebyshev_points,
                           rtol=args.rtol)
     from ..stability.outofplane import critical_load_3d, critical_load_out_of_plane
+    if scene.prestress.twist != 0.0:
+        return _twisted_critical(scene, args.param, args.family)
     if args.family == "in-plane":
         d = {**critical_load(scene, args.param).to_dict(), "family": "in-plane",
              "state": "planar"}
@@ -110,6 +112,18 @@ def _non_planar_critical(scene, param, planar: dict) -> dict:
     except SceneError as exc:
         return {**planar, "note": f"the rod rests out of its plane; {exc}"}
     return {**spatial, "planar_state": planar}
+
+
+def _twisted_critical(scene, param, family: str) -> dict:
+    """A twisted rod is never planar: the loss of stability of its 3D rest state
+    (`rodstab.sim.critical3d`), for both families together only."""
+    from ..errors import SceneError
+    from ..sim.critical3d import spatial_critical_load
+    if family != "both":
+        raise SceneError("family", f"= {family!r}: a twisted rod (prestress.twist) has no "
+                                   f"planar state to split into families; use both")
+    return json.loads(json.dumps(spatial_critical_load(scene, param or "follower_density")
+                                 .to_dict(), default=plain_json))
 
 
 def cmd_scenes(args) -> dict:

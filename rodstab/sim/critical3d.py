@@ -8,7 +8,16 @@ load F next to F = 0 exists only if the load's residual is orthogonal to the lef
 non-planar shape it has a moment about the chord, and l . dR/dF is not zero: there is no rest
 state under any load, however small.  The rod turns steadily about its chord instead, at a rate
 proportional to the load at first (a drift), which `tests/test_critical3d.py` measures in time
-runs.  This module decides that from the discrete statics alone.
+runs.  This module decides that from the discrete statics alone, and gives the drift's rate.
+
+The rate.  With the simulator's pencil (A, M) about the rest state (M x' = A x at linear order,
+`rodstab.sim.linearize`), the load's residual r_F and the turn n (the centreline turned about
+the chord by one radian and the material frame back about the tangent: d f = e3 x f,
+d k = e3 x k in the body frame, v = w = 0; A n = 0), a load F moves the rod along the turn at
+the rate omega: M (omega n) = A x_p - F r_F, and the left null vector l of A gives
+omega = -F (l . r_F) / (l . M n).  The same holds for a twisted rod (``prestress.twist``),
+whose rest states form the same family: its rest state is non-planar at any slack, so any
+follower load turns it.
 """
 from __future__ import annotations
 
@@ -20,9 +29,12 @@ import numpy as np
 from ..errors import SceneError
 from ..model import UNITS, load, load_scale
 from ..scene import Scene
-from .static3d import SpatialRest, _Statics, spatial_rest_state, turns_freely
+from .discrete import FULL
+from .integrator import operator_for
+from .linearize import discrete_pencil
+from .static3d import SpatialRest, _Statics, refine, spatial_rest_state, turns_freely
 
-__all__ = ["SpatialCritical", "spatial_critical_load", "drift_solvability"]
+__all__ = ["SpatialCritical", "spatial_critical_load", "drift_solvability", "drift_rate"]
 
 #: |l . dR/dF| (scaled, per unit dimensionless load) above which a load has no rest state
 #: nearby; rounding leaves it near 1e-12 where the load has no moment about the chord
@@ -45,6 +57,13 @@ class SpatialCritical:
         0 (the drift starts with a vanishing rate).
     error_estimate : float
         0: the Fredholm condition decides it on every grid.
+    drift_rate : float
+        rad/s per unit of the load (``units``): the rate at which a small load turns the rod
+        about its chord (right-handed about e3, the chord from the left end to the right),
+        Richardson-extrapolated from the grids ``rate_nodes``.
+    drift_rate_error : float
+        Its error estimate: the difference of the last two extrapolations.
+    rate_nodes : tuple of int
     solvability : tuple of float
         |l . dR/dF| on each grid (scaled; above `SOLVABILITY_TOL`).
     nodes : tuple of int
@@ -59,6 +78,9 @@ class SpatialCritical:
     kind: str
     frequency: float
     error_estimate: float
+    drift_rate: float
+    drift_rate_error: float
+    rate_nodes: tuple
     solvability: tuple
     nodes: tuple
     non_planarity: float
@@ -69,6 +91,8 @@ class SpatialCritical:
         return {"param": self.param, "value": self.value, "units": self.units,
                 "kind": self.kind, "frequency": self.frequency,
                 "error_estimate": self.error_estimate, "state": "non-planar",
+                "drift_rate": self.drift_rate, "drift_rate_error": self.drift_rate_error,
+                "rate_nodes": list(self.rate_nodes),
                 "family": "3d", "method": "Fredholm condition on the simulator's statics",
                 "solvability": list(self.solvability), "nodes": list(self.nodes),
                 "non_planarity": self.non_planarity, "runtime_s": self.runtime_s}
@@ -86,6 +110,48 @@ def drift_solvability(scene: Scene, rest: SpatialRest, param: str) -> float:
     problem.follower = problem.follower + scale
     dR = problem.residual(rest.state) / problem.row - base   # linear in the load
     return float(abs(left @ dR))
+
+
+def drift_rate(scene: Scene, rest: SpatialRest, param: str) -> float:
+    """Rate (rad/s per unit of ``param``'s units) at which a small load turns a rest state of
+    a rod free to turn about its chord (see the module's text), on the rest state's grid."""
+    y = rest.state
+    A, M = discrete_pencil(scene, y, FULL)
+    op = operator_for(scene, y.shape[0])
+    still = np.zeros_like(y)
+    F0 = scene.loads.follower_density
+    # the residual is linear in the follower density: its change under one N/m
+    r_F = (op.residual(still, y, F0 + 1.0) - op.residual(still, y, F0)).ravel()
+    r = np.zeros(A.shape[0])
+    left = (A.shape[0] - r_F.size) // 2                              # the left end's rows
+    r[left:left + r_F.size] = r_F
+    e3 = np.array([0.0, 0.0, 1.0])
+    turn = np.zeros_like(y)
+    turn[:, 6:9], turn[:, 9:12] = np.cross(e3, y[:, 6:9]), np.cross(e3, y[:, 9:12])
+    turn = turn.ravel()
+    Mn = M @ turn
+    # l: A' l = 0 normalised by l . M n = 1, from the bordered system [A' n; (M n)' 0], regular
+    # where the rate is finite (n is not in the range of A', being its null space's complement)
+    n = A.shape[0]
+    bordered = np.zeros((n + 1, n + 1))
+    bordered[:n, :n], bordered[:n, n], bordered[n, :n] = A.T, turn, Mn
+    try:
+        l = np.linalg.solve(bordered, np.r_[np.zeros(n), 1.0])[:n]
+    except np.linalg.LinAlgError:
+        raise SceneError(param, "the load's turn rate is not defined here (the turn about the "
+                                "chord meets no damping or inertia)") from None
+    return float(-(l @ r))
+
+
+#: grids of the drift rate's Richardson ladder (box scheme, O(h^2))
+RATE_NODES = (33, 65, 129)
+
+
+def _extrapolated_rate(scene: Scene, rests: list, param: str) -> tuple[float, float]:
+    """(value, error estimate) of the drift rate from rest states on `RATE_NODES`."""
+    rates = np.array([drift_rate(scene, rest, param) for rest in rests])
+    rich = (4 * rates[1:] - rates[:-1]) / 3
+    return float(rich[-1]), float(abs(rich[-1] - rich[-2]))
 
 
 def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> SpatialCritical:
@@ -120,9 +186,9 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
         raise SceneError("ends", "the loss of stability of a non-planar rest state is computed "
                                  "for rods free to turn about their chord only (isotropic, "
                                  "clamped, right end clamped or pinned)")
-    values, rest = [], None
+    values, rests = [], {}
     for n in grids:
-        rest = spatial_rest_state(unloaded, n)
+        rest = _rest_on(unloaded, n, rests)
         if rest.planar:
             raise SceneError("prestress.end_to_end", "the unloaded rest state is planar: the "
                                                      "planar stability analysis applies")
@@ -131,7 +197,21 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
         raise SceneError(param, "the load keeps a rest state next to the non-planar one (its "
                                 "moment about the chord vanishes); its stability along the "
                                 "load is not computed yet")
+    rate, rate_error = _extrapolated_rate(
+        unloaded, [_rest_on(unloaded, n, rests) for n in RATE_NODES], param)
     return SpatialCritical(param=param, value=0.0, units=UNITS[param], kind="drift",
-                           frequency=0.0, error_estimate=0.0, solvability=tuple(values),
-                           nodes=tuple(grids), non_planarity=rest.non_planarity,
+                           frequency=0.0, error_estimate=0.0, drift_rate=rate,
+                           drift_rate_error=rate_error, rate_nodes=RATE_NODES,
+                           solvability=tuple(values), nodes=tuple(grids),
+                           non_planarity=rests[max(grids)].non_planarity,
                            runtime_s=time.perf_counter() - t0)
+
+
+def _rest_on(scene: Scene, nodes: int, found: dict) -> SpatialRest:
+    """The rest state on ``nodes`` points: found before, refined from the finest coarser grid
+    found, or solved."""
+    if nodes not in found:
+        coarser = [n for n in found if n < nodes]
+        found[nodes] = (refine(scene, found[max(coarser)], nodes) if coarser
+                        else spatial_rest_state(scene, nodes))
+    return found[nodes]

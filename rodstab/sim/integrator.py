@@ -722,10 +722,7 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
     if initial is not None:
         return initial, "given"
     if scene.prestress.twist != 0.0 and base is None:
-        from .static3d import twisted_rest_state
-        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
-        return (_perturbed_initial_state(scene, base, nodes, planar),
-                "twisted rest state (the twist applied with the approach)")
+        return _twisted_initial_state(scene, nodes, planar, space_weight)
     base_scene = scene
     if base is None:
         check_determinate_rest(scene)
@@ -745,6 +742,22 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
     # a pinned left end of a buckled rod is turned: the shape hangs from that angle
     stepper.set_left_angle(float(base.theta[0]))
     return initial, start
+
+
+def _twisted_initial_state(scene: Scene, nodes: int, planar: bool, space_weight: float):
+    """(initial state, how it was made) of a twisted rod: its rest state under the scene's
+    loads, else (a rod free to turn about its chord has none under a follower load: it drifts,
+    `rodstab.sim.critical3d`) the unloaded one, with the loads applied at t = 0."""
+    from .static3d import twisted_rest_state
+    try:
+        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
+        start = "twisted rest state under the scene's loads (the twist applied with the approach)"
+    except ConvergenceError:
+        scene = scene.with_values(**{"loads.follower_density": 0.0})
+        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
+        start = ("unloaded twisted rest state (no rest state under the load), loads from "
+                 "t = 0")
+    return _perturbed_initial_state(scene, base, nodes, planar), start
 
 
 def _self_contact(scene: Scene, stepper: Stepper, recorder, y, t: float):
