@@ -16,6 +16,7 @@ max(|lambda|, 1/T) with T the scene's natural time scale.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -134,6 +135,60 @@ def _finite_pairs(A, B, vectors):
     return w[0][keep] / w[1][keep], (None if vr is None else vr[:, keep])
 
 
+#: reciprocal condition numbers (1-norm) of the first-order form's B and of K below which
+#: `_first_order` leaves the pencil to QZ.  A singular K has a neutral mode (a rigid turn about
+#: a pin: rcond 2e-18 on the shipped pinned-free rod), whose Jordan pair B^{-1} A splits by
+#: sqrt(eps |S|) (to 1.6e-3 of the rate, against QZ's 2e-5); collocation makes a regular K
+#: ill-conditioned too (rcond 1e-5 to 1e-10 on the paper's rod, the low end next to a drift)
+FIRST_ORDER_RCOND, FIRST_ORDER_K_RCOND = 1e-12, 1e-13
+
+
+def _first_order(M, C, K, vectors):
+    """Eigenvalues (and top-block modes) of (lambda^2 M + lambda C + K) x = 0 with damping, as
+    a standard eigenproblem of size n + rank M, or None when its B is near singular.
+
+    QZ on the companion pencil of size 2n costs about twice as much: a standard Hessenberg QR
+    (dgeev) is cheaper than QZ (dggev) at the same size, and the massless directions (M x = 0,
+    a twist without rotary inertia) need no velocity.  With x = E a + Z b (Z spanning the null
+    space of M, E the unit vectors of the pivoted columns of M) and w = lambda a:
+        lambda a = w,    lambda (C Z b + M E w) = -(K E a + K Z b + C E w),
+    B = [[I, 0, 0], [0, C Z, M E]] is regular when the damping holds every massless direction.
+    """
+    n = K.shape[0]
+    if _rcond(K) <= FIRST_ORDER_K_RCOND:
+        return None
+    Z, piv = _null_basis(M, 1e-10)
+    r = piv.size
+    E = np.zeros((n, r))
+    E[piv, np.arange(r)] = 1.0
+    lower = np.hstack([C @ Z, M @ E])                       # the n x n block of B
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sla.LinAlgWarning)
+        lu = sla.lu_factor(lower, check_finite=False)
+    if not _rcond(lower, lu) > FIRST_ORDER_RCOND:
+        return None
+    # B^{-1} A, row blocks (a; b, w): da = w, and (b, w) from the lower block
+    rhs = -np.hstack([K @ E, K @ Z, C @ E])
+    lower_rows = sla.lu_solve(lu, rhs, check_finite=False)
+    S = np.zeros((n + r, n + r))
+    S[:r, n:] = np.eye(r)
+    S[r:] = lower_rows
+    if not vectors:
+        return sla.eigvals(S, check_finite=False), None
+    lam, vr = sla.eig(S, check_finite=False)
+    return lam, E @ vr[:r] + Z @ vr[r:n]
+
+
+def _rcond(A, lu=None) -> float:
+    """Reciprocal condition number estimate (1-norm, LAPACK dgecon) of a square matrix."""
+    if lu is None:
+        with warnings.catch_warnings():
+            # an exactly singular matrix is an answer here (rcond 0), not a warning to a user
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            lu = sla.lu_factor(A, check_finite=False)
+    return float(sla.lapack.dgecon(lu[0], np.linalg.norm(A, 1), norm="1")[0])
+
+
 def _solve(M, C, K, inertial, damped, vectors):
     """Finite eigenvalues and (top-block) modes of (lambda^2 M + lambda C + K) v = 0."""
     n = K.shape[0]
@@ -143,6 +198,9 @@ def _solve(M, C, K, inertial, damped, vectors):
         lam = np.concatenate([root, -root])
         V = None if vr is None else np.hstack([vr, vr])
     elif inertial:
+        first = _first_order(M, C, K, vectors)
+        if first is not None:
+            return first
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
         B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
         lam, vr = _finite_pairs(A, B, vectors)

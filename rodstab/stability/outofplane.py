@@ -534,6 +534,7 @@ class OutOfPlaneTracker:
         # real eigenvalue meeting it is a drift (`defining.drift_point`)
         lam0, _ = eigenvalues(self.lo.ops(next(iter(self.lo.cache))), vectors=False)
         self.neutral = int(np.sum(np.abs(lam0) < 1e-8 * self.rate))
+        self._growth = {}               # full (two-resolution) growths by load
 
     def spectrum(self, p, with_fine: bool = False):
         lam, V = eigenvalues(self.lo.ops(p))
@@ -558,6 +559,8 @@ class OutOfPlaneTracker:
         part, ~1e-8 of its modulus, is not resolved at N = 32; an instability is only taken
         where the nearest eigenvalue at N2 shows it too, and above `ROUNDING_GUARD` |lambda|.
         """
+        if p in self._growth:
+            return self._growth[p]
         screened = bifurcation.screened_growth(self, p)
         if screened is not None:
             return screened
@@ -569,7 +572,8 @@ class OutOfPlaneTracker:
                                      N=self.lo.N)
         g = self.trust.growth(lam, near, self.rate)
         k = int(np.argmax(g))
-        return g[k], lam[k], V[:, k]
+        self._growth[p] = (g[k], lam[k], V[:, k])
+        return self._growth[p]
 
 
 def _real_system(branch: OutOfPlaneBranch, x_guess: np.ndarray, p0: float):
@@ -592,9 +596,21 @@ def _real_system(branch: OutOfPlaneBranch, x_guess: np.ndarray, p0: float):
             "residual": res, "kind": kind}
 
 
-def _locate_out(tracker: OutOfPlaneTracker, p_a: float, p_b: float, bisections: int = 6):
-    """Narrow [p_a stable, p_b unstable], classify and solve the defining system."""
-    p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b, bisections)
+#: bisections of a bracket before its defining system is solved: a real crossing (drift,
+#: divergence) converges from two, a complex one (Hopf, flutter) needs the closer start of six
+#: (measured: the cantilever's Hopf took twice as long from three)
+REAL_BISECTIONS, COMPLEX_BISECTIONS = 2, 6
+
+
+def _locate_out(tracker: OutOfPlaneTracker, p_a: float, p_b: float,
+                bisections: int | None = None):
+    """Narrow [p_a stable, p_b unstable] (by ``bisections``, else by the kind of crossing:
+    `REAL_BISECTIONS`, `COMPLEX_BISECTIONS`), classify and solve the defining system."""
+    p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b, bisections or REAL_BISECTIONS)
+    lam_b = tracker.growth(p_b)[1]
+    if bisections is None and abs(lam_b.imag) >= 1e-6 * max(abs(lam_b), tracker.rate):
+        p_a, p_b = bifurcation.narrow_bracket(tracker, p_a, p_b,
+                                              COMPLEX_BISECTIONS - REAL_BISECTIONS)
     found = _solve_bracketed(tracker, p_a, p_b)
     found["bracket"] = (p_a, p_b)
     return found
