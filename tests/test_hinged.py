@@ -90,3 +90,21 @@ def test_a_3d_run_leaves_the_plane_at_the_rate_of_the_hinged_pencil():
     w = t >= 6.0
     measured = np.polyfit(t[w], np.log(x[w]), 1)[0]
     assert measured == pytest.approx(rate, rel=1e-2)
+
+
+@pytest.mark.parametrize("pin", ["pinned", "hinged"])
+def test_follower_load_pointing_to_the_pin_leaves_both_families_stable(pin):
+    """PRE 2021: reversing the follower load of the clamped-pinned rod quenches its instability.
+    Pinned (or hinged) at s = 0 and clamped at s = L, the load (toward s = 0) points to the pin.
+    Both families' spectral searches (N = 40) find no loss up to 500 EI/L^3 (28.5 N/m, 3.5 x the
+    forward rod's fold at 8.135 N/m), and a 3D run from a small 3D disturbance at 1.3 x that fold
+    comes to rest (32 nodes, 20 s): the two solvers agree."""
+    from rodstab.stability.bifurcation import NoInstability
+    from rodstab.stability.outofplane import critical_load_3d
+    from rodstab.studies.regimes3d import run_case
+    sc = paper_scene(0.9, 0.0).with_values(**{"ends.left": pin, "ends.right": "clamped"})
+    with pytest.raises(NoInstability, match="in-plane family: stable.*out-of-plane family: "
+                                            "stable"):
+        critical_load_3d(sc, N=40, load_max=500.0)
+    run = run_case(0.9, 10.58, {"nodes": 32, "dt": 0.01, "t_end": 20.0}, 1e-2, "clamped", pin)
+    assert run["regime"] == "rest" and run["out_of_plane_max"] < 1e-6 * sc.rod.length

@@ -645,7 +645,8 @@ def _sweep(tracker: OutOfPlaneTracker, p: float, h: float, max_step: float, load
         return None, p, "unstable out of plane at the start of the sweep", False
     while True:
         if p >= load_max:
-            return p, None, f"stable out of plane up to {load_max * tracker.lo.scale:.6g}", False
+            return p, None, (f"stable out of plane up to {tracker.lo.param} = "
+                             f"{load_max * tracker.lo.scale:.6g} {UNITS[tracker.lo.param]}"), False
         # the last step ends on load_max itself, so that the whole range is tested
         p_new = min(p + h, load_max)
         try:
@@ -865,6 +866,9 @@ def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = 
         ip = bifurcation.critical_load(scene, param, N=N, N_refine=N_refine, **kwargs)
     except bifurcation.UnstableAtRest as exc:
         return at_rest_point(param, exc, "in-plane", t0)
+    except bifurcation.NoInstability as exc:
+        # the in-plane family holds over the whole search: the out-of-plane one may not
+        return _out_of_plane_only(scene, param, exc, N, N_refine, t0, **kwargs)
     oop, reason = out_of_plane_before(scene, ip, N=N, N_refine=N_refine, **kwargs)
     ip_json = {"family": "in-plane", "value": ip.value, "kind": ip.kind,
                "frequency": ip.frequency, "error_estimate": ip.error_estimate}
@@ -876,6 +880,23 @@ def critical_load_3d(scene: Scene, param: str | None = None, *, N: int | None = 
              if oop is not None else {"family": "out-of-plane", "value": None, "reason": reason})
     fields_ = {f.name: getattr(ip, f.name) for f in dataclasses.fields(ip)}
     return CriticalPoint3D(**fields_, family="in-plane", other=other)
+
+
+def _out_of_plane_only(scene: Scene, param: str, inplane: "bifurcation.NoInstability",
+                       N, N_refine, t0: float, **kwargs) -> CriticalPoint3D:
+    """The first loss where the in-plane family has none in the search (``inplane`` says why):
+    the out-of-plane family's, with the in-plane reason under ``other``; `NoInstability`
+    naming both families when neither loses stability."""
+    try:
+        oop = critical_load_out_of_plane(scene, param, N=N, N_refine=N_refine, **kwargs)
+    except bifurcation.UnstableAtRest as exc:
+        oop = at_rest_point(param, exc, "out-of-plane", t0)
+    except bifurcation.NoInstability as exc:
+        raise bifurcation.NoInstability(f"in-plane family: {inplane}; out-of-plane family: "
+                                        f"{exc}") from None
+    return dataclasses.replace(oop, other={"family": "in-plane", "value": None,
+                                           "reason": str(inplane)},
+                               runtime_s=time.perf_counter() - t0)
 
 
 # -- the load-free question ---------------------------------------------------------------------

@@ -57,13 +57,16 @@ def numerics(quick: bool) -> dict:
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
                 "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
                 "animation_every": 3, "pinned_end_to_end": (0.9,),
-                "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0}
+                "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0, "reversed_runs": False,
+                "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9)}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
             "bisections": 8, "animation_every": 1,
             "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
-            "hinged_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0}
+            "hinged_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0,
+            "reversed_runs": True, "reversed_load_max": 2000.0,
+            "reversed_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9)}
 
 
 def at_rest(case: dict) -> bool:
@@ -91,12 +94,13 @@ def case_motion(t: np.ndarray, points: np.ndarray, L: float, twist=None) -> dict
 
 
 def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
-             right_end: str = "clamped") -> dict:
+             right_end: str = "clamped", left_end: str = "clamped") -> dict:
     """One 3D run of the map and its classification (numbers only); ``right_end`` "pinned" or
-    "hinged" for the clamped-pinned rod."""
+    "hinged" for the clamped-pinned rod, ``left_end`` for the pinned-clamped one (the follower
+    load, toward s = 0, then points to the pin)."""
     sc = paper_scene(e, F).with_values(**{"perturbation.plane": "both",
                                           "perturbation.amplitude": amplitude,
-                                          "ends.right": right_end})
+                                          "ends.right": right_end, "ends.left": left_end})
     L = sc.rod.length
     te = num["t_end"]
     # every 0.1 s over the last 6 s: planarity of the late shapes and the animation frames
@@ -329,7 +333,65 @@ def clamped_pinned(num: dict, N: int, workers: int = 2) -> dict:
     runs = run_many(run_case, [(e, F, pnum, 1e-2, pin) for pin, e, F in cases], workers)
     for (pin, _, _), r in zip(cases, runs):
         r["pin"] = pin
-    return {"spectral": spectral, "runs": runs, "runtime_s": time.perf_counter() - t0}
+    reversed_ = reversed_load(num, N, spectral, workers)
+    return {"spectral": spectral, "runs": runs, "reversed": reversed_,
+            "runtime_s": time.perf_counter() - t0}
+
+
+def reversed_load(num: dict, N: int, forward: list, workers: int = 2) -> dict:
+    """The rods of ``num["reversed_end_to_end"]`` with the follower load pointing to the pin
+    (pinned or hinged at s = 0, clamped at s = L: the load acts toward s = 0): the first loss of both families up to
+    ``num["reversed_load_max"]`` (EI/L^3: 2000 in the full study, 500 in the quick one), and,
+    where ``num["reversed_runs"]``, a 3D run from a small 3D disturbance at `PAST_FOLD` x the
+    forward rod's fold."""
+    from ..stability.bifurcation import NoInstability
+    from ..stability.outofplane import critical_load_3d
+    from .common import run_many
+    rows, cases = [], []
+    folds = {(f["pin"], f["end_to_end"]): f["fold"] for f in forward}
+    for pin, e in ((pin, e) for pin in ("pinned", "hinged")
+                   for e in num["reversed_end_to_end"]):
+        sc = paper_scene(e, 0.0).with_values(**{"ends.left": pin, "ends.right": "clamped"})
+        row = {"pin": pin, "end_to_end": e}
+        try:
+            cp = critical_load_3d(sc, N=N, load_max=num["reversed_load_max"])
+            row.update(first=cp.value, first_family=cp.family, first_kind=cp.kind, note="")
+        except NoInstability as exc:
+            row.update(first=None, first_family=None, first_kind=None, note=str(exc))
+        rows.append(row)
+        if num.get("reversed_runs") and folds.get((pin, e)) is not None:
+            cases.append((pin, e, round(PAST_FOLD * folds[(pin, e)], 2)))
+    rnum = dict(num, t_end=num["pinned_t_end"])
+    runs = run_many(run_case, [(e, F, rnum, 1e-2, "clamped", pin) for pin, e, F in cases],
+                    workers) if cases else []
+    for (pin, _, _), r in zip(cases, runs):
+        r["pin"] = pin
+    return {"spectral": rows, "runs": runs}
+
+
+def _reversed_claim(cp: dict) -> Claim:
+    rev = cp["reversed"]
+    lost = [r for r in rev["spectral"] if r["first"] is not None]
+    sp = "; ".join(f"{r['pin']} {r['end_to_end']:g}: "
+                   + (f"{r['first_family']} {r['first_kind']} at {r['first']:.4f} N/m"
+                      if r["first"] is not None else r["note"]) for r in rev["spectral"])
+    td = "; ".join(f"{r['pin']} {r['end_to_end']:g} at {r['F']:g} N/m: {r['regime']}"
+                   for r in rev["runs"]) or "(3D runs in the full study)"
+    moving = [r for r in rev["runs"] if r["regime"] != "rest"]
+    held = len(rev["spectral"]) - len(lost)
+    verdict = ("confirmed" if not lost and not moving else "refuted" if not held
+               else "partly")
+    return Claim(
+        "Clamped-pinned rod with the follower load reversed (pointing to the pin): no "
+        "instability", "PRE 2021: reversing the directionality of the forces quenches the "
+        "instability", td, sp, verdict,
+        f"{held} of {len(rev['spectral'])} rods keep both families stable over the whole "
+        f"search; {len(rev['runs']) - len(moving)} of {len(rev['runs'])} 3D runs past the "
+        f"forward rod's fold come to rest"
+        + ("; with the load reversed the rod still loses stability at "
+           + ", ".join(f"L_ee/L = {r['end_to_end']:g} ({r['pin']})" for r in lost)
+           + ": reversal quenches the instability only at small slack" if lost and held
+           else ""))
 
 
 def _spectral_row(cp: dict, run: dict) -> dict:
@@ -414,7 +476,12 @@ def write(r: dict, out: Path) -> list[str]:
                     sp["first_family"], sp["first_kind"], c["regime"], c["planar"], c["settled"],
                     _blank(c["frequency_hz"]), c["rotation_turns"], c["out_of_plane_max"],
                     c["runtime_s"], c["failure"] or "")
-                   for c in cpin["runs"] for sp in [_spectral_row(cpin, c)]])]
+                   for c in cpin["runs"] for sp in [_spectral_row(cpin, c)]]),
+        write_csv(out / "regimes3d_reversed.csv",
+                  ["pin_at_s0", "L_ee_over_L", "F_first_N_per_m", "first_family", "first_kind",
+                   "note"],
+                  [(c["pin"], c["end_to_end"], _blank(c["first"]), c["first_family"] or "",
+                    c["first_kind"] or "", c["note"]) for c in cpin["reversed"]["spectral"]])]
     return [str(p) for p in paths]
 
 
@@ -453,7 +520,8 @@ def plot(r: dict, out: Path) -> list[str]:
 def claims(r: dict) -> list:
     """The claims against the numbers of `compute`; every verdict computed from them."""
     return _claims(r["cases"], r["thresholds"]) + [
-        _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"])]
+        _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
+        _reversed_claim(r["clamped_pinned"])]
 
 
 def _numbers(r: dict) -> dict:
@@ -467,6 +535,9 @@ def _numbers(r: dict) -> dict:
                          "runtime_s": r["boundary"]["runtime_s"]},
             "clamped_pinned": {"spectral": cpin["spectral"],
                                "runs": [plain(c) for c in cpin["runs"]],
+                               "reversed": {"spectral": cpin["reversed"]["spectral"],
+                                            "runs": [plain(c) for c in
+                                                     cpin["reversed"]["runs"]]},
                                "runtime_s": cpin["runtime_s"]}}
 
 
