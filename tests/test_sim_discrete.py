@@ -26,9 +26,10 @@ def test_step_jacobian_matches_finite_differences(law, planar):
                      drag={"law": law, "Cn": 2.0, "Ct": 0.5})
     st = Stepper(scene, 9, 0.01, rho_inf=0.5, planar=planar)
     y0, yd0, y1 = random_states(planar)
-    res, _, yb = st.residual(y1, y0, yd0, 0.0, st.ga, st.dt)
-    st.refactor(yb, y1, y0, st.ga, st.dt)
+    res = st.residual(y1, y0, yd0, 0.0, st.ga, st.dt)[0]
     ga = st.ga
+    yb = st.op.averages(y0 + ga.alpha_f * (y1 - y0))[0]     # where the Jacobian is evaluated
+    st.refactor(yb, y1, y0, st.ga, st.dt)
     blocks = st.op.node_blocks(yb, ga.alpha_m / (ga.gamma * st.dt), ga.alpha_f, st.comps)
     A = st.row_scale[:, None] * st.system.dense(blocks) * st.col_scale[None, :]
     D = st.factors[1][0]
@@ -47,8 +48,11 @@ def test_step_jacobian_matches_finite_differences(law, planar):
     assert np.abs(fd - A)[st.geo_rows].max() < 1e-5 * scale
 
 
-def test_planar_fast_path_equals_the_3d_equations():
-    scene = unit_rod(loads={"follower_density": 3.0}, drag={"law": "morrison"})
+@pytest.mark.parametrize("law", ["morrison", "stokes"])
+def test_planar_fast_path_equals_the_3d_equations(law):
+    """The planar residual's matrix form (interval and nodal), with a nonlinear and a linear
+    (folded) drag law, against the 3D equations restricted to the plane."""
+    scene = unit_rod(loads={"follower_density": 3.0}, drag={"law": law})
     op = operator_for(scene, 9)
     y0, yd0, _ = random_states(True)
     yb, yp = op.averages(y0)
@@ -56,6 +60,8 @@ def test_planar_fast_path_equals_the_3d_equations():
     full = op.interval_residual(ydb, yb, yp, 3.0)[:, PLANAR]
     fast = op.planar_residual(ydb, yb, yp, 3.0)
     assert np.max(np.abs(full - fast)) < 1e-13 * np.max(np.abs(full))
+    nodal = op.planar_nodal_residual(yd0, y0, 3.0)
+    assert np.max(np.abs(full - nodal)) < 1e-13 * np.max(np.abs(full))
     Jd, J, Jp = op.jacobians(yb)
     pd, pJ, pp = op.planar_jacobians(yb)
     sel = np.ix_(PLANAR, PLANAR)

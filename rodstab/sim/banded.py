@@ -66,16 +66,29 @@ class BandedSystem:
         blocks : ndarray, shape (N, nc, 2 nc)
             Interval i's derivatives with respect to its two nodes [y_{i-1}, y_i].
         row_scale, col_scale : ndarray, shape (n,)
-            Diagonal scalings D_r (equations) and D_c (unknowns).
+            Diagonal scalings D_r (equations) and D_c (unknowns); their products are kept for
+            the next call with the same two arrays, which must not be changed in place.
         """
+        interval, bc = self._scales(row_scale, col_scale)
         ab = np.zeros(self.ldab * self.n)
-        ab[self._interval_idx] = (blocks.ravel() * row_scale[self.rows_interval]
-                                  * col_scale[self.cols_interval])
+        ab[self._interval_idx] = blocks.ravel() * interval
+        ab[self._bc_idx] = bc
+        return ab.reshape(self.ldab, self.n)
+
+    def _scales(self, row_scale: np.ndarray, col_scale: np.ndarray):
+        """The scalings of the interval entries and of the unit boundary entries, kept for the
+        last pair of scale arrays (a stepper passes the same two at every factorisation)."""
+        key = (row_scale, col_scale)
+        cached = getattr(self, "_scale_cache", None)
+        if cached is not None and cached[0][0] is key[0] and cached[0][1] is key[1]:
+            return cached[1]
         nb = self.nc // 2
         bc_rows = np.concatenate([np.arange(nb), self.n - nb + np.arange(nb)])
         bc_cols = np.concatenate([self.left_cols, self.n - self.nc + self.right_cols])
-        ab[self._bc_idx] = row_scale[bc_rows] * col_scale[bc_cols]
-        return ab.reshape(self.ldab, self.n)
+        scales = (row_scale[self.rows_interval] * col_scale[self.cols_interval],
+                  row_scale[bc_rows] * col_scale[bc_cols])
+        self._scale_cache = (key, scales)
+        return scales
 
     def factor(self, ab: np.ndarray):
         """LU factors of a band matrix from `assemble` (``gbtrf``)."""

@@ -42,43 +42,32 @@ class PlanarClamp:
         self.h, self.a, self.clamped = h, a, clamped
         self.rows = 3 if clamped else 2
 
-    def _angles(self, k2, theta0):
-        kb = (1 - self.a) * k2[:-1] + self.a * k2[1:]
-        theta = theta0 + self.h * np.concatenate([[0.0], np.cumsum(kb)])
-        mid = theta[:-1] + self.a * self.h * kb
-        return theta, mid
-
     def residual(self, k2, theta0, z_target):
         """[theta_N, x_N, z_N - z_target] (pin: without theta_N), in rad and m."""
-        theta, mid = self._angles(k2, theta0)
-        x = self.h * np.sum(np.sin(mid))
-        z = self.h * np.sum(np.cos(mid))
-        out = [x, z - z_target]
-        return np.array([theta[-1]] + out) if self.clamped else np.array(out)
+        h, a = self.h, self.a
+        kb = (1 - a) * k2[:-1] + a * k2[1:]
+        turned = np.cumsum(kb)
+        # the mid-interval angles theta_{i-1} + a h kb_i, in as few numpy calls as possible
+        # (this runs at every Newton iteration of every planar step)
+        end = h * np.sum(np.exp(1j * (theta0 + h * (turned - (1 - a) * kb))))
+        out = [end.imag, end.real - z_target]
+        return np.array([theta0 + h * turned[-1]] + out) if self.clamped else np.array(out)
 
     def jacobian(self, k2, theta0):
         """Derivatives with respect to the nodal k2 (shape (rows, N + 1)) and theta0 (rows,)."""
         h, a = self.h, self.a
-        theta, mid = self._angles(k2, theta0)
-        c, s = np.cos(mid), np.sin(mid)
-        # d mid_i / d kbar_k = h (k < i), a h (k = i)
-        later_c = np.concatenate([np.cumsum(c[::-1])[::-1][1:], [0.0]])
-        later_s = np.concatenate([np.cumsum(s[::-1])[::-1][1:], [0.0]])
-        dx_dkb = h * h * (later_c + a * c)
-        dz_dkb = -h * h * (later_s + a * s)
-        dth_dkb = np.full(k2.size - 1, h)
-
-        def to_nodes(d):
-            out = np.zeros(k2.size)
-            out[:-1] += (1 - a) * d
-            out[1:] += a * d
-            return out
-        rows = [to_nodes(dx_dkb), to_nodes(dz_dkb)]
-        d0 = [h * np.sum(c), -h * np.sum(s)]
-        if self.clamped:
-            rows.insert(0, to_nodes(dth_dkb))
-            d0.insert(0, 1.0)
-        return np.array(rows), np.array(d0)
+        kb = (1 - a) * k2[:-1] + a * k2[1:]
+        turned = np.cumsum(kb)
+        e = np.exp(1j * (theta0 + h * (turned - (1 - a) * kb)))   # cos + i sin of mid angles
+        # d mid_i / d kbar_k = h (k < i), a h (k = i): the tangents at and beyond each interval
+        d_end = h * h * (np.cumsum(e[::-1])[::-1] - (1 - a) * e)
+        per_interval = np.array([np.full(kb.size, h), d_end.real, -d_end.imag])
+        rows = np.zeros((3, k2.size))
+        rows[:, :-1] = (1 - a) * per_interval
+        rows[:, 1:] += a * per_interval
+        total = h * np.sum(e)
+        d0 = np.array([1.0, total.real, -total.imag])
+        return (rows, d0) if self.clamped else (rows[1:], d0[1:])
 
 
 class SpatialClamp:

@@ -26,6 +26,7 @@ stay zero exactly, so planar scenes solve a 6-per-node system.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -54,6 +55,28 @@ def skew(a: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([z, -a[..., 2], a[..., 1]], -1),
                      np.stack([a[..., 2], z, -a[..., 0]], -1),
                      np.stack([-a[..., 1], a[..., 0], z], -1)], -2)
+
+
+@dataclass(frozen=True)
+class PlanarMaps:
+    """The planar residual's matrices (`RodOperator.planar_maps`).
+
+    Attributes
+    ----------
+    interval : ndarray, shape (36, 6)
+        Over [yd, yp, yb] (interval rates, differences and averages, 12 columns each).
+    nodal : ndarray, shape (48, 6)
+        Over [ydot_{i-1}, ydot_i, y_{i-1}, y_i]: the averaging and differencing folded in.
+    products : ndarray, shape (6, 6)
+        Over the products yb[:, left] * yb[:, right].
+    left, right : ndarray of int, shape (6,)
+    """
+
+    interval: np.ndarray
+    nodal: np.ndarray
+    products: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -174,22 +197,72 @@ class RodOperator:
     def planar_residual(self, yd, yb, yp, follower=None):
         """E1-E4 restricted to the planar rows [E1_1, E1_3, E2_2, E3_1, E3_3, E4_2], shape (N, 6).
 
-        Same equations as `interval_residual` with v2 = w1 = w3 = f2 = k1 = k3 = 0, written out
-        component by component: a planar step costs a third of the 3D arithmetic.
+        Same equations as `interval_residual` with v2 = w1 = w3 = f2 = k1 = k3 = 0
+        (`planar_maps`): a planar step costs a third of the 3D arithmetic.
         """
-        v1, v3, w2 = yb[:, 0], yb[:, 2], yb[:, 4]
-        f1, f3, k2 = yb[:, F1], yb[:, F3], yb[:, K2]
-        load = self.drag.force(yb[:, V], self.drag_coeffs)
-        F = self.follower_density if follower is None else follower
-        m = self.mass
-        r = np.empty((yb.shape[0], 6))
-        r[:, 0] = m * (yd[:, 0] + w2 * v3) - yp[:, 6] - k2 * f3 - load[:, 0]
-        r[:, 1] = m * (yd[:, 2] - w2 * v1) - yp[:, 8] + k2 * f1 - load[:, 2] + F
-        r[:, 2] = self.inertia[1] * yd[:, 4] - self.stiffness[1] * yp[:, 10] - f1
-        r[:, 3] = w2 - yp[:, 0] - k2 * v3
-        r[:, 4] = -yp[:, 2] + k2 * v1
-        r[:, 5] = yd[:, K2] - yp[:, W2]
+        maps = self.planar_maps
+        r = np.concatenate([yd, yp, yb], axis=1) @ maps.interval
+        return self._planar_rest(r, yb, follower)
+
+    def planar_nodal_residual(self, ydot, y, follower=None):
+        """`planar_residual` from the nodal rates ``ydot`` and values ``y`` (N + 1, 12): the
+        interval averages and differences folded into one product (the time step's residual,
+        evaluated several times a step, is dominated by numpy's per-call cost, not by work)."""
+        maps = self.planar_maps
+        r = np.concatenate([ydot[:-1], ydot[1:], y[:-1], y[1:]], axis=1) @ maps.nodal
+        a = self.space_weight
+        return self._planar_rest(r, (1.0 - a) * y[:-1] + a * y[1:], follower)
+
+    def _planar_rest(self, r, yb, follower):
+        """Add the products of two unknowns, the follower load and a nonlinear drag to the
+        linear part ``r`` of the planar residual."""
+        maps = self.planar_maps
+        r += (yb[:, maps.left] * yb[:, maps.right]) @ maps.products
+        r[:, 1] += self.follower_density if follower is None else follower
+        if not self.drag.linear:
+            load = self.drag.force(yb[:, V], self.drag_coeffs)
+            r[:, 0] -= load[:, 0]
+            r[:, 1] -= load[:, 2]
         return r
+
+    @cached_property
+    def planar_maps(self) -> "PlanarMaps":
+        """The planar rows of E1-E4 as matrices over the full 12 unknowns:
+        r = yd @ Md + yp @ Mp + yb @ Mb + P @ Q + F e_2 (- a nonlinear drag), where
+        P = [w2 v3, w2 v1, k2 f3, k2 f1, k2 v3, k2 v1] holds the products of unknowns:
+
+            E1_1 = m (v1_t + w2 v3) - f1_s - k2 f3 - D1(v)
+            E1_3 = m (v3_t - w2 v1) - f3_s + k2 f1 - D3(v) + F
+            E2_2 = I2 w2_t - B2 k2_s - f1
+            E3_1 = w2 - v1_s - k2 v3
+            E3_3 = -v3_s + k2 v1
+            E4_2 = k2_t - w2_s
+
+        A linear drag law (Stokes, none) is folded into Mb."""
+        m, I2, B2 = self.mass, self.inertia[1], self.stiffness[1]
+        Md, Mp, Mb = np.zeros((12, 6)), np.zeros((12, 6)), np.zeros((12, 6))
+        Md[V1, 0] = Md[V3, 1] = m
+        Md[W2, 2] = I2
+        Md[K2, 5] = 1.0
+        Mp[F1, 0] = Mp[F3, 1] = Mp[V1, 3] = Mp[V3, 4] = Mp[W2, 5] = -1.0
+        Mp[K2, 2] = -B2
+        Mb[F1, 2] = -1.0
+        Mb[W2, 3] = 1.0
+        if self.drag.linear:
+            # the force of each unit velocity: the drag's matrix (rows v, columns force)
+            D = self.drag.force(np.eye(3), self.drag_coeffs)
+            for col, comp in ((0, 0), (1, 2)):
+                Mb[V1, col] -= D[0, comp]
+                Mb[V3, col] -= D[2, comp]
+        Q = np.zeros((6, 6))
+        Q[0, 0], Q[2, 0] = m, -1.0
+        Q[1, 1], Q[3, 1] = -m, 1.0
+        Q[4, 3], Q[5, 4] = -1.0, 1.0
+        a, h = self.space_weight, self.h
+        nodal = np.vstack([(1 - a) * Md, a * Md, (1 - a) * Mb - Mp / h, a * Mb + Mp / h])
+        return PlanarMaps(interval=np.vstack([Md, Mp, Mb]), nodal=nodal, products=Q,
+                          left=np.array([W2, W2, K2, K2, K2, K2]),
+                          right=np.array([V3, V1, F3, F1, V3, V1]))
 
     def planar_jacobians(self, yb: np.ndarray):
         """`jacobians` restricted to PLANAR rows and columns, built directly."""

@@ -285,17 +285,22 @@ class Stepper:
 
     # -- the step ----------------------------------------------------------------------------
     def residual(self, y1, y0, yd0, t0, ga, dt):
+        """(scaled residual, the rates at y1, the interval values y_bar at t + alpha_f dt or
+        None): the planar residual is made from nodal values directly, and `refactor` then
+        makes y_bar itself."""
         op = self.op
-        yd1 = (y1 - y0) / (ga.gamma * dt) - (1 - ga.gamma) / ga.gamma * yd0
-        yf = y0 + ga.alpha_f * (y1 - y0)
-        ydm = yd0 + ga.alpha_m * (yd1 - yd0)
-        yb, yp = op.averages(yf)
-        ydb = op.averages(ydm)[0]
+        step = y1 - y0
+        yd1 = step * (1.0 / (ga.gamma * dt)) - ((1 - ga.gamma) / ga.gamma) * yd0
+        yf = y0 + ga.alpha_f * step
+        # yd0 + alpha_m (yd1 - yd0), in two products
+        ydm = step * (ga.alpha_m / (ga.gamma * dt)) + (1.0 - ga.alpha_m / ga.gamma) * yd0
         F = self.follower_load(t0 + ga.alpha_f * dt)
         if self.planar:
-            r = op.planar_residual(ydb, yb, yp, F)
+            r = op.planar_nodal_residual(ydm, yf, F)
+            yb = None                  # the Jacobian's interval values, made when needed
         else:
-            r = op.interval_residual(ydb, yb, yp, F)[:, self.comps]
+            yb, yp = op.averages(yf)
+            r = op.interval_residual(op.averages(ydm)[0], yb, yp, F)[:, self.comps]
         left, right = self.bc_values(t0 + dt)
         bl = y1[0, self.lcols3] - left
         br = y1[-1, self.rcols3] - right
@@ -307,6 +312,8 @@ class Stepper:
         return res, yd1, yb
 
     def refactor(self, yb, y1, y0, ga, dt):
+        if yb is None:
+            yb = self.op.averages(y0 + ga.alpha_f * (y1 - y0))[0]
         blocks = self.op.node_blocks(yb, ga.alpha_m / (ga.gamma * dt), ga.alpha_f, self.comps)
         ab = self.system.assemble(blocks, self.row_scale, self.col_scale)
         lu = self.system.factor(ab)
