@@ -587,6 +587,12 @@ def solve_at(scene: Scene, params: Mapping[str, float], guess: BaseState, *, N: 
     return _make_state(disc, u, full, res, its)
 
 
+#: equilibria solved lately, by (scene, N, tol): a critical search asks for the same base
+#: state from its resolution choice, each family's tracker and each family's search
+_SOLVED: dict = {}
+_SOLVED_KEEP = 32
+
+
 def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> BaseState:
     """The planar static equilibrium of a scene (its loads and pre-stress).
 
@@ -612,6 +618,24 @@ def equilibrium(scene: Scene, N: int | None = None, *, tol: float = 1e-12) -> Ba
     """
     require_untwisted(scene, "the spectral stability analysis")
     N = scene.numerics.chebyshev_degree if N is None else N
+    key = (scene, N, tol)
+    if key not in _SOLVED:
+        if len(_SOLVED) >= _SOLVED_KEEP:
+            _SOLVED.pop(next(iter(_SOLVED)))
+        _SOLVED[key] = _equilibrium(scene, N, tol)
+    return _SOLVED[key]
+
+
+def _equilibrium(scene: Scene, N: int, tol: float) -> BaseState:
+    """`equilibrium`, solved: from a coarser degree's equilibrium of the same scene when one
+    was solved (resampled, then Newton), else by continuation from a nearly straight rod."""
+    coarser = [k for k in _SOLVED if k[0] == scene and k[2] == tol and k[1] < N]
+    if coarser:
+        guess = _SOLVED[max(coarser, key=lambda k: k[1])]
+        try:
+            return solve_at(scene, {}, guess, N=N, tol=tol)
+        except ConvergenceError:
+            pass            # the continuation below, as without a coarser state
     disc = Discretization(scene, N)
     pars = _params_of(scene)
     q, P, e = disc.dimensionless(pars)
