@@ -366,7 +366,7 @@ class CheckedRun(PlainData):
 
 
 def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_steady: int = 0,
-                     **options) -> CheckedRun:
+                     parallel: bool = False, **options) -> CheckedRun:
     """Run a scene and estimate the error of its summary numbers from a coarser run.
 
     The run uses ``numerics.nodes`` and ``numerics.dt`` when given, else `AUTO_NODES` and
@@ -391,6 +391,9 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         cannot be combined with ``until_steady``).  With ``time_rtol`` both runs control their
         local error in time, the coarse one at ``REFINE**3`` times the tolerance: its steps are
         then `REFINE` times longer, and the pair's difference still estimates both errors.
+    parallel : bool
+        Run the coarse run in a second process beside the fine one (on two cores the pair then
+        takes the fine run's wall time); the numbers are the same bit for bit.
     """
     from .analysis import summary as summarise
     from .errors import SceneError
@@ -410,22 +413,28 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         # a whole number of steps, so that both runs end at t_end
         return t_end / max(1, round(t_end / step)) if t_end > 0 else step
 
-    def run(n, step, opts, length=t_end):
+    def arguments(n, step, opts, length):
         # a continued run goes one step past each length: the checkpoint every `t_end` is
         # written only before a run's last step, and it is the state a longer run resumes from
         extra = step if workdir.active else 0.0
-        return simulate(scene, record=record, nodes=n, dt=step, t_end=length + extra,
-                        **{**opts, **workdir.options(n, length)})
+        return dict(scene=scene, record=record, nodes=n, dt=step, t_end=length + extra,
+                    **{**opts, **workdir.options(n, length)})
+
+    def run(n, step, opts, length=t_end):
+        return simulate(**arguments(n, step, opts, length))
+
+    def pair(length=t_end):
+        fine_args = arguments(nodes, dt, options, length)
+        return _paired(fine_args, arguments(coarse_nodes, coarse_dt, quiet, length), parallel)
 
     time_rtol = options.get("time_rtol")
     quiet = {k: v for k, v in options.items() if k in ("contact",)}
     if time_rtol is not None:
         quiet["time_rtol"] = min(0.5, time_rtol * REFINE ** 3)
     L = scene.rod.length
-    fine = run(nodes, dt, options)
     coarse_nodes = max(8, int(round(nodes / REFINE)))
     coarse_dt = fit(dt * nodes / coarse_nodes)
-    coarse = run(coarse_nodes, coarse_dt, quiet)
+    fine, coarse = pair()
     sf, sc = summarise(fine), summarise(coarse)
     if not _same_attractor(sf, sc, L) and auto:
         finer_nodes = int(round(nodes * REFINE))
@@ -439,7 +448,7 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
         if steady:
             break
         length *= 2
-        fine, coarse = run(nodes, dt, options, length), run(coarse_nodes, coarse_dt, quiet, length)
+        fine, coarse = pair(length)
         sf, sc = summarise(fine), summarise(coarse)
         runtime += fine.runtime_s + coarse.runtime_s
         steady, motion, detail = _steadiness(fine, scene, rtol)
@@ -461,6 +470,34 @@ def checked_simulate(scene: Scene, record, *, rtol: float | None = None, until_s
                         "coarse_time_rtol": coarse.settings.get("time_rtol")},
               runtime_s=float(runtime))
     return CheckedRun(trajectory=fine, summary=sf, coarse=coarse)
+
+
+def _paired(fine_args: dict, coarse_args: dict, parallel: bool):
+    """(fine, coarse) trajectories of `rodstab.sim.simulate` with these arguments: the coarse
+    run in a forked process beside the fine one when ``parallel``, else one after the other.
+    A coarse run that fails in the other process is run again here, to raise its own error
+    with its partial trajectory."""
+    from .sim import simulate
+    if not parallel:
+        return simulate(**fine_args), simulate(**coarse_args)
+    import concurrent.futures
+    import multiprocessing
+    with concurrent.futures.ProcessPoolExecutor(
+            1, mp_context=multiprocessing.get_context("fork")) as pool:
+        future = pool.submit(_simulate_or_fail, coarse_args)
+        fine = simulate(**fine_args)
+        coarse = future.result()
+    return fine, (simulate(**coarse_args) if coarse is None else coarse)
+
+
+def _simulate_or_fail(arguments: dict):
+    """`simulate` in a worker process: its trajectory, or None when it raises (rodstab's
+    errors carry attributes that do not survive the trip back)."""
+    from .sim import simulate
+    try:
+        return simulate(**arguments)
+    except Exception:  # noqa: BLE001 - re-raised by the caller's own run
+        return None
 
 
 class _Checkpoints:

@@ -236,3 +236,18 @@ def test_until_steady_stops_where_the_closed_form_decay_reaches_rest():
     expected = next(T for T in lengths if a0 * np.exp(-rate * T / 2) < 1e-6)
     assert run.summary["motion"] == "rest" and run.summary["steady"]
     assert run.summary["t_end"] == pytest.approx(expected, abs=0.011)   # (one step past)
+
+
+def test_checked_simulate_runs_its_coarse_run_beside_the_fine_one_with_the_same_numbers():
+    """``parallel=True`` (what `rodstab simulate` uses on two cores) forks the coarse run of the
+    error estimate into a second process: both trajectories, and so the summary and its error
+    estimates, are those of the serial pair bit for bit."""
+    from rodstab.scene import load_scene, resolve_scene
+    scene = load_scene(resolve_scene("prestressed_stokes")).with_values(
+        **{"numerics.t_end": 4.0, "numerics.nodes": 24, "numerics.dt": 0.02})
+    spec = RecordSpec(positions_at=(4.0,))
+    serial = checked_simulate(scene, spec)
+    beside = checked_simulate(scene, spec, parallel=True)
+    assert np.array_equal(serial.trajectory.state, beside.trajectory.state)
+    assert np.array_equal(serial.coarse.state, beside.coarse.state)
+    assert serial.summary["errors"] == beside.summary["errors"]

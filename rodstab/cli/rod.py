@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -50,7 +51,9 @@ def cmd_simulate(args) -> dict:
                    checkpoint_every=args.checkpoint_every, checkpoint_path=checkpoint,
                    resume_from=args.resume, time_rtol=args.time_rtol)
     try:
-        run = checked_simulate(scene, spec, until_steady=args.until_steady, **options)
+        # the coarse run of the error estimate on the second core, when there is one
+        run = checked_simulate(scene, spec, until_steady=args.until_steady,
+                               parallel=(os.cpu_count() or 1) > 1, **options)
     except ConvergenceError as exc:
         if args.out and exc.partial is not None:
             _write_outputs(Path(args.out), name + "_partial", exc.partial, summary(exc.partial), scene)
