@@ -167,6 +167,7 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     check_determinate_rest(scene)
     if scene.prestress.twist != 0.0:
         # never planar: the 3D state followed along the twist path (rodstab.sim.static3d)
+        _check_twisted_rest_exists(scene)
         out = _spatial_rest(scene, scene.numerics.nodes or SPATIAL_NODES, rtol, None)
         return dataclasses.replace(out, runtime_s=time.perf_counter() - t0)
     growth, planar = _planar_out_of_plane_growth(scene)
@@ -188,6 +189,22 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
         out = dataclasses.replace(out, out_of_plane_growth=growth,
                                   note=str(exc).split(" (Newton")[0])
     return dataclasses.replace(out, runtime_s=time.perf_counter() - t0)
+
+
+def _check_twisted_rest_exists(scene: Scene) -> None:
+    """A `NoRestState` when a follower load turns the scene's twisted rod about its chord:
+    the Fredholm condition of `rodstab.sim.critical3d` on its unloaded rest state (33 points)."""
+    from .sim.critical3d import SOLVABILITY_TOL, drift_solvability
+    from .sim.static3d import NoRestState, turns_freely, twisted_rest_state
+    if scene.loads.follower_density == 0.0 or not turns_freely(scene):
+        return
+    unloaded = scene.with_values(**{"loads.follower_density": 0.0})
+    rest = twisted_rest_state(unloaded, 33)
+    if drift_solvability(unloaded, rest, "follower_density") > SOLVABILITY_TOL:
+        raise NoRestState("a follower load turns the twisted rod about its chord (its rest "
+                          "states form a family turned about it, and the load has a moment "
+                          "about the chord): there is no rest state, the rod whirls; "
+                          "`rodstab critical` gives the rate", partial=rest)
 
 
 #: first grid of the 3D rest state when the scene gives no ``numerics.nodes``

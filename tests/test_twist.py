@@ -162,3 +162,12 @@ def test_static_of_a_twisted_rod_reports_the_3d_state_its_compression_and_its_en
     assert st.torque_error < 1e-6 * st.torque
     ref = greenhill_compression(st.torque * L / EI, 24.0) * EI / L ** 2
     assert st.compression == pytest.approx(ref, rel=1e-4)
+
+
+def test_static_of_a_loaded_twisted_rod_says_it_has_no_rest_state():
+    """Under a follower load the twisted rod whirls (the test above): `rest_state` says so in
+    one physical statement, from the Fredholm condition on its unloaded state."""
+    from rodstab.accuracy import rest_state
+    from rodstab.sim.static3d import NoRestState
+    with pytest.raises(NoRestState, match="no rest state, the rod whirls"):
+        rest_state(twisted(0.5, 0.9, **{"loads.follower_density": 1.0}))
