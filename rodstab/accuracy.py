@@ -194,13 +194,10 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
 def _check_twisted_rest_exists(scene: Scene) -> None:
     """A `NoRestState` when a follower load turns the scene's twisted rod about its chord:
     the Fredholm condition of `rodstab.sim.critical3d` on its unloaded rest state (33 points)."""
-    from .sim.critical3d import SOLVABILITY_TOL, drift_solvability
-    from .sim.static3d import NoRestState, turns_freely, twisted_rest_state
-    if scene.loads.follower_density == 0.0 or not turns_freely(scene):
-        return
-    unloaded = scene.with_values(**{"loads.follower_density": 0.0})
-    rest = twisted_rest_state(unloaded, 33)
-    if drift_solvability(unloaded, rest, "follower_density") > SOLVABILITY_TOL:
+    from .sim.critical3d import turned_by_load
+    from .sim.static3d import NoRestState
+    turned, rest = turned_by_load(scene)
+    if turned:
         raise NoRestState("a follower load turns the twisted rod about its chord (its rest "
                           "states form a family turned about it, and the load has a moment "
                           "about the chord): there is no rest state, the rod whirls; "

@@ -59,11 +59,16 @@ def main(argv=None) -> int:
     # a command that finished but wants a failure status (e.g. a study of `reproduce` failed,
     # everything else written) says so by "exit_status"
     status = int(result.pop("exit_status", 0)) if isinstance(result, dict) else 0
-    if args.json:
-        print(json.dumps(result, default=float))
-    else:
-        for k, v in result.items():
-            if k != "settings":
-                print(f"{k:>24}: {v}")
-        print(f"{'wall time':>24}: {time.perf_counter() - t0:.2f} s")
+    try:
+        if args.json:
+            print(json.dumps(result, default=float))
+        else:
+            for k, v in result.items():
+                if k != "settings":
+                    print(f"{k:>24}: {v}")
+            print(f"{'wall time':>24}: {time.perf_counter() - t0:.2f} s")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader (head, a pager) stopped reading: not an error of the command
+        sys.stdout = None
     return status

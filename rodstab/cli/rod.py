@@ -88,8 +88,8 @@ def cmd_critical(args) -> dict:
                           rtol=args.rtol)
     from ..stability.outofplane import critical_load_3d, critical_load_out_of_plane
     if scene.prestress.twist != 0.0:
-        return _twisted_critical(scene, args.param, args.family)
-    if args.family == "in-plane":
+        d = _twisted_critical(scene, args.param, args.family)
+    elif args.family == "in-plane":
         d = {**critical_load(scene, args.param).to_dict(), "family": "in-plane",
              "state": "planar"}
     elif args.family == "out-of-plane":
@@ -125,8 +125,7 @@ def _twisted_critical(scene, param, family: str) -> dict:
     if family != "both":
         raise SceneError("family", f"= {family!r}: a twisted rod (prestress.twist) has no "
                                    f"planar state to split into families; use both")
-    return json.loads(json.dumps(spatial_critical_load(scene, param or "follower_density")
-                                 .to_dict(), default=plain_json))
+    return spatial_critical_load(scene, param or "follower_density").to_dict()
 
 
 def cmd_scenes(args) -> dict:

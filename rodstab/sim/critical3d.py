@@ -34,7 +34,8 @@ from .integrator import operator_for
 from .linearize import discrete_pencil
 from .static3d import SpatialRest, _Statics, refine, spatial_rest_state, turns_freely
 
-__all__ = ["SpatialCritical", "spatial_critical_load", "drift_solvability", "drift_rate"]
+__all__ = ["SpatialCritical", "spatial_critical_load", "drift_solvability", "drift_rate",
+           "turned_by_load"]
 
 #: |l . dR/dF| (scaled, per unit dimensionless load) above which a load has no rest state
 #: nearby; rounding leaves it near 1e-12 where the load has no moment about the chord
@@ -110,6 +111,20 @@ def drift_solvability(scene: Scene, rest: SpatialRest, param: str) -> float:
     problem.follower = problem.follower + scale
     dR = problem.residual(rest.state) / problem.row - base   # linear in the load
     return float(abs(left @ dR))
+
+
+def turned_by_load(scene: Scene, nodes: int = 33) -> tuple[bool, SpatialRest | None]:
+    """(whether the scene's follower load turns its unloaded non-planar rest state about the
+    chord, so that no rest state exists under the load; that unloaded state on ``nodes``
+    points, or None where the question does not arise: no follower load, or a rod not free to
+    turn about its chord)."""
+    if scene.loads.follower_density == 0.0 or not turns_freely(scene):
+        return False, None
+    unloaded = scene.with_values(**{"loads.follower_density": 0.0})
+    rest = spatial_rest_state(unloaded, nodes)
+    if rest.planar:
+        return False, rest
+    return drift_solvability(unloaded, rest, "follower_density") > SOLVABILITY_TOL, rest
 
 
 def drift_rate(scene: Scene, rest: SpatialRest, param: str) -> float:

@@ -753,17 +753,16 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
 
 def _twisted_initial_state(scene: Scene, nodes: int, planar: bool, space_weight: float):
     """(initial state, how it was made) of a twisted rod: its rest state under the scene's
-    loads, else (a rod free to turn about its chord has none under a follower load: it drifts,
-    `rodstab.sim.critical3d`) the unloaded one, with the loads applied at t = 0."""
+    loads, or, where the load turns it about its chord and it has none (`turned_by_load`), the
+    unloaded one, with the loads applied at t = 0."""
+    from .critical3d import turned_by_load
     from .static3d import twisted_rest_state
-    try:
-        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
-        start = "twisted rest state under the scene's loads (the twist applied with the approach)"
-    except ConvergenceError:
+    if turned_by_load(scene)[0]:
         scene = scene.with_values(**{"loads.follower_density": 0.0})
-        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
-        start = ("unloaded twisted rest state (no rest state under the load), loads from "
-                 "t = 0")
+        start = "unloaded twisted rest state (no rest state under the load), loads from t = 0"
+    else:
+        start = "twisted rest state under the scene's loads (the twist applied with the approach)"
+    base = twisted_rest_state(scene, nodes, space_weight=space_weight)
     return _perturbed_initial_state(scene, base, nodes, planar), start
 
 

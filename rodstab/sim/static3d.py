@@ -256,7 +256,6 @@ def twisted_rest_state(scene: Scene, nodes: int, *, space_weight: float = 0.5) -
         guess = y if previous is None else y + (y - previous[1]) * ((trial_tau - tau)
                                                                     / (tau - previous[0]))
         at(trial_tau)
-        problem.turn = None
         try:
             trial, its = problem.newton(guess, max_iter=15)
         except ConvergenceError as exc:
