@@ -42,26 +42,29 @@ class PlanarClamp:
         self.h, self.a, self.clamped = h, a, clamped
         self.rows = 3 if clamped else 2
 
-    def residual(self, k2, theta0, z_target):
-        """[theta_N, x_N, z_N - z_target] (pin: without theta_N), in rad and m."""
+    def _tangents(self, k2, theta0):
+        """(total turn h sum(kb), e = cos + i sin of the mid-interval angles
+        theta_{i-1} + a h kb_i), in as few numpy calls as possible: this runs at every Newton
+        iteration of every planar step."""
         h, a = self.h, self.a
         kb = (1 - a) * k2[:-1] + a * k2[1:]
         turned = np.cumsum(kb)
-        # the mid-interval angles theta_{i-1} + a h kb_i, in as few numpy calls as possible
-        # (this runs at every Newton iteration of every planar step)
-        end = h * np.sum(np.exp(1j * (theta0 + h * (turned - (1 - a) * kb))))
+        return h * turned[-1], np.exp(1j * (theta0 + h * (turned - (1 - a) * kb)))
+
+    def residual(self, k2, theta0, z_target):
+        """[theta_N, x_N, z_N - z_target] (pin: without theta_N), in rad and m."""
+        turn, e = self._tangents(k2, theta0)
+        end = self.h * np.sum(e)
         out = [end.imag, end.real - z_target]
-        return np.array([theta0 + h * turned[-1]] + out) if self.clamped else np.array(out)
+        return np.array([theta0 + turn] + out) if self.clamped else np.array(out)
 
     def jacobian(self, k2, theta0):
         """Derivatives with respect to the nodal k2 (shape (rows, N + 1)) and theta0 (rows,)."""
         h, a = self.h, self.a
-        kb = (1 - a) * k2[:-1] + a * k2[1:]
-        turned = np.cumsum(kb)
-        e = np.exp(1j * (theta0 + h * (turned - (1 - a) * kb)))   # cos + i sin of mid angles
+        e = self._tangents(k2, theta0)[1]
         # d mid_i / d kbar_k = h (k < i), a h (k = i): the tangents at and beyond each interval
         d_end = h * h * (np.cumsum(e[::-1])[::-1] - (1 - a) * e)
-        per_interval = np.array([np.full(kb.size, h), d_end.real, -d_end.imag])
+        per_interval = np.array([np.full(e.size, h), d_end.real, -d_end.imag])
         rows = np.zeros((3, k2.size))
         rows[:, :-1] = (1 - a) * per_interval
         rows[:, 1:] += a * per_interval
