@@ -58,7 +58,9 @@ def numerics(quick: bool) -> dict:
                 "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
                 "animation_every": 3, "pinned_end_to_end": (0.9,),
                 "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0, "reversed_runs": False,
-                "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9)}
+                "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9),
+                "twisted": ((0.9, 0.5, 1.0),), "twisted_nodes": 33, "twisted_dt": 0.02,
+                "twisted_t_end": 40.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
@@ -66,7 +68,9 @@ def numerics(quick: bool) -> dict:
             "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "hinged_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0,
             "reversed_runs": True, "reversed_load_max": 2000.0,
-            "reversed_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9)}
+            "reversed_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
+            "twisted": ((0.9, 0.5, 1.0), (0.7, 1.0, 0.5)), "twisted_nodes": 48,
+            "twisted_dt": 0.01, "twisted_t_end": 60.0}
 
 
 def at_rest(case: dict) -> bool:
@@ -394,6 +398,59 @@ def _reversed_claim(cp: dict) -> Claim:
            else ""))
 
 
+def twisted_whirl(num: dict) -> list[dict]:
+    """Initially twisted clamped rods under a follower load, for each (L_ee/L, turns, F) of
+    ``num["twisted"]``: the Fredholm verdict and the drift's rate from the statics
+    (`spatial_critical_load`, Richardson over 33/65/129 points, and on the run's grid), and a
+    3D run from the unloaded twisted rest state with the load applied at t = 0, classified."""
+    from ..sim.critical3d import drift_rate, spatial_critical_load
+    from ..sim.static3d import twisted_rest_state
+    rows, n = [], num["twisted_nodes"]
+    for e, turns, F in num["twisted"]:
+        t0 = time.perf_counter()
+        sc = paper_scene(e, F).with_values(**{"prestress.twist": turns,
+                                              "perturbation.amplitude": 0.0})
+        cp = spatial_critical_load(sc, "follower_density")
+        unloaded = sc.with_values(**{"loads.follower_density": 0.0})
+        on_grid = drift_rate(unloaded, twisted_rest_state(unloaded, n), "follower_density")
+        L = sc.rod.length
+        tr = simulate(sc, t_end=num["twisted_t_end"], dt=num["twisted_dt"], nodes=n,
+                      planar=False, record=RecordSpec(every=5, shear_midspan=False,
+                                                      closure=False,
+                                                      positions_at=(0.5 * L, 0.25 * L,
+                                                                    0.75 * L)))
+        m = classify_motion(tr.t, tr.records["positions"], L)
+        rows.append({"end_to_end": e, "turns": turns, "F": F, "kind": cp.kind,
+                     "drift_rate": cp.drift_rate, "drift_rate_error": cp.drift_rate_error,
+                     "rate_on_grid": on_grid, "motion": m.label,
+                     "measured_rate": 2 * np.pi * m.frequencies.get("rotation", 0.0) / F,
+                     "nodes": n, "runtime_s": time.perf_counter() - t0})
+    return rows
+
+
+#: relative agreement of the run's whirl with the statics' rate on the same grid (the rate is
+#: linear in the load only at first: 0.33 % apart at 1 N/m on the paper's rod at 0.9)
+WHIRL_RATE_TOL = 0.02
+
+
+def _twisted_claim(rows: list) -> Claim:
+    td = "; ".join(f"{r['end_to_end']:g}, {r['turns']:g} turns, {r['F']:g} N/m: {r['motion']} "
+                   f"at {r['measured_rate']:.4f} rad/s per N/m ({r['nodes']} nodes)"
+                   for r in rows)
+    sp = "; ".join(f"{r['end_to_end']:g}, {r['turns']:g} turns: {r['kind']} at 0, rate "
+                   f"{r['drift_rate']:.5f} +- {r['drift_rate_error']:.1e} rad/s per N/m "
+                   f"({r['rate_on_grid']:.5f} on {r['nodes']} points)" for r in rows)
+    agree = [r for r in rows if r["kind"] == "drift" and r["motion"] == "whirling"
+             and abs(r["measured_rate"] / r["rate_on_grid"] - 1.0) < WHIRL_RATE_TOL]
+    return Claim(
+        "An initially twisted clamped rod has no rest state under a follower load: it whirls "
+        "about its chord at the rate its statics predict", "- (PRE 2021 studies initially "
+        "twisted filaments)", td, sp, "confirmed" if len(agree) == len(rows) else "refuted",
+        f"{len(agree)} of {len(rows)} runs whirl at the statics' rate on their grid to "
+        f"{WHIRL_RATE_TOL:.0%}: the rest states form a family turned about the chord, and the "
+        f"load's moment about it (the Fredholm condition) turns the rod from the first increment")
+
+
 def _spectral_row(cp: dict, run: dict) -> dict:
     return next(x for x in cp["spectral"] if x["end_to_end"] == run["end_to_end"]
                 and x["pin"] == run["pin"])
@@ -439,7 +496,7 @@ def compute(quick: bool, workers: int = 2) -> dict:
             "curve_rows": [all_rows[e] for e in sorted(all_rows)],
             "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
             "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
-            "runtime_s": time.perf_counter() - t_all}
+            "twisted": twisted_whirl(num), "runtime_s": time.perf_counter() - t_all}
 
 
 def write(r: dict, out: Path) -> list[str]:
@@ -481,7 +538,14 @@ def write(r: dict, out: Path) -> list[str]:
                   ["pin_at_s0", "L_ee_over_L", "F_first_N_per_m", "first_family", "first_kind",
                    "note"],
                   [(c["pin"], c["end_to_end"], _blank(c["first"]), c["first_family"] or "",
-                    c["first_kind"] or "", c["note"]) for c in cpin["reversed"]["spectral"]])]
+                    c["first_kind"] or "", c["note"]) for c in cpin["reversed"]["spectral"]]),
+        write_csv(out / "regimes3d_twisted.csv",
+                  ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
+                   "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
+                   "runtime_s"],
+                  [(c["end_to_end"], c["turns"], c["F"], c["kind"], c["drift_rate"],
+                    c["drift_rate_error"], c["rate_on_grid"], c["motion"], c["measured_rate"],
+                    c["nodes"], c["runtime_s"]) for c in r["twisted"]])]
     return [str(p) for p in paths]
 
 
@@ -521,7 +585,7 @@ def claims(r: dict) -> list:
     """The claims against the numbers of `compute`; every verdict computed from them."""
     return _claims(r["cases"], r["thresholds"]) + [
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
-        _reversed_claim(r["clamped_pinned"])]
+        _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"])]
 
 
 def _numbers(r: dict) -> dict:
@@ -538,7 +602,8 @@ def _numbers(r: dict) -> dict:
                                "reversed": {"spectral": cpin["reversed"]["spectral"],
                                             "runs": [plain(c) for c in
                                                      cpin["reversed"]["runs"]]},
-                               "runtime_s": cpin["runtime_s"]}}
+                               "runtime_s": cpin["runtime_s"]},
+            "twisted": r["twisted"]}
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
