@@ -75,7 +75,7 @@ class RestState:
     planar : bool
         The rest state lies in one plane through the chord.  Where the planar state is
         unstable out of its plane the rod rests in 3D instead (`rodstab.sim.static3d`), and the
-        numbers are those of that state, on the simulator grid.
+        numbers are those of that state.
     state : str
         ``planar`` (the planar state, in the (e1, e3) plane), ``turned`` (planar, in another
         plane through the chord: ``plane_angle``) or ``non-planar``.
@@ -146,7 +146,9 @@ def rest_state(scene: Scene, rtol: float | None = None) -> RestState:
     ----------
     scene : Scene
         ``numerics.nodes`` given: the simulator's grid state at that many nodes (Richardson
-        estimate against twice as many); otherwise the Chebyshev equilibrium.
+        estimate against twice as many; for a 3D state, Richardson over grids doubled from it);
+        otherwise the Chebyshev equilibrium (planar, or `rodstab.stability.statics3d` for a 3D
+        state, started from the simulator's state on 65 points).
     rtol : float, optional
         Relative tolerance on the compression; default ``numerics.rtol``, else `STATIC_RTOL`.
 
@@ -226,12 +228,90 @@ def _planar_out_of_plane_growth(scene: Scene):
 
 
 def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) -> RestState:
+    """The 3D rest state: by Chebyshev collocation (`_chebyshev_spatial_rest`) unless the scene
+    gives ``numerics.nodes``, on the simulator grid otherwise (`_grid_spatial_rest`)."""
+    if scene.numerics.nodes is not None:
+        return _grid_spatial_rest(scene, nodes, rtol, growth, planar)
+    from .errors import ConvergenceError
+    from .sim.static3d import spatial_rest_state
+    # the simulator's state on the first grid puts Newton on the branch the rod settles into
+    reuse = planar is not None and planar.s.size == nodes + 1
+    start = spatial_rest_state(scene, nodes + 1, planar=planar if reuse else None,
+                               growth=growth if reuse else None)
+    try:
+        return _chebyshev_spatial_rest(scene, start, rtol, growth)
+    except ConvergenceError as exc:
+        # the grid's Richardson value is converged too, only less accurate: report it, and why
+        out = _grid_spatial_rest(scene, nodes, rtol, growth, start=start)
+        return dataclasses.replace(out, note=f"the Chebyshev 3D statics failed ({exc}); the "
+                                             f"value is the simulator grid's")
+
+
+def _chebyshev_spatial_rest(scene: Scene, start, rtol: float, growth) -> RestState:
+    """The 3D rest state by Chebyshev collocation (`rodstab.stability.statics3d`) from the
+    simulator's state ``start``: degrees raised until two agree to ``rtol``; the error
+    estimates are their differences."""
+    from .sim.static3d import PLANAR_TOL, _plane
+    from .stability import cheb
+    from .stability.statics3d import chebyshev_rest_state
+    c = chebyshev_rest_state(scene, start, rtol=rtol)
+    L = scene.rod.length
+    s = np.linspace(0.0, L, 4 * c.degree + 1)
+    pos = cheb.evaluate(c.positions, L, s)
+    q = cheb.evaluate(c.quaternion, L, s)
+    # the tangent a3 from the interpolated quaternion (normalised: interpolation leaves it
+    # off the unit sphere by the truncation error)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    d3 = np.stack([2 * (q[:, 1] * q[:, 3] + q[:, 0] * q[:, 2]),
+                   2 * (q[:, 2] * q[:, 3] - q[:, 0] * q[:, 1]),
+                   q[:, 0] ** 2 - q[:, 1] ** 2 - q[:, 2] ** 2 + q[:, 3] ** 2], axis=1)
+    theta = np.arctan2(np.hypot(d3[:, 0], d3[:, 1]), d3[:, 2])
+    f3 = cheb.evaluate(c.force[:, 2], L, s)
+    deflection = _largest_distance_from_chord(c)
+    deflection_error = max(abs(deflection - _largest_distance_from_chord(c.coarser)),
+                           ROUNDING * L)
+    npl, angle = _plane(pos)
+    planar = npl <= PLANAR_TOL * L
+    kind = "non-planar" if not planar else ("planar" if min(angle, 180 - angle) < 1e-6
+                                            else "turned")
+    return RestState(compression=c.compression, max_deflection=deflection,
+                     error_estimate=c.compression_error,
+                     deflection_error=deflection_error,
+                     rtol=rtol, method="chebyshev", resolution=tuple(c.degrees[-2:]), s=s,
+                     x=pos[:, 0], z=pos[:, 2], theta=theta, f3=f3, planar=planar, state=kind,
+                     plane_angle=angle, non_planarity=npl, out_of_plane_growth=growth,
+                     positions=pos, torque=c.torque, torque_error=c.torque_error)
+
+
+def _largest_distance_from_chord(c) -> float:
+    """Largest distance from the chord of a Chebyshev 3D state: the best of a dense sampling,
+    polished on the interpolant."""
+    from scipy.optimize import minimize_scalar
+    from .stability import cheb
+    L = float(c.s[-1])
+    s = np.linspace(0.0, L, 8 * c.degree + 1)
+
+    def distance(x):
+        p = cheb.evaluate(c.positions[:, :2], L, np.atleast_1d(x))
+        return np.hypot(p[:, 0], p[:, 1])
+
+    d = distance(s)
+    i = int(np.argmax(d))
+    lo, hi = s[max(i - 1, 0)], s[min(i + 1, s.size - 1)]
+    best = minimize_scalar(lambda x: -distance(x)[0], bounds=(lo, hi), method="bounded",
+                           options={"xatol": 1e-12 * L})
+    return float(max(d[i], -best.fun))
+
+
+def _grid_spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None,
+                       start=None) -> RestState:
     """The 3D rest state on the simulator grid (box scheme, O(h^2)), Richardson-extrapolated.
 
     Found on ``nodes`` + 1 points, then refined by Newton (from the interpolated state) on grids
     doubled until two successive extrapolations, (4 f(2n) - f(n)) / 3, agree to ``rtol`` or
     `SPATIAL_MAX_NODES` is reached; the value is the last extrapolation and its error estimate
-    the difference from the one before.  The shape is the finest grid's."""
+    the difference from the one before.  The shape is the finest grid's.  ``start``: the state
+    on the first grid, if already solved."""
     from .sim.static3d import refine, spatial_rest_state
 
     GJ = scene.rod.GJ
@@ -245,7 +325,8 @@ def _spatial_rest(scene: Scene, nodes: int, rtol: float, growth, planar=None) ->
 
     # the planar state already solved on the first grid (by the stability check) is reused
     reuse = planar is not None and planar.s.size == nodes + 1
-    states = [spatial_rest_state(scene, nodes + 1, planar=planar if reuse else None,
+    states = [start if start is not None else
+              spatial_rest_state(scene, nodes + 1, planar=planar if reuse else None,
                                  growth=growth if reuse else None)]
     values = [numbers(states[0])]
     extrapolated = []
