@@ -411,8 +411,16 @@ class _Statics:
         """Newton on (f, k) at the current parameters."""
         y = y.copy()
         y[:, :6] = 0.0
+        below = 0
         for it in range(1, max_iter + 1):
             R = self.residual(y) / self.row
+            # the residual's rounding level (differences over h of unknowns up to `scale`):
+            # reached twice running, done, though the step need not be small along a direction
+            # that costs almost nothing (a localised buckle's place along a long rod)
+            scale = max(1.0, float(np.max(np.abs(y[:, 6:].ravel() / self.col))))
+            below = below + 1 if np.max(np.abs(R)) <= 1e-14 * scale * self.nodes else 0
+            if below >= 2:
+                return y, it
             J = self.jacobian(y) / self.row[:, None] * self.col[None, :]
             try:
                 step = -self._solve(J, R)

@@ -103,6 +103,19 @@ class ChebyshevRest3D(PlainData):
     settings: dict = field(default_factory=dict)
     coarser: "ChebyshevRest3D | None" = field(default=None, repr=False)
 
+    @classmethod
+    def guess(cls, length: float, force, curvature, frames, positions) -> "ChebyshevRest3D":
+        """A start for `solve_degree` from fields sampled at the N + 1 Lobatto points
+        `rodstab.stability.cheb.points` (N, ``length``): force and curvature in body
+        components, frames (N + 1, 3, 3) with the directors as columns, and positions."""
+        force = np.asarray(force, float)
+        N = force.shape[0] - 1
+        return cls(degree=N, s=cheb.points(N, length), force=force,
+                   curvature=np.asarray(curvature, float),
+                   quaternion=_quaternion(np.asarray(frames, float)),
+                   positions=np.asarray(positions, float), compression=float("nan"),
+                   torque=float("nan"), residual=float("nan"), iterations=0, runtime_s=0.0)
+
     def at(self, s_new) -> dict:
         """Force, curvature and position interpolated at arc lengths ``s_new`` (spectrally)."""
         L = float(self.s[-1])
@@ -268,7 +281,7 @@ class _Collocation:
     def newton(self, U, *, tol: float = 1e-12, max_iter: int = 30):
         """Newton from U (N + 1, 13); returns (U, iterations, residual)."""
         U = U.copy()
-        size = U.size
+        size, below = U.size, 0
         for it in range(1, max_iter + 1):
             r = self.residual(U)
             J = self.jacobian(U)
@@ -288,10 +301,19 @@ class _Collocation:
                                        time=None, iteration=it,
                                        residual=float(np.max(np.abs(r)))) from None
             U = U + step.reshape(FIELDS, -1).T
-            if np.max(np.abs(step)) < tol:
-                res = float(np.max(np.abs(self.residual(U))))
-                if res < 1e-9:
-                    return U, it, res
+            # relative: the scaled unknowns reach 1e3 (the tension of a tightly twisted rod),
+            # where an absolute 1e-12 is below their rounding
+            scale = max(1.0, float(np.max(np.abs(U))))
+            res = float(np.max(np.abs(self.residual(U))))
+            if np.max(np.abs(step)) < tol * scale and res < 1e-8 * scale:
+                return U, it, res
+            # at the residual's rounding level (the derivative matrix amplifies rounding by
+            # ~N^2) twice running: done, though the step need not be small along a direction
+            # that costs almost nothing (a localised buckle's place along a long rod)
+            floor = 1e-14 * scale * self.N ** 2
+            below = below + 1 if res <= floor else 0
+            if below >= 2:
+                return U, it, res
         raise ConvergenceError(f"Chebyshev 3D statics: Newton did not converge at degree "
                                f"{self.N}", time=None, iteration=max_iter,
                                residual=float(np.max(np.abs(self.residual(U)))))
