@@ -43,3 +43,28 @@ def test_the_twisted_rod_whirls_at_a_rate_proportional_to_the_load():
     assert rates[1] / rates[0] == pytest.approx(4.0, rel=0.03)
     # the rate the statics predicts, on the same grid: 0.5615 rad/s per N/m against 0.5607
     assert 2 * np.pi * rates[0] / 0.25 == pytest.approx(abs(predicted), rel=0.01)
+
+
+def test_boundary_reports_the_non_planar_state_below_the_load_free_limit():
+    """`rodstab boundary --family both` across L_ee/L = 0.4104, the load-free out-of-plane
+    limit of the spectral module (GJ/EI = 0.8): at 0.40 the rod rests out of its plane and
+    the point is that state's drift at zero load (state non-planar, first family 3d, the drift
+    rate given); at 0.42 it is the planar state's first loss, at a positive load."""
+    import contextlib
+    import io
+    import json
+
+    from rodstab.cli import main
+    from rodstab.stability.outofplane import load_free_stability
+    limit = float(load_free_stability(paper_scene(0.5, 0.0),
+                                      ratios=(0.8,)).end_to_end_critical[0])
+    below, above = round(limit - 0.0104, 4), round(limit + 0.0096, 4)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["boundary", "prestressed_stokes", "--values", f"{below},{above}",
+                     "--family", "both", "--json"]) == 0
+    d = json.loads(out.getvalue())
+    assert d["state"] == ["non-planar", "planar"]
+    assert d["first_family"][0] == "3d" and d["first"][0] == 0.0
+    assert d["non_planar"][0]["kind"] == "drift" and d["non_planar"][0]["drift_rate"] > 0
+    assert d["non_planar"][1] is None and d["first"][1] > 0.0

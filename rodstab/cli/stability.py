@@ -308,8 +308,39 @@ def _out_of_plane_of(curve: dict, second: str, values: np.ndarray, N) -> list:
     return out
 
 
-def _first_family(ip, out: dict) -> str:
+def _non_planar_of(curve: dict, second: str, values: np.ndarray) -> list:
+    """Where the planar state is unstable out of its plane without load (an out-of-plane
+    divergence at 0), the rod rests in 3D: the first loss of stability of that state
+    (`rodstab.sim.critical3d.spatial_critical_load`: a drift at 0, with its rate) at each such
+    value of the second parameter; None elsewhere, and where it is not computed (a rod not
+    free to turn about its chord: the reason is kept as ``note``)."""
+    from ..sim.critical3d import spatial_critical_load
+    scene = load_scene(curve["scene"])
+    out = []
+    for v, o in zip(values, curve["out"]):
+        if o["value"] != 0.0 or o["kind"] != "divergence":
+            out.append(None)
+            continue
+        sc = scene.with_values(**{SECOND_KEYS[second]: float(v)})
+        try:
+            cp = spatial_critical_load(sc, curve["param"])
+        except SceneError as exc:
+            out.append({"value": None, "note": f"the rod rests out of its plane; {exc}"})
+            continue
+        out.append({"value": cp.value, "kind": cp.kind, "drift_rate": cp.drift_rate,
+                    "drift_rate_error": cp.drift_rate_error,
+                    "non_planarity": cp.non_planarity})
+    return out
+
+
+def _first_family(ip, out: dict, spatial: dict | None = None) -> str:
+    if spatial is not None and spatial.get("value") is not None:
+        return "3d"
     return "out-of-plane" if out["value"] is not None and out["value"] < ip.value else "in-plane"
+
+
+def _state(spatial: dict | None) -> str:
+    return "non-planar" if spatial is not None and spatial.get("value") is not None else "planar"
 
 
 def cmd_boundary(args) -> dict:
@@ -321,6 +352,7 @@ def cmd_boundary(args) -> dict:
     for c in curves:
         c["out"] = (_out_of_plane_of(c, args.second, values, args.chebyshev_points) if both
                     else [None] * values.size)
+        c["3d"] = (_non_planar_of(c, args.second, values) if both else [None] * values.size)
     main, param = curves[0], curves[0]["param"]
     outputs = []
     out = _out(args)
@@ -329,16 +361,19 @@ def cmd_boundary(args) -> dict:
         path = out / "boundary.csv"
         header = (["scene", "drag", args.second, f"{param}_cr", "units", "kind",
                    "frequency_rad_s", "error_estimate", "N", "method", "max_growth_at_0.98_per_s"]
-                  + (["out_of_plane_cr", "out_of_plane_kind", "first_family"] if both else []))
+                  + (["out_of_plane_cr", "out_of_plane_kind", "first_family", "state",
+                      "drift_rate_per_unit_load"] if both else []))
         rows = []
         for c in curves:
-            for v, cp, m, g, o in zip(values, c["points"], c["method"], c["growth"], c["out"]):
+            for v, cp, m, g, o, sp in zip(values, c["points"], c["method"], c["growth"],
+                                          c["out"], c["3d"]):
                 row = [Path(c["scene"]).stem, c["drag"], repr(float(v)), repr(cp.value),
                        cp.units, cp.kind, repr(cp.frequency), f"{cp.error_estimate:.3e}",
                        cp.N, m, repr(float(g))]
                 if both:
                     row += ["" if o["value"] is None else repr(o["value"]), o["kind"] or "",
-                            _first_family(cp, o)]
+                            _first_family(cp, o, sp), _state(sp),
+                            repr(sp["drift_rate"]) if _state(sp) == "non-planar" else ""]
                 rows.append(row)
         write_csv(path, header, rows)
         series = {}
@@ -347,14 +382,18 @@ def cmd_boundary(args) -> dict:
             series[label + (", in-plane" if both else "")] = (
                 values, [cp.value for cp in c["points"]], [cp.kind for cp in c["points"]])
             if both:
-                ok = [o["value"] is not None for o in c["out"]]
+                three = [_state(sp) == "non-planar" for sp in c["3d"]]
+                ok = [o["value"] is not None and not t for o, t in zip(c["out"], three)]
                 series[label + ", out-of-plane"] = (
-                    values[ok], [o["value"] for o in c["out"] if o["value"] is not None],
-                    [o["kind"] for o in c["out"] if o["value"] is not None])
+                    values[ok], [o["value"] for o, k in zip(c["out"], ok) if k],
+                    [o["kind"] for o, k in zip(c["out"], ok) if k])
+                if any(three):
+                    series[label + ", non-planar rest state"] = (
+                        values[three], [0.0] * sum(three), ["drift"] * sum(three))
         plot = plot_boundary(
             series, out / "boundary.png", xlabel=args.second,
             ylabel=f"{param} critical ({UNITS[param]})",
-            title="critical load (first loss of stability of the planar equilibrium)"
+            title="critical load (first loss of stability of the rest state)"
                   + ("; the lower curve comes first" if both else ""))
         outputs += [str(path), str(plot)]
 
@@ -366,9 +405,14 @@ def cmd_boundary(args) -> dict:
              "method": c["method"]}
         if both:
             d["out_of_plane"] = c["out"]
-            d["first_family"] = [_first_family(cp, o) for cp, o in zip(pts, c["out"])]
+            d["first_family"] = [_first_family(cp, o, sp)
+                                 for cp, o, sp in zip(pts, c["out"], c["3d"])]
             d["first"] = [min(cp.value, o["value"]) if o["value"] is not None else cp.value
                           for cp, o in zip(pts, c["out"])]
+            # the rest state each point belongs to: below the load-free out-of-plane limit
+            # the rod rests in 3D and its first loss of stability is that state's
+            d["state"] = [_state(sp) for sp in c["3d"]]
+            d["non_planar"] = c["3d"]
         return d
 
     result = {"param": param, "units": UNITS[param], "second": args.second,

@@ -96,6 +96,11 @@ def plot_boundary_3d(rows, cross, path: str | Path) -> Path:
     if e_out:
         ax.plot(e_out, F_out, "--s", color="tab:red", ms=4,
                 label=f"out-of-plane ({', '.join(kinds_out)})")
+    three = [r for r in rows if r.get("state") == "non-planar"]
+    if three:
+        # below the load-free out-of-plane limit: the non-planar rest state, turned by any load
+        ax.plot([r["end_to_end"] for r in three], [0.0] * len(three), "D", color="tab:green",
+                ms=5, label="non-planar rest state: drift at F = 0")
     for r in rows:
         ax.plot(r["end_to_end"], r["value"], "o", mfc="none", mec="k", ms=10)
     ax.plot([], [], "o", mfc="none", mec="k", ms=10, label="first loss of stability")
@@ -112,7 +117,7 @@ def plot_boundary_3d(rows, cross, path: str | Path) -> Path:
                 transform=ax.get_xaxis_transform())
     ax.set_xlabel("$L_{ee}/L$")
     ax.set_ylabel("critical follower density $F$ (N/m)")
-    ax.set_title("First loss of stability of the planar buckled rod (Stokes)")
+    ax.set_title("First loss of stability of the buckled rod's rest state (Stokes)")
     ax.legend(fontsize=7, loc="lower center")
     path = Path(path)
     fig.savefig(path)

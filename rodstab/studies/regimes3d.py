@@ -55,7 +55,7 @@ def numerics(quick: bool) -> dict:
     if quick:
         return {"nodes": 32, "dt": 0.01, "t_end": 20.0, "end_to_end": (0.5, 0.7, 0.9),
                 "F": (6.0, 9.0, 13.0), "chebyshev": 40,
-                "boundary_end_to_end": (0.5, 0.7, 0.9), "bisections": 5,
+                "boundary_end_to_end": (0.3, 0.5, 0.7, 0.9), "bisections": 5,
                 "animation_every": 3, "pinned_end_to_end": (0.9,),
                 "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0, "reversed_runs": False,
                 "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9),
@@ -63,7 +63,8 @@ def numerics(quick: bool) -> dict:
                 "twisted_t_end": 40.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
-            "boundary_end_to_end": (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95),
+            "boundary_end_to_end": (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
+                                    0.75, 0.8, 0.85, 0.9, 0.95, 0.99),
             "bisections": 8, "animation_every": 1,
             "pinned_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "hinged_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9), "pinned_t_end": 40.0,
@@ -170,7 +171,10 @@ def family_loads(e: float, N: int) -> dict:
         critical load, its kind, |value(N) - value(N + 16)|); the same ``outplane*`` keys for
         the out-of-plane family, None when the planar branch reaches the in-plane fold before
         any out-of-plane eigenvalue crosses (``outplane_reason`` says so); ``first`` (family)
-        and ``value``, ``kind`` of the first loss; ``runtime_s``.
+        and ``value``, ``kind`` of the first loss; ``state``, the rest state the point belongs
+        to: ``planar``, or ``non-planar`` below the load-free out-of-plane limit, where the
+        first loss is that state's drift at zero load (``first`` ``3d``, with ``drift_rate``
+        and ``drift_rate_error`` in rad/s per N/m); ``runtime_s``.
     """
     from ..stability.outofplane import critical_load_3d
     t0 = time.perf_counter()
@@ -184,11 +188,21 @@ def family_loads(e: float, N: int) -> dict:
     reason = other.get("reason", "")
     first_out = op_["value"] is not None and op_["value"] < ip["value"]
     first = op_ if first_out else ip
-    return {"end_to_end": float(e), "inplane": ip["value"], "inplane_kind": ip["kind"],
-            "inplane_error": ip["error"], "outplane": op_["value"], "outplane_kind": op_["kind"],
-            "outplane_error": op_["error"], "outplane_reason": reason,
-            "first": "out-of-plane" if first_out else "in-plane", "value": first["value"],
-            "kind": first["kind"], "runtime_s": time.perf_counter() - t0}
+    row = {"end_to_end": float(e), "inplane": ip["value"], "inplane_kind": ip["kind"],
+           "inplane_error": ip["error"], "outplane": op_["value"], "outplane_kind": op_["kind"],
+           "outplane_error": op_["error"], "outplane_reason": reason,
+           "first": "out-of-plane" if first_out else "in-plane", "value": first["value"],
+           "kind": first["kind"], "state": "planar", "drift_rate": None,
+           "drift_rate_error": None}
+    if op_["value"] == 0.0 and op_["kind"] == "divergence":
+        # below the load-free out-of-plane limit the rod rests out of its plane: the point is
+        # that state's first loss (a drift at zero load, `rodstab.sim.critical3d`)
+        from ..sim.critical3d import spatial_critical_load
+        sp = spatial_critical_load(paper_scene(e, 0.0), "follower_density")
+        row.update(state="non-planar", first="3d", value=0.0, kind=sp.kind,
+                   drift_rate=sp.drift_rate, drift_rate_error=sp.drift_rate_error)
+    row["runtime_s"] = time.perf_counter() - t0
+    return row
 
 
 def _difference(row: dict) -> float:
@@ -506,10 +520,12 @@ def write(r: dict, out: Path) -> list[str]:
         write_csv(out / "regimes3d_boundary.csv",
                   ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
                    "F_outplane_N_per_m", "outplane_kind", "outplane_error",
-                   "first_family", "F_first_N_per_m", "first_kind", "runtime_s"],
+                   "first_family", "F_first_N_per_m", "first_kind", "state",
+                   "drift_rate_rad_s_per_N_m", "drift_rate_error", "runtime_s"],
                   [(c["end_to_end"], c["inplane"], c["inplane_kind"], _blank(c["inplane_error"]),
                     _blank(c["outplane"]), c["outplane_kind"] or "", _blank(c["outplane_error"]),
-                    c["first"], c["value"], c["kind"], c["runtime_s"]) for c in r["curve_rows"]]),
+                    c["first"], c["value"], c["kind"], c["state"], _blank(c["drift_rate"]),
+                    _blank(c["drift_rate_error"]), c["runtime_s"]) for c in r["curve_rows"]]),
         write_csv(out / "regimes3d_crossover.csv",
                   ["L_ee_over_L", "F_fold_N_per_m", "outplane_growth_at_fold_per_s",
                    "first_family"],
