@@ -200,7 +200,8 @@ def test_cli_boundary_of_both_families(tmp_path, capsys, stokes_folds):
     assert out["first"][1] == pytest.approx(DRIFT_AT_HALF, abs=2e-6)
     assert out["first"][0] == pytest.approx(stokes_folds[0.9].value, rel=2e-9)
     header = (tmp_path / "boundary.csv").read_text().splitlines()[0]
-    assert header.endswith("out_of_plane_cr,out_of_plane_kind,first_family")
+    assert header.endswith("out_of_plane_cr,out_of_plane_kind,first_family,state,"
+                           "drift_rate_per_unit_load")
 
 
 def test_hopf_and_flutter_continuation_in_the_other_load():

@@ -1,4 +1,4 @@
-"""What a follower load does to a non-planar rest state of a rod free to turn about its chord.
+"""What a follower load does to a non-planar rest state.
 
 Below the load-free out-of-plane limit the rod does not rest in its plane (`rodstab.sim.static3d`):
 its rest state is a twisted, non-planar shape, one of a family turned about the chord.  The
@@ -18,6 +18,11 @@ the rate omega: M (omega n) = A x_p - F r_F, and the left null vector l of A giv
 omega = -F (l . r_F) / (l . M n).  The same holds for a twisted rod (``prestress.twist``),
 whose rest states form the same family: its rest state is non-planar at any slack, so any
 follower load turns it.
+
+A rod not free to turn about its chord (an anisotropic section, a hinge) keeps a rest state
+under load.  `loaded_critical_load` follows it along the load (`rodstab.sim.loaded3d`) and
+finds where the branch folds or the least stable eigenvalue of its full 3D pencil crosses (a
+Hopf pair or a real divergence), Richardson-extrapolated over two grids.
 """
 from __future__ import annotations
 
@@ -34,8 +39,8 @@ from .integrator import operator_for
 from .linearize import discrete_pencil
 from .static3d import SpatialRest, _Statics, refine, spatial_rest_state, turns_freely
 
-__all__ = ["SpatialCritical", "spatial_critical_load", "drift_solvability", "drift_rate",
-           "turned_by_load"]
+__all__ = ["SpatialCritical", "spatial_critical_load", "loaded_critical_load",
+           "drift_solvability", "drift_rate", "turned_by_load", "LOADED_NODES"]
 
 #: |l . dR/dF| (scaled, per unit dimensionless load) above which a load has no rest state
 #: nearby; rounding leaves it near 1e-12 where the load has no moment about the chord
@@ -53,16 +58,20 @@ class SpatialCritical:
         The load (``units``) at which the rest state is lost: 0 for a drift.
     units : str
     kind : str
-        ``drift``: the load turns the rod about its chord from the first increment on.
+        ``drift``: the load turns the rod about its chord from the first increment on; for a
+        rest state kept under load (`loaded_critical_load`) ``fold`` (the branch ends: past it
+        the rod turns), ``hopf``/``flutter`` or ``divergence``.
     frequency : float
-        0 (the drift starts with a vanishing rate).
+        rad/s at onset: 0 for a drift (it starts with a vanishing rate), a fold and a
+        divergence.
     error_estimate : float
-        0: the Fredholm condition decides it on every grid.
-    drift_rate : float
+        0 for a drift: the Fredholm condition decides it on every grid; else the Richardson
+        correction.
+    drift_rate : float or None
         rad/s per unit of the load (``units``): the rate at which a small load turns the rod
         about its chord (right-handed about e3, the chord from the left end to the right),
         Richardson-extrapolated from the grids ``rate_nodes``.
-    drift_rate_error : float
+    drift_rate_error : float or None
         Its error estimate: the difference of the last two extrapolations.
     rate_nodes : tuple of int
     solvability : tuple of float
@@ -71,6 +80,11 @@ class SpatialCritical:
     non_planarity : float
         m, of the unloaded rest state on the finer grid.
     runtime_s : float
+    method : str
+    note : str
+        Where the two grids disagree on the kind.
+    stable_at_zero : bool
+        False when the unloaded rest state is already unstable (value 0).
     """
 
     param: str
@@ -86,17 +100,24 @@ class SpatialCritical:
     nodes: tuple
     non_planarity: float
     runtime_s: float
+    method: str = "Fredholm condition on the simulator's statics"
+    note: str = ""
+    stable_at_zero: bool = True
 
     def to_dict(self) -> dict:
         """The `rodstab critical` keys, with ``state`` ``non-planar``."""
-        return {"param": self.param, "value": self.value, "units": self.units,
-                "kind": self.kind, "frequency": self.frequency,
-                "error_estimate": self.error_estimate, "state": "non-planar",
-                "drift_rate": self.drift_rate, "drift_rate_error": self.drift_rate_error,
-                "rate_nodes": list(self.rate_nodes),
-                "family": "3d", "method": "Fredholm condition on the simulator's statics",
-                "solvability": list(self.solvability), "nodes": list(self.nodes),
-                "non_planarity": self.non_planarity, "runtime_s": self.runtime_s}
+        d = {"param": self.param, "value": self.value, "units": self.units,
+             "kind": self.kind, "frequency": self.frequency,
+             "error_estimate": self.error_estimate, "state": "non-planar", "family": "3d",
+             "method": self.method, "nodes": list(self.nodes),
+             "non_planarity": self.non_planarity, "stable_at_zero": self.stable_at_zero}
+        if self.kind == "drift":
+            d.update(drift_rate=self.drift_rate, drift_rate_error=self.drift_rate_error,
+                     rate_nodes=list(self.rate_nodes), solvability=list(self.solvability))
+        if self.note:
+            d["note"] = self.note
+        d["runtime_s"] = self.runtime_s
+        return d
 
 
 def drift_solvability(scene: Scene, rest: SpatialRest, param: str) -> float:
@@ -158,6 +179,11 @@ def drift_rate(scene: Scene, rest: SpatialRest, param: str) -> float:
     return float(-(l @ r))
 
 
+#: grids of a rest state's critical load under load (Richardson on the last two).  A third,
+#: 129 points, is not used: its pencil takes 5 s a point, and its resolved band reaches grid
+#: modes whose real parts come out positive (a Hopf at 2554 rad/s on a turned anisotropic
+#: state at 0.35 where 33 and 65 points find the fold)
+LOADED_NODES, LOADED_RTOL = (33, 65), 1e-3
 #: grids of the drift rate's Richardson ladder (box scheme, O(h^2))
 RATE_NODES = (33, 65, 129)
 
@@ -175,8 +201,8 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
     Parameters
     ----------
     scene : Scene
-        Left end clamped, right end clamped or pinned, isotropic section; its unloaded rest
-        state non-planar (below the load-free out-of-plane limit).
+        Left end clamped, right end held; its unloaded rest state non-planar (below the
+        load-free out-of-plane limit, or twisted).
     param : str
         ``follower_density``.
     grids : tuple of int
@@ -185,12 +211,14 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
     Returns
     -------
     SpatialCritical
+        A drift at zero load where the load turns the rod (free to turn about its chord, the
+        load with a moment about it); else `loaded_critical_load`.
 
     Raises
     ------
     SceneError
-        The unloaded rest state is planar, or the rod is not free to turn about its chord, or
-        the load is not a follower density (the only load of a rod held at both ends).
+        The unloaded rest state is planar, or the load is not a follower density (the only
+        load of a rod held at both ends).
     """
     t0 = time.perf_counter()
     if not load(param).distributed:
@@ -198,9 +226,8 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
                                   f"got {param!r}")
     unloaded = scene.with_values(**{f"loads.{param}": 0.0})
     if not turns_freely(unloaded):
-        raise SceneError("ends", "the loss of stability of a non-planar rest state is computed "
-                                 "for rods free to turn about their chord only (isotropic, "
-                                 "clamped, right end clamped or pinned)")
+        # the load does not turn it: the rest state is kept under load, and lost on the way
+        return loaded_critical_load(scene, param)
     values, rests = [], {}
     for n in grids:
         rest = _rest_on(unloaded, n, rests)
@@ -209,9 +236,8 @@ def spatial_critical_load(scene: Scene, param: str, *, grids=(33, 65)) -> Spatia
                                                      "planar stability analysis applies")
         values.append(drift_solvability(unloaded, rest, param))
     if min(values) <= SOLVABILITY_TOL:
-        raise SceneError(param, "the load keeps a rest state next to the non-planar one (its "
-                                "moment about the chord vanishes); its stability along the "
-                                "load is not computed yet")
+        # the load has no moment about the chord: the rest state is kept under load
+        return loaded_critical_load(scene, param)
     rate, rate_error = _extrapolated_rate(
         unloaded, [_rest_on(unloaded, n, rests) for n in RATE_NODES], param)
     return SpatialCritical(param=param, value=0.0, units=UNITS[param], kind="drift",
@@ -230,3 +256,50 @@ def _rest_on(scene: Scene, nodes: int, found: dict) -> SpatialRest:
         found[nodes] = (refine(scene, found[max(coarser)], nodes) if coarser
                         else spatial_rest_state(scene, nodes))
     return found[nodes]
+
+
+def loaded_critical_load(scene: Scene, param: str = "follower_density") -> SpatialCritical:
+    """First loss of stability of a non-planar rest state kept under load
+    (`rodstab.sim.loaded3d.loaded_branch_critical`) on the grids `LOADED_NODES`, each started
+    from the coarser one's unloaded state, Richardson-extrapolated (box scheme, O(h^2)).  The
+    error estimate is the extrapolation's correction (with more grids, the change of the
+    extrapolation; `LOADED_RTOL` stops the ladder early)."""
+    t0 = time.perf_counter()
+    if not load(param).distributed:
+        raise SceneError("param", f"a rod held at both ends carries follower_density only, "
+                                  f"got {param!r}")
+    from .loaded3d import loaded_branch_critical
+    found = [loaded_branch_critical(scene, LOADED_NODES[0])]
+    extrapolated, error = [], float("inf")
+    for nodes in LOADED_NODES[1:]:
+        coarse = found[-1]
+        # the finer grid's eigenvalues from 0.9 of the coarser grid's load on (its shift is
+        # O(h^2): 0.3 % for the folds and Hopf pairs measured, 4 % for a hinge at 33/65
+        # points); folds are found at any load
+        quiet = 0.9 * coarse["value"] if coarse["stable_at_zero"] else 0.0
+        found.append(loaded_branch_critical(scene, nodes, quiet_below=quiet,
+                                            coarser=coarse["rest"]))
+        fine = found[-1]
+        extrapolated.append(np.array([(4.0 * fine[k] - coarse[k]) / 3.0
+                                      for k in ("value", "frequency")]))
+        # the extrapolation's change from the last one, or (two grids) its correction
+        error = float(abs(extrapolated[-1][0] - (extrapolated[-2][0] if len(extrapolated) > 1
+                                                 else fine["value"])))
+        if error <= LOADED_RTOL * abs(extrapolated[-1][0]):
+            break
+    value, frequency = extrapolated[-1]
+    kinds = {f["kind"] for f in found}
+    note = ("" if len(kinds) == 1 else
+            f"the grids disagree on the kind ({', '.join(f['kind'] for f in found)} on "
+            f"{', '.join(str(f['nodes']) for f in found)} points)")
+    rest = fine["rest"]
+    return SpatialCritical(param=param, value=float(value), units=UNITS[param],
+                           kind=fine["kind"], frequency=float(max(frequency, 0.0)),
+                           error_estimate=error,
+                           drift_rate=None, drift_rate_error=None, rate_nodes=(),
+                           solvability=(), nodes=tuple(f["nodes"] for f in found),
+                           non_planarity=rest.non_planarity,
+                           runtime_s=time.perf_counter() - t0,
+                           method="continuation of the simulator's 3D statics along the load, "
+                                  "with the full 3D pencil", note=note,
+                           stable_at_zero=bool(fine["stable_at_zero"]))

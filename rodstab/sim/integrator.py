@@ -756,7 +756,7 @@ def _twisted_initial_state(scene: Scene, nodes: int, planar: bool, space_weight:
     loads, or, where the load turns it about its chord and it has none (`turned_by_load`), the
     unloaded one, with the loads applied at t = 0."""
     from .critical3d import turned_by_load
-    from .static3d import refine, twisted_rest_state
+    from .static3d import NoRestState, refine, twisted_rest_state
     turned, unloaded_rest = turned_by_load(scene)
     if turned:
         # the check has just solved the unloaded state on its grid: refined, not followed again
@@ -764,8 +764,16 @@ def _twisted_initial_state(scene: Scene, nodes: int, planar: bool, space_weight:
         start = "unloaded twisted rest state (no rest state under the load), loads from t = 0"
         base = refine(scene, unloaded_rest, nodes, space_weight=space_weight)
     else:
-        start = "twisted rest state under the scene's loads (the twist applied with the approach)"
-        base = twisted_rest_state(scene, nodes, space_weight=space_weight)
+        start = ("twisted rest state under the scene's loads (the twist applied with the "
+                 "approach, then the loads)")
+        try:
+            base = twisted_rest_state(scene, nodes, space_weight=space_weight)
+        except NoRestState:
+            # past the fold of the loaded branch: the unloaded state, the loads from t = 0
+            scene = scene.with_values(**{"loads.follower_density": 0.0})
+            start = ("unloaded twisted rest state (the loaded branch folds short of the load), "
+                     "loads from t = 0")
+            base = twisted_rest_state(scene, nodes, space_weight=space_weight)
     return _perturbed_initial_state(scene, base, nodes, planar), start
 
 

@@ -41,7 +41,7 @@ from .kinematics import principal_plane, reconstruct
 from .static import static_state
 
 __all__ = ["SpatialRest", "NoRestState", "spatial_rest_state", "twisted_rest_state", "refine",
-           "out_of_plane_growth", "turns_freely", "OUT_OF_PLANE"]
+           "follow_load", "out_of_plane_growth", "turns_freely", "OUT_OF_PLANE"]
 
 #: out-of-plane unknowns (v2, w1, w3, f2, k1, k3)
 OUT_OF_PLANE = np.array([1, 3, 5, 7, 9, 11])
@@ -229,17 +229,23 @@ def twisted_rest_state(scene: Scene, nodes: int, *, space_weight: float = 0.5) -
     Followed in tau from the barely bent planar state at tau = `TWIST_PATH_STEP` to tau = 1,
     with L_ee / L = 1 - tau (1 - e) and the twist tau T (the twist applied with the approach):
     Newton at each tau from the secant predictor, the step in tau grown after an easy solve and
-    halved after a failed one.
+    halved after a failed one.  A follower load is then applied along `follow_load`.
 
     Raises
     ------
     ConvergenceError
         When the step falls below `TWIST_PATH_MIN_STEP` (a fold of the twisted branch, or a
         bifurcation on it), with the parameters reached; ``partial`` is the last state found.
+    NoRestState
+        The loaded branch folds before the scene's load (`follow_load`).
     """
     t0 = time.perf_counter()
     e, T = scene.prestress.end_to_end, scene.prestress.twist
     problem = _Statics(scene, nodes, space_weight)
+    # the twist is applied unloaded, then the load (a loaded path folds where the load alone
+    # would not yet)
+    load = problem.follower
+    problem.follower = 0.0
 
     def at(tau):
         problem.set_path(1.0 - tau * (1.0 - e), tau * T)
@@ -272,7 +278,53 @@ def twisted_rest_state(scene: Scene, nodes: int, *, space_weight: float = 0.5) -
         previous, y, tau, total = (tau, y), trial, trial_tau, total + its
         if its <= 4:
             step = min(2.0 * step, 0.25)
+    if load != 0.0:
+        y, its = follow_load(problem, y, load)
+        total += its
     return problem.result(y, float("nan"), total, t0)
+
+
+#: first and largest step of `follow_load` and the smallest before a fold is declared
+#: (dimensionless, F L^3 / EI)
+LOAD_STEP, LOAD_MAX_STEP, LOAD_MIN_STEP = 4.0, 32.0, 2e-4
+
+
+def follow_load(problem: "_Statics", y: np.ndarray, target: float) -> tuple[np.ndarray, int]:
+    """Follow a rest state (of ``problem``, at its load zero) to the follower density ``target``
+    (N/m): Newton from a secant predictor, the step doubled after easy solves and halved after
+    failures.  Returns (state, iterations).
+
+    Raises
+    ------
+    NoRestState
+        The step fell below `LOAD_MIN_STEP`: the branch folds before the target, and past its
+        fold the rod has no rest state nearby (it turns about its chord).
+    """
+    from ..model import load_scale
+    scale = load_scale(problem.scene, "follower_density")
+    F, step, previous, total = 0.0, min(abs(target), LOAD_STEP * scale), None, 0
+    direction = np.sign(target)
+    while abs(F) < abs(target):
+        trial_F = F + direction * min(step, abs(target - F))
+        guess = y if previous is None else y + (y - previous[1]) * ((trial_F - F)
+                                                                    / (F - previous[0]))
+        problem.follower = trial_F
+        try:
+            trial, its = problem.newton(guess, max_iter=15)
+        except ConvergenceError:
+            step *= 0.5
+            if step < LOAD_MIN_STEP * scale:
+                problem.follower = F
+                raise NoRestState(f"the rest state followed along the load ends at a fold near "
+                                  f"follower_density = {F:.6g} N/m, short of {target:g}: past "
+                                  f"it the rod has no rest state nearby (it turns about its "
+                                  f"chord)", partial=problem.result(y, float("nan"), total,
+                                                                    time.perf_counter()))
+            continue
+        previous, y, F, total = (F, y), trial, trial_F, total + its
+        if its <= 4:
+            step = min(2.0 * step, LOAD_MAX_STEP * scale)
+    return y, total
 
 
 def _relaxed(scene: Scene, y0: np.ndarray, nodes: int, space_weight: float, *,
@@ -305,7 +357,10 @@ def _relaxed(scene: Scene, y0: np.ndarray, nodes: int, space_weight: float, *,
                 break
             # the same shape turned about the chord: a steady rotation (a whirl), not rest
             same = np.max(np.abs(_invariants(shape) - _invariants(previous))) < 1e-6 * L
-            turning = turning + 1 if same else 0
+            # without a load nothing drives a steady turn: an anisotropic rod turning rigidly
+            # is on its way to the plane of its softer axis
+            driven = turns_freely(scene) or scene.loads.follower_density != 0.0
+            turning = turning + 1 if same and driven else 0
             if turning >= 2:
                 raise NoRestState(f"the planar state is unstable out of its plane (growth "
                                   f"{growth:.4g} 1/s overdamped) and the rod turns steadily "
@@ -368,6 +423,7 @@ class _Statics:
         # where it is
         self.symmetric = turns_freely(scene)
         self.turn = None      # the turn about the chord, a unit vector over the scaled unknowns
+        self.last_iterations = 0
         # unknown scales: forces EI / L^2, curvatures 1 / L; rows: forces EI / L^3, moments
         # EI / L^2, the fixed end components as their unknowns, positions L, angles 1
         self.col = np.tile(np.r_[np.full(3, EI / L ** 2), np.full(3, 1 / L)], nodes)
@@ -420,6 +476,7 @@ class _Statics:
             scale = max(1.0, float(np.max(np.abs(y[:, 6:].ravel() / self.col))))
             below = below + 1 if np.max(np.abs(R)) <= 1e-14 * scale * self.nodes else 0
             if below >= 2:
+                self.last_iterations = it
                 return y, it
             J = self.jacobian(y) / self.row[:, None] * self.col[None, :]
             try:
@@ -430,6 +487,7 @@ class _Statics:
                                        iteration=it, residual=float(np.max(np.abs(R)))) from None
             if np.max(np.abs(step)) < tol and np.max(np.abs(R)) < 1e-6:
                 y[:, 6:] += (step * self.col).reshape(-1, 6)
+                self.last_iterations = it
                 return y, it
             # damped: halve the step while it does not reduce the residual
             norm = np.linalg.norm(R)
