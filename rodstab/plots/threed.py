@@ -168,3 +168,38 @@ def animate_3d(shapes: np.ndarray, times: np.ndarray, path: str | Path, title: s
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
     return path
+
+
+def plot_rest_branch(branch, limit: float, path: str | Path) -> Path:
+    """The unloaded rod's rest states over L_ee/L: the non-planar branch's distance from its
+    plane and both branches' compressions, filled markers where stable (the least stable
+    resolved eigenvalue in the left half-plane), open where unstable; the spectral limit."""
+    plt = _plt()
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 5.6), sharex=True)
+    v = branch.values
+    exists = np.isfinite(branch.non_planarity)
+    for ax, y_np, y_p, label in (
+            (top, branch.non_planarity, np.zeros_like(v), "distance from its plane (m)"),
+            (bottom, branch.compression, branch.planar_compression, "compression (N)")):
+        ax.plot(v[exists], y_np[exists], "-", color="tab:green", lw=1)
+        ax.plot(v, y_p, "-", color="tab:blue", lw=1)
+        for x, y, g in zip(v[exists], y_np[exists], branch.growth[exists]):
+            ax.plot(x, y, "D", color="tab:green", mfc="tab:green" if g < 0 else "none", ms=5)
+        for x, y, g in zip(v, y_p, branch.planar_growth):
+            ax.plot(x, y, "o", color="tab:blue", mfc="tab:blue" if g < 0 else "none", ms=5)
+        ax.axvline(limit, color="0.6", lw=0.8)
+        ax.set_ylabel(label)
+    top.plot([], [], "D", color="tab:green", label="non-planar state")
+    top.plot([], [], "o", color="tab:blue", label="planar state")
+    top.plot([], [], "o", color="k", mfc="none", label="open: unstable")
+    top.legend(fontsize=7)
+    top.annotate(f"load-free out-of-plane limit {limit:.4f}", (limit, 0.0), xytext=(-150, 60),
+                 textcoords="offset points", fontsize=7,
+                 arrowprops={"arrowstyle": "->", "lw": 0.6})
+    bottom.set_xlabel("$L_{ee}/L$")
+    top.set_title("Rest states of the unloaded clamped rod (Chebyshev statics; "
+                  f"stability on {branch.nodes} points)", fontsize=9)
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

@@ -23,6 +23,9 @@ planar branch, and the crossover L_ee/L where they coincide, by bisection on the
 F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequencies (Hz)
 are the classifier's, from the shape: the beating frequency, or the rotation rate about the chord
 for a rotation.
+The unloaded rod's rest states over L_ee/L (`rest_branch`): the non-planar branch below the
+load-free out-of-plane limit beside the planar one, with both stabilities
+(``regimes3d_branch.csv/.png``).
 Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes3d.csv``, the
 map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
@@ -60,7 +63,8 @@ def numerics(quick: bool) -> dict:
                 "hinged_end_to_end": (0.9,), "pinned_t_end": 20.0, "reversed_runs": False,
                 "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9),
                 "twisted": ((0.9, 0.5, 1.0),), "twisted_nodes": 33, "twisted_dt": 0.02,
-                "twisted_t_end": 40.0}
+                "twisted_t_end": 40.0,
+                "branch_end_to_end": (0.25, 0.3, 0.35, 0.38, 0.4, 0.405, 0.41, 0.415, 0.42)}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
@@ -71,7 +75,10 @@ def numerics(quick: bool) -> dict:
             "reversed_runs": True, "reversed_load_max": 2000.0,
             "reversed_end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "twisted": ((0.9, 0.5, 1.0), (0.7, 1.0, 0.5)), "twisted_nodes": 48,
-            "twisted_dt": 0.01, "twisted_t_end": 60.0}
+            "twisted_dt": 0.01, "twisted_t_end": 60.0,
+            "branch_end_to_end": tuple(np.round(np.r_[np.arange(0.2, 0.40, 0.01),
+                                                      0.402, 0.405, 0.408, 0.41, 0.412,
+                                                      0.415, 0.42, 0.43], 4))}
 
 
 def at_rest(case: dict) -> bool:
@@ -510,12 +517,27 @@ def compute(quick: bool, workers: int = 2) -> dict:
             "curve_rows": [all_rows[e] for e in sorted(all_rows)],
             "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
             "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
-            "twisted": twisted_whirl(num), "runtime_s": time.perf_counter() - t_all}
+            "twisted": twisted_whirl(num), "branch": rest_branch(num),
+            "runtime_s": time.perf_counter() - t_all}
+
+
+def rest_branch(num: dict) -> dict:
+    """The unloaded rod's non-planar rest states over L_ee/L beside the planar ones, with the
+    stability of both (`rodstab.stability.branch3d`), and the spectral module's load-free
+    out-of-plane limit where the non-planar branch should end."""
+    from ..stability.branch3d import spatial_branch
+    from ..stability.outofplane import load_free_stability
+    t0 = time.perf_counter()
+    sc = paper_scene(0.5, 0.0)
+    limit = float(load_free_stability(sc, ratios=(sc.rod.GJ / sc.rod.EI1,))
+                  .end_to_end_critical[0])
+    b = spatial_branch(sc, "prestress.end_to_end", num["branch_end_to_end"])
+    return {"branch": b, "limit": limit, "runtime_s": time.perf_counter() - t0}
 
 
 def write(r: dict, out: Path) -> list[str]:
     """The study's tables: the boundary, the crossover, the map, the clamped-pinned runs."""
-    cpin = r["clamped_pinned"]
+    cpin, b = r["clamped_pinned"], r["branch"]["branch"]
     paths = [
         write_csv(out / "regimes3d_boundary.csv",
                   ["L_ee_over_L", "F_inplane_N_per_m", "inplane_kind", "inplane_error",
@@ -555,6 +577,14 @@ def write(r: dict, out: Path) -> list[str]:
                    "note"],
                   [(c["pin"], c["end_to_end"], _blank(c["first"]), c["first_family"] or "",
                     c["first_kind"] or "", c["note"]) for c in cpin["reversed"]["spectral"]]),
+        write_csv(out / "regimes3d_branch.csv",
+                  ["L_ee_over_L", "nonplanar_compression_N", "nonplanar_torque_N_m",
+                   "non_planarity_m", "nonplanar_growth_per_s", "planar_compression_N",
+                   "planar_growth_per_s"],
+                  [(v, _blank_nan(c), _blank_nan(t), _blank_nan(n), _blank_nan(g), pc, pg)
+                   for v, c, t, n, g, pc, pg in zip(
+                       b.values, b.compression, b.torque, b.non_planarity, b.growth,
+                       b.planar_compression, b.planar_growth)]),
         write_csv(out / "regimes3d_twisted.csv",
                   ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
                    "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
@@ -570,7 +600,10 @@ def plot(r: dict, out: Path) -> list[str]:
     animation of the first moving regime."""
     from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
     cases, cpin = r["cases"], r["clamped_pinned"]
+    from ..plots.threed import plot_rest_branch
     outputs = [str(plot_boundary_3d(r["curve_rows"], r["cross"], out / "regimes3d_boundary.png")),
+               str(plot_rest_branch(r["branch"]["branch"], r["branch"]["limit"],
+                                    out / "regimes3d_branch.png")),
                str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
     reps = {}
     for c in cases:
@@ -601,7 +634,38 @@ def claims(r: dict) -> list:
     """The claims against the numbers of `compute`; every verdict computed from them."""
     return _claims(r["cases"], r["thresholds"]) + [
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
-        _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"])]
+        _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"]),
+        _branch_claim(r["branch"])]
+
+
+def _branch_claim(rb: dict) -> Claim:
+    """The pitchfork: the non-planar branch ends at the spectral limit, stable where it exists,
+    with the planar state unstable there and stable past it."""
+    b, limit = rb["branch"], rb["limit"]
+    exists = np.isfinite(b.non_planarity)
+    last = float(b.values[exists].max()) if exists.any() else None
+    ends_at_limit = (last is not None and b.ended_at is not None
+                     and last < limit <= b.ended_at)
+    stable = bool(np.all(b.growth[exists] < 0.0))
+    planar_unstable = bool(np.all(b.planar_growth[exists] > 0.0))
+    past = b.values > limit
+    planar_stable_past = bool(np.all(b.planar_growth[past] < 0.0))
+    ok = ends_at_limit and stable and planar_unstable and planar_stable_past
+    numbers = (f"non-planar branch from {b.values.min():g} to {last:g}, merged by "
+               f"{b.ended_at}; spectral limit {limit:.5f}; its largest resolved growth "
+               f"{np.nanmax(b.growth):.3g} 1/s, the planar one's {np.min(b.planar_growth[exists]):.3g}"
+               f" 1/s or more below the limit and {np.max(b.planar_growth[past]):.3g} or less "
+               f"above; non-planarity {b.non_planarity[0]:.3f} m at {b.values[0]:g}"
+               if last is not None else "no non-planar state found")
+    return Claim(
+        "The unloaded clamped rod's rest states over L_ee/L form a supercritical pitchfork: "
+        "below the load-free out-of-plane limit the planar state is unstable and a stable "
+        "non-planar state exists; above it the planar state is stable",
+        "not in the paper (planar states only)", "-",
+        numbers + f" (Chebyshev degree {b.degree}, stability on {b.nodes} points, "
+        f"{rb['runtime_s']:.1f} s)", "confirmed" if ok else "refuted",
+        "followed by the Chebyshev 3D statics from the lowest slack up; the stability is the "
+        "simulator's full 3D pencil, its neutral turn about the chord left out")
 
 
 def _numbers(r: dict) -> dict:
@@ -619,7 +683,9 @@ def _numbers(r: dict) -> dict:
                                             "runs": [plain(c) for c in
                                                      cpin["reversed"]["runs"]]},
                                "runtime_s": cpin["runtime_s"]},
-            "twisted": r["twisted"]}
+            "twisted": r["twisted"],
+            "branch": {**r["branch"]["branch"].to_dict(), "limit": r["branch"]["limit"],
+                       "runtime_s": r["branch"]["runtime_s"]}}
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
@@ -637,6 +703,11 @@ def run(quick: bool, out: Path, workers: int = 2) -> dict:
 def _blank(v):
     """CSV cell: empty for a missing number (e.g. no error estimate of the second family)."""
     return "" if v is None else v
+
+
+def _blank_nan(v):
+    """CSV cell: empty past the end of a branch."""
+    return "" if not np.isfinite(v) else float(v)
 
 
 # the animated motion: the most three-dimensional regime the map shows

@@ -1,0 +1,176 @@
+"""Branches of 3D rest states in a parameter (L_ee/L, GJ/EI, ...), with their stability.
+
+The non-planar branch is followed by the Chebyshev 3D statics (`rodstab.stability.statics3d`):
+Newton at each parameter value from the state at the previous one, at a fixed degree.  Where
+the branch meets the planar one (the out-of-plane pitchfork) its non-planarity goes to zero
+and Newton lands on the planar state: the branch ends there.  The planar branch at the same
+values comes from the planar statics.
+
+Stability is that of the simulator's discrete rod about each state: the least stable resolved
+eigenvalue of the full 3D pencil (`rodstab.sim.linearize`; the neutral turn about the chord of
+a rod free to turn left out) on a grid of ``nodes`` points, the state there solved by Newton on
+the grid's statics from the Chebyshev one.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from ..files import PlainData
+from ..scene import Scene
+from .statics3d import ChebyshevRest3D, chebyshev_rest_state, solve_degree
+
+__all__ = ["SpatialBranch", "spatial_branch", "BRANCH_DEGREE", "STABILITY_NODES"]
+
+#: degree of the Chebyshev statics along a branch (the S-shaped states converge to 1e-12 by 48)
+BRANCH_DEGREE = 48
+#: grid of the stability check along a branch
+STABILITY_NODES = 33
+#: non-planarity (relative to L) below which the branch has reached the planar one
+MERGED = 1e-6
+
+
+@dataclass(frozen=True)
+class SpatialBranch(PlainData):
+    """A branch of 3D rest states over a parameter, beside the planar branch.
+
+    Attributes
+    ----------
+    key : str
+        The dotted scene key varied.
+    values : ndarray
+        Its values, in the order followed.
+    compression, torque, non_planarity : ndarray
+        N, N m, m of the non-planar branch at each value (nan past its end).
+    growth : ndarray
+        1/s, the least stable resolved eigenvalue's real part on ``nodes`` points.
+    planar_compression, planar_growth : ndarray
+        The planar branch's compression and the real part of its least stable resolved
+        eigenvalue (out of its plane or in it).
+    ended_at : float or None
+        The first value at which the branch had merged into the planar one.
+    degree, nodes : int
+    runtime_s : float
+    """
+
+    key: str
+    values: np.ndarray
+    compression: np.ndarray
+    torque: np.ndarray
+    non_planarity: np.ndarray
+    growth: np.ndarray
+    planar_compression: np.ndarray
+    planar_growth: np.ndarray
+    ended_at: float | None
+    degree: int
+    nodes: int
+    runtime_s: float
+
+    def stable(self) -> np.ndarray:
+        """Whether the non-planar state at each value is stable (resolved eigenvalues in the
+        left half-plane)."""
+        return self.growth < 0.0
+
+
+def grid_state(scene: Scene, rest: ChebyshevRest3D, nodes: int):
+    """The simulator's rest state on ``nodes`` points from a Chebyshev one: its forces and
+    curvatures resampled, then Newton on the grid's statics (the turn about the chord as the
+    border where the rod turns freely)."""
+    from ..sim.static3d import SpatialRest, refine
+    L, EI = scene.rod.length, scene.rod.EI1
+    s = np.linspace(0.0, L, nodes)
+    fields = rest.at(s)
+    y = np.zeros((nodes, 12))
+    y[:, 6:9], y[:, 9:12] = fields["force"], fields["curvature"]
+    e3 = np.array([0.0, 0.0, 1.0])
+    turn = np.concatenate([np.cross(e3, y[:, 6:9]) * L ** 2 / EI,
+                           np.cross(e3, y[:, 9:12]) * L], axis=1)
+    start = SpatialRest(s=s, state=y, positions=fields["positions"], frames=None, planar=False,
+                        non_planarity=0.0, plane_angle=0.0, growth=float("nan"), iterations=0,
+                        residual=0.0, runtime_s=0.0, turn=turn)
+    return refine(scene, start, nodes)
+
+
+def least_stable_growth(scene: Scene, state: np.ndarray) -> float:
+    """Real part (1/s) of the least stable resolved eigenvalue of the full 3D pencil about a
+    rest state of the grid, the neutral turn of a rod free to turn left out."""
+    from ..sim.linearize import discrete_spectrum
+    from ..sim.static3d import resolved_band, turns_freely
+    lam = discrete_spectrum(scene, state, np.arange(12))
+    lam = lam[np.abs(lam) < resolved_band(scene, state.shape[0])]
+    if turns_freely(scene) and lam.size:
+        lam = np.delete(lam, int(np.argmin(np.abs(lam))))
+    return float(np.max(lam.real))
+
+
+def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | None = None,
+                   degree: int = BRANCH_DEGREE, nodes: int = STABILITY_NODES) -> SpatialBranch:
+    """Follow the scene's non-planar rest state over ``values`` of the scene key ``key``.
+
+    Parameters
+    ----------
+    scene : Scene
+    key : str
+        Dotted scene key, e.g. ``prestress.end_to_end``.
+    values : sequence of float
+        In the order to follow them; the first must have a non-planar rest state (or give
+        ``start``).
+    start : ChebyshevRest3D, optional
+        The state at the first value.
+    degree, nodes : int
+        Chebyshev degree of the statics, grid of the stability check.
+
+    Returns
+    -------
+    SpatialBranch
+
+    Raises
+    ------
+    ConvergenceError
+        Newton failed at a value (``partial``: the branch up to it).
+    """
+    from ..sim.static import static_state
+    t0 = time.perf_counter()
+    values = np.asarray(values, float)
+    L = scene.rod.length
+    rows = {name: np.full(values.size, np.nan) for name in
+            ("compression", "torque", "non_planarity", "growth", "planar_compression",
+             "planar_growth")}
+    ended_at, rest = None, start
+    for i, v in enumerate(values):
+        sc = scene.with_values(**{key: float(v)})
+        planar = static_state(sc, nodes)
+        rows["planar_compression"][i] = planar.compression
+        rows["planar_growth"][i] = least_stable_growth(sc, planar.state_vector())
+        if ended_at is not None:
+            continue
+        try:
+            rest = (chebyshev_rest_state(sc, degrees=(degree, degree + 16)) if rest is None
+                    else solve_degree(sc, degree, rest))
+        except ConvergenceError as exc:
+            exc.partial = _branch(key, values, rows, ended_at, degree, nodes, t0)
+            raise
+        npl = _non_planarity(rest)
+        if npl < MERGED * L:
+            ended_at = float(v)
+            continue
+        rows["compression"][i], rows["torque"][i] = rest.compression, rest.torque
+        rows["non_planarity"][i] = npl
+        rows["growth"][i] = least_stable_growth(sc, grid_state(sc, rest, nodes).state)
+    return _branch(key, values, rows, ended_at, degree, nodes, t0)
+
+
+def _non_planarity(rest: ChebyshevRest3D) -> float:
+    from ..sim.static3d import _plane
+    from . import cheb
+    L = float(rest.s[-1])
+    pos = cheb.evaluate(rest.positions, L, np.linspace(0.0, L, 4 * rest.degree + 1))
+    return _plane(pos)[0]
+
+
+def _branch(key, values, rows, ended_at, degree, nodes, t0) -> SpatialBranch:
+    return SpatialBranch(key=key, values=values, ended_at=ended_at, degree=degree, nodes=nodes,
+                         runtime_s=time.perf_counter() - t0, **rows)
