@@ -1,8 +1,5 @@
 """The 3D study's spectral thresholds at L_ee/L = 0.7 and its crossover, each checked two ways."""
-import numpy as np
 import pytest
-
-
 
 
 def _drift_07():
