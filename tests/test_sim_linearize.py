@@ -33,8 +33,15 @@ def test_discrete_modes_are_eigenvectors_of_the_pencil_and_the_neutral_mode_a_ro
     st = static_state(scene, nodes)
     y = st.state_vector()
     lam, modes = discrete_modes(scene, y, OUT_OF_PLANE)
-    assert np.array_equal(np.sort_complex(lam), np.sort_complex(discrete_spectrum(scene, y,
-                                                                                  OUT_OF_PLANE)))
+    # the same eigenvalues with and without vectors below 1e3 1/s (above the resolved band);
+    # the shifted standard problem loses relative accuracy as |lambda| grows (4e-9 at 7e3,
+    # and the pencil's near-infinite eigenvalues, 1e7 and beyond, are rounding)
+    low = np.abs(lam) < 1e3
+    alone = discrete_spectrum(scene, y, OUT_OF_PLANE)
+    np.testing.assert_allclose(np.sort_complex(lam[low]),
+                               np.sort_complex(alone[np.abs(alone) < 1e3]), rtol=1e-10,
+                               atol=1e-10)
+    lam, modes = lam[low], modes[low]
     A, B = discrete_pencil(scene, y, OUT_OF_PLANE)
     V = modes.reshape(lam.size, -1).T
     res = np.linalg.norm(A @ V - (B @ V) * lam, axis=0) / (np.linalg.norm(A, 1) + np.abs(lam)

@@ -203,3 +203,31 @@ def plot_rest_branch(branch, limit: float, path: str | Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def plot_filament_tracks(runs, path: str | Path) -> Path:
+    """Each filament run's tip seen along the rod's axis over the run's second half (a circle
+    for a whirl, a line for planar beating), titled with its motion."""
+    plt = _plt()
+    n = max(len(runs), 1)
+    cols = min(n, 4)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.8 * rows), squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    for ax, r in zip(axes.ravel(), runs):
+        xy = r["_tip_track"]
+        ax.plot(xy[:, 0], xy[:, 1], lw=0.6)
+        lim = max(float(np.max(np.abs(xy))), 1e-6) * 1.1
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_title(f"{r['rod'].replace(', ', chr(10), 1)}\n{r['multiple']:g} x onset: "
+                     f"{r['motion']}", fontsize=6)
+        ax.tick_params(labelsize=5)
+    fig.suptitle("Filament tips seen along the axis (x/L, y/L), second half of each 3D run",
+                 fontsize=8)
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

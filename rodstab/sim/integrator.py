@@ -640,6 +640,8 @@ def simulate(scene: Scene, *, t_end: float | None = None, dt: float | None = Non
         raise SceneError("contact", f"must be stop or ignore, got {contact!r}")
     if scene.rod.mass_per_length == 0 and not scene.drag.model.acts:
         raise SceneError("rod.mass_per_length", "= 0 (overdamped) needs drag.law stokes or morrison")
+    if scene.rod.mass_per_length == 0 and not planar:
+        _require_held_spin(scene)
     t_wall = time.perf_counter()
     loads = dict(tip_load=tip_load, follower_load=follower_load, end_speed=end_speed)
     stepper = Stepper(scene, nodes, dt, rho_inf=rho_inf, planar=planar, space_weight=space_weight,
@@ -749,6 +751,19 @@ def _initial_state(scene: Scene, stepper: Stepper, initial, base, nodes: int, pl
     # a pinned left end of a buckled rod is turned: the shape hangs from that angle
     stepper.set_left_angle(float(base.theta[0]))
     return initial, start
+
+
+def _require_held_spin(scene: Scene) -> None:
+    """An overdamped 3D rod needs an end that holds its turn about its own axis: the drag acts
+    on the centreline's velocity only, so with no mass and both ends free to spin (a ball
+    joint, a free end) nothing resists a rigid spin about the axis and each step is singular."""
+    left, right = end(scene.ends.left, "ends.left"), end(scene.ends.right, "ends.right")
+    if not any(e.held and e.orientation in ("all", "axis") for e in (left, right)):
+        raise SceneError("rod.mass_per_length",
+                         f"= 0 in a 3D run with ends {scene.ends.left}-{scene.ends.right}: no "
+                         f"end holds the rod's spin about its axis and, without mass, nothing "
+                         f"resists it; give the rod a mass, clamp or hinge an end, or run it "
+                         f"planar")
 
 
 def _twisted_initial_state(scene: Scene, nodes: int, planar: bool, space_weight: float):

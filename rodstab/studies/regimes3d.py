@@ -23,6 +23,8 @@ planar branch, and the crossover L_ee/L where they coincide, by bisection on the
 F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequencies (Hz)
 are the classifier's, from the shape: the beating frequency, or the rotation rate about the chord
 for a rotation.
+The 3D state each filament selects above its onset (`rodstab.studies.filaments3d`,
+``regimes3d_filaments.csv/.png``).
 The unloaded rod's rest states over L_ee/L (`rest_branch`): the non-planar branch below the
 load-free out-of-plane limit beside the planar one, with both stabilities
 (``regimes3d_branch.csv/.png``).
@@ -45,6 +47,7 @@ from ..motion import MOTIONS, classify_motion
 from ..sim import RecordSpec, simulate
 from ..files import write_csv
 from .common import Claim, paper_scene
+from .filaments3d import filament_states, whirl_claim
 
 NAME = "regimes3d"
 FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
@@ -64,7 +67,10 @@ def numerics(quick: bool) -> dict:
                 "reversed_load_max": 500.0, "reversed_end_to_end": (0.5, 0.9),
                 "twisted": ((0.9, 0.5, 1.0),), "twisted_nodes": 33, "twisted_dt": 0.02,
                 "twisted_t_end": 40.0,
-                "branch_end_to_end": (0.25, 0.3, 0.35, 0.38, 0.4, 0.405, 0.41, 0.415, 0.42)}
+                "branch_end_to_end": (0.25, 0.3, 0.35, 0.38, 0.4, 0.405, 0.41, 0.415, 0.42),
+                "filaments": (("clamped-free, overdamped, tip follower", 1.1),
+                              ("clamped-free, inertial, uniform follower", 1.1)),
+                "filament_periods": 1.0}
     return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
@@ -78,7 +84,14 @@ def numerics(quick: bool) -> dict:
             "twisted_dt": 0.01, "twisted_t_end": 60.0,
             "branch_end_to_end": tuple(np.round(np.r_[np.arange(0.2, 0.40, 0.01),
                                                       0.402, 0.405, 0.408, 0.41, 0.412,
-                                                      0.415, 0.42, 0.43], 4))}
+                                                      0.415, 0.42, 0.43], 4)),
+            "filaments": tuple((rod, m) for rod, ms in (
+                ("clamped-free, overdamped, tip follower", (1.05, 1.1, 1.5, 2.0, 3.0)),
+                ("clamped-free, overdamped, uniform follower", (1.1, 1.5, 3.0)),
+                ("clamped-free, inertial, uniform follower", (1.1, 1.5, 2.0)),
+                ("clamped-free, inertial, tip follower", (1.1, 1.5)),
+                ("pinned-free, inertial, uniform follower", (1.5, 3.0))) for m in ms),
+            "filament_periods": 2.0}
 
 
 def at_rest(case: dict) -> bool:
@@ -518,6 +531,7 @@ def compute(quick: bool, workers: int = 2) -> dict:
             "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
             "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
             "twisted": twisted_whirl(num), "branch": rest_branch(num),
+            "filaments": filament_states(num["filaments"], workers, num["filament_periods"]),
             "runtime_s": time.perf_counter() - t_all}
 
 
@@ -585,6 +599,16 @@ def write(r: dict, out: Path) -> list[str]:
                    for v, c, t, n, g, pc, pg in zip(
                        b.values, b.compression, b.torque, b.non_planarity, b.growth,
                        b.planar_compression, b.planar_growth)]),
+        write_csv(out / "regimes3d_filaments.csv",
+                  ["rod", "load_param", "multiple_of_onset", "load", "units", "onset_kind",
+                   "hopf_rad_s", "motion", "settled", "rotation_hz", "shape_hz",
+                   "rotation_over_hopf", "tip_extent_over_L", "nodes", "dt", "t_end",
+                   "runtime_s", "failure"],
+                  [(c["rod"], c["param"], c["multiple"], c["load"], c["units"], c["onset_kind"],
+                    c["hopf_rad_s"], c["motion"], c["settled"], _blank(c["rotation_hz"]),
+                    _blank(c["shape_hz"]), _blank(c["rotation_over_hopf"]), c["tip_extent"],
+                    c["nodes"], c["dt"], c["t_end"], c["runtime_s"], c["failure"] or "")
+                   for c in r["filaments"]["runs"]]),
         write_csv(out / "regimes3d_twisted.csv",
                   ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
                    "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
@@ -600,10 +624,11 @@ def plot(r: dict, out: Path) -> list[str]:
     animation of the first moving regime."""
     from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
     cases, cpin = r["cases"], r["clamped_pinned"]
-    from ..plots.threed import plot_rest_branch
+    from ..plots.threed import plot_filament_tracks, plot_rest_branch
     outputs = [str(plot_boundary_3d(r["curve_rows"], r["cross"], out / "regimes3d_boundary.png")),
                str(plot_rest_branch(r["branch"]["branch"], r["branch"]["limit"],
                                     out / "regimes3d_branch.png")),
+               str(plot_filament_tracks(r["filaments"]["runs"], out / "regimes3d_filaments.png")),
                str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
     reps = {}
     for c in cases:
@@ -635,7 +660,7 @@ def claims(r: dict) -> list:
     return _claims(r["cases"], r["thresholds"]) + [
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
         _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"]),
-        _branch_claim(r["branch"])]
+        _branch_claim(r["branch"]), whirl_claim(r["filaments"])]
 
 
 def _branch_claim(rb: dict) -> Claim:
@@ -685,7 +710,10 @@ def _numbers(r: dict) -> dict:
                                "runtime_s": cpin["runtime_s"]},
             "twisted": r["twisted"],
             "branch": {**r["branch"]["branch"].to_dict(), "limit": r["branch"]["limit"],
-                       "runtime_s": r["branch"]["runtime_s"]}}
+                       "runtime_s": r["branch"]["runtime_s"]},
+            "filaments": {"onsets": r["filaments"]["onsets"],
+                          "runs": [plain(c) for c in r["filaments"]["runs"]],
+                          "runtime_s": r["filaments"]["runtime_s"]}}
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
