@@ -7,7 +7,10 @@ Stokes drag).  For each, the spectral onset (`rodstab.stability.critical_load`: 
 Hopf frequency), then 3D runs at multiples of it from the straight rod with a 3D disturbance
 (``perturbation.plane = "both"``), classified by `rodstab.motion.classify_motion` over their
 second half.  For a whirl, the rotation rate is compared with the Hopf frequency: the rotating
-wave of the double (isotropic) Hopf pair turns at that frequency at onset.
+wave of the double (isotropic) Hopf pair turns at that frequency at onset.  For the
+clamped-free rods the planar beating cycle is also converged as a periodic orbit
+(`rodstab.orbit`) and its out-of-plane Floquet multipliers say whether planar beating is stable
+in 3D.
 
 The overdamped pinned-free rod is not run in 3D: with no mass and a ball joint, nothing resists
 a spin about its axis (`rodstab simulate` refuses it).
@@ -98,14 +101,50 @@ def run_state(name: str, multiple: float, crit: dict, periods_scale: float = 1.0
             "_tip_track": tip[half:, :2] / L}
 
 
+def planar_cycle_stability(name: str, multiple: float, crit: dict) -> dict:
+    """The planar beating cycle of a clamped-free filament at ``multiple`` times its onset
+    (`rodstab.orbit.periodic_orbit`, `NODES` nodes, the runs' step, no error ladder) and its
+    leading non-trivial Floquet multipliers in each family: an out-of-plane one outside the
+    unit circle means planar beating is unstable in 3D."""
+    from ..orbit import periodic_orbit
+    sc, param = filament(name)
+    overdamped = sc.rod.mass_per_length == 0.0
+    period = 2 * np.pi / crit["frequency"]
+    dt = period / STEPS_PER_PERIOD if overdamped else min(0.01, period / 40)
+    sc = sc.with_values(**{f"loads.{param}": multiple * crit["value"],
+                           "numerics.t_end": 40 * period})
+    t0 = time.perf_counter()
+    po = periodic_orbit(sc, nodes=NODES, dt=dt, check=False)
+    d = po.to_dict()
+    trivial = set(d["trivial"])
+    leading = {}
+    for i, (re, im, family) in enumerate(d["multipliers"]):
+        if i not in trivial and family not in leading:
+            leading[family] = float(np.hypot(re, im))
+    return {"rod": name, "multiple": multiple, "frequency_hz": float(d["frequency_hz"]),
+            "out_of_plane_leading": leading.get("out-of-plane"),
+            "in_plane_leading": leading.get("in-plane"),
+            "trivial_deviation": float(max(d["trivial_deviation"])),
+            "stable_in_3d": bool(max(leading.values()) < 1.0),
+            "runtime_s": time.perf_counter() - t0}
+
+
 def filament_states(cases, workers: int = 2, periods_scale: float = 1.0) -> dict:
-    """Onsets of the rods named in ``cases`` ((rod, multiple) pairs) and their 3D runs."""
+    """Onsets of the rods named in ``cases`` ((rod, multiple) pairs), their 3D runs, and the
+    Floquet multipliers of the planar cycle of each clamped-free rod at its first multiple."""
     from .common import run_many
     t0 = time.perf_counter()
     crit = {name: onset(name) for name in dict.fromkeys(name for name, _ in cases)}
     runs = run_many(run_state, [(name, mult, crit[name], periods_scale) for name, mult in cases],
                     workers)
-    return {"onsets": list(crit.values()), "runs": runs, "runtime_s": time.perf_counter() - t0}
+    first = {}
+    for name, mult in cases:
+        first.setdefault(name, mult)
+    cycles = run_many(planar_cycle_stability,
+                      [(name, mult, crit[name]) for name, mult in first.items()
+                       if name.startswith("clamped-free")], workers)
+    return {"onsets": list(crit.values()), "runs": runs, "cycles": cycles,
+            "runtime_s": time.perf_counter() - t0}
 
 
 def whirl_claim(states: dict) -> Claim:
@@ -132,12 +171,20 @@ def whirl_claim(states: dict) -> Claim:
            if r["rotation_over_hopf"] is not None else "")
         + ("" if r["settled"] else " (not settled)") for r in tip)
     crit = next(c for c in states["onsets"] if c["rod"] == first["rod"])
+    cycle = next((c for c in states.get("cycles", []) if c["rod"] == first["rod"]), None)
+    floquet = ("" if cycle is None else
+               f"; its planar beating cycle at {cycle['multiple']:g} x onset has an "
+               f"out-of-plane Floquet multiplier of modulus {cycle['out_of_plane_leading']:.4f}"
+               f" ({'stable' if cycle['stable_in_3d'] else 'unstable'} in 3D; trivial "
+               f"multipliers 1 to {cycle['trivial_deviation']:.0e})")
+    ok = ok and (cycle is None or not cycle["stable_in_3d"])
     return Claim(
         "The overdamped clamped filament under a tip follower force whirls just above its "
         "onset: the rotating wave of the double Hopf pair, not planar beating, is selected in 3D",
         "Clarke, Hwang & Keaveny (PRF 2024): supercritical double Hopf, whirling stable and "
         "planar beating unstable at onset", numbers + f" (3D runs from a 3D disturbance, "
         f"{first['nodes']} nodes, {PERIODS['overdamped']} periods)",
-        f"onset {crit['value']:.4f} EI/L^2, Hopf {crit['frequency']:.3f} EI/(zeta L^4)",
+        f"onset {crit['value']:.4f} EI/L^2, Hopf {crit['frequency']:.3f} EI/(zeta L^4)"
+        + floquet,
         "confirmed" if ok else "refuted",
         f"the other filaments: {others}" if others else "")

@@ -713,6 +713,7 @@ def _numbers(r: dict) -> dict:
                        "runtime_s": r["branch"]["runtime_s"]},
             "filaments": {"onsets": r["filaments"]["onsets"],
                           "runs": [plain(c) for c in r["filaments"]["runs"]],
+                          "cycles": r["filaments"]["cycles"],
                           "runtime_s": r["filaments"]["runtime_s"]}}
 
 
