@@ -232,6 +232,18 @@ def beating_runs(cases, workers: int = 2, cache: RunCache | None = None) -> list
     return (cache if cache is not None else RunCache()).beating_runs(cases, workers)
 
 
+def simulate_or_partial(scene: Scene, **options):
+    """(trajectory, failure): `rodstab.sim.simulate` of a study's run, and on a solver failure
+    the trajectory computed until then with the failure's message (a study reports a failed
+    run beside the others instead of stopping)."""
+    from ..errors import ConvergenceError
+    from ..sim import simulate
+    try:
+        return simulate(scene, **options), None
+    except ConvergenceError as exc:
+        return exc.partial, str(exc)
+
+
 def run_many(fn, args_list, workers: int = 2):
     """Map ``fn`` over argument tuples with up to ``workers`` processes (order kept)."""
     if workers <= 1 or len(args_list) <= 1:

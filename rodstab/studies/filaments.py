@@ -24,7 +24,7 @@ from ..onset import find_onset
 from ..scene import load_scene, scene_from_dict
 from ..sim import RecordSpec, simulate
 from ..files import write_csv
-from .common import SCENES, Claim, run_many, where
+from .common import SCENES, Claim, run_many, simulate_or_partial, where
 from .frequency import power_fit
 
 NAME = "filaments"
@@ -110,11 +110,8 @@ def _pinned_overdamped(beta: float, nodes: int, periods: float = 40.0):
     sc = overdamped_rod(beta, nodes).with_values(**{"ends.left": "pinned"})
     spec = RecordSpec(every=1, shear_midspan=False, positions_at=(0.0, 1.0), closure=False)
     t0 = time.perf_counter()
-    failure = None
-    try:
-        tr = simulate(sc, t_end=periods * T, dt=dt, nodes=nodes, record=spec, planar=True)
-    except ConvergenceError as exc:
-        tr, failure = exc.partial, str(exc)
+    tr, failure = simulate_or_partial(sc, t_end=periods * T, dt=dt, nodes=nodes, record=spec,
+                                      planar=True)
     pos = tr.records["positions"]
     m = chord_rotation(tr.t, pos[:, 0], pos[:, 1])
     return {"rod": "overdamped unit", "beta": beta, "F": beta, "nodes": nodes, "dt": dt,
@@ -130,11 +127,8 @@ def _pinned_inertial(beta: float, nodes: int, t_end: float, dt: float = 0.01):
     sc = sc.with_values(**{"loads.follower_density": F})
     spec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.0, L), closure=False)
     t0 = time.perf_counter()
-    failure = None
-    try:
-        tr = simulate(sc, t_end=t_end, dt=dt, nodes=nodes, record=spec, planar=True)
-    except ConvergenceError as exc:
-        tr, failure = exc.partial, str(exc)
+    tr, failure = simulate_or_partial(sc, t_end=t_end, dt=dt, nodes=nodes, record=spec,
+                                      planar=True)
     pos = tr.records["positions"]
     m = chord_rotation(tr.t, pos[:, 0], pos[:, 1])
     if failure:

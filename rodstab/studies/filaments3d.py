@@ -21,11 +21,10 @@ import time
 
 import numpy as np
 
-from ..errors import ConvergenceError
 from ..motion import classify_motion
 from ..scene import load_scene
-from ..sim import RecordSpec, simulate
-from .common import SCENES, Claim
+from ..sim import RecordSpec
+from .common import SCENES, Claim, simulate_or_partial
 
 #: periods of the Hopf frequency run (overdamped, inertial) and points per period (overdamped)
 PERIODS = {"overdamped": 150, "inertial": 60}
@@ -80,11 +79,8 @@ def run_state(name: str, multiple: float, crit: dict, periods_scale: float = 1.0
     spec = RecordSpec(every=2, shear_midspan=False, closure=False,
                       positions_at=(0.5 * L, 0.75 * L, L))
     t0 = time.perf_counter()
-    failure = None
-    try:
-        tr = simulate(sc, t_end=periods * period, dt=dt, nodes=NODES, record=spec, planar=False)
-    except ConvergenceError as exc:
-        tr, failure = exc.partial, str(exc)
+    tr, failure = simulate_or_partial(sc, t_end=periods * period, dt=dt, nodes=NODES,
+                                      record=spec, planar=False)
     m = classify_motion(tr.t, tr.records["positions"], L)
     tip = tr.records["positions"][:, 2]
     half = tip.shape[0] // 2

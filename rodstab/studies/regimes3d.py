@@ -46,7 +46,7 @@ from ..errors import ConvergenceError, NothingFound
 from ..motion import MOTIONS, classify_motion
 from ..sim import RecordSpec, simulate
 from ..files import write_csv
-from .common import Claim, paper_scene
+from .common import Claim, paper_scene, simulate_or_partial
 from .filaments3d import filament_states, whirl_claim
 
 NAME = "regimes3d"
@@ -133,11 +133,8 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
     rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L, 0.25 * L, 0.75 * L),
                      shapes_at=shapes_at, closure=True, state_at=(0.5 * L,))
     t0 = time.perf_counter()
-    try:
-        tr = simulate(sc, t_end=te, dt=num["dt"], nodes=num["nodes"], planar=False, record=rec)
-        failure = None
-    except ConvergenceError as exc:
-        tr, failure = exc.partial, str(exc)
+    tr, failure = simulate_or_partial(sc, t_end=te, dt=num["dt"], nodes=num["nodes"],
+                                      planar=False, record=rec)
     out = {"end_to_end": e, "F": F, "runtime_s": time.perf_counter() - t0, "failure": failure,
            "initial_state": tr.settings.get("initial_state", "") if tr is not None else ""}
     if failure is not None and (tr is None or tr.t.size < 32):
