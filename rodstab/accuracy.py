@@ -251,26 +251,20 @@ def _chebyshev_spatial_rest(scene: Scene, start, rtol: float, growth) -> RestSta
     """The 3D rest state by Chebyshev collocation (`rodstab.stability.statics3d`) from the
     simulator's state ``start``: degrees raised until two agree to ``rtol``; the error
     estimates are their differences."""
-    from .sim.static3d import PLANAR_TOL, _plane
+    from .sim.static3d import PLANAR_TOL
     from .stability import cheb
     from .stability.statics3d import chebyshev_rest_state
     c = chebyshev_rest_state(scene, start, rtol=rtol)
     L = scene.rod.length
     s = np.linspace(0.0, L, 4 * c.degree + 1)
     pos = cheb.evaluate(c.positions, L, s)
-    q = cheb.evaluate(c.quaternion, L, s)
-    # the tangent a3 from the interpolated quaternion (normalised: interpolation leaves it
-    # off the unit sphere by the truncation error)
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    d3 = np.stack([2 * (q[:, 1] * q[:, 3] + q[:, 0] * q[:, 2]),
-                   2 * (q[:, 2] * q[:, 3] - q[:, 0] * q[:, 1]),
-                   q[:, 0] ** 2 - q[:, 1] ** 2 - q[:, 2] ** 2 + q[:, 3] ** 2], axis=1)
+    d3 = c.tangents_at(s)
     theta = np.arctan2(np.hypot(d3[:, 0], d3[:, 1]), d3[:, 2])
     f3 = cheb.evaluate(c.force[:, 2], L, s)
     deflection = _largest_distance_from_chord(c)
     deflection_error = max(abs(deflection - _largest_distance_from_chord(c.coarser)),
                            ROUNDING * L)
-    npl, angle = _plane(pos)
+    npl, angle = c.plane()
     planar = npl <= PLANAR_TOL * L
     kind = "non-planar" if not planar else ("planar" if min(angle, 180 - angle) < 1e-6
                                             else "turned")

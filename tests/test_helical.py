@@ -19,8 +19,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from rodstab.scene import scene_from_dict
-from rodstab.sim.static3d import SpatialRest, refine
 from rodstab.stability import cheb
+from rodstab.stability.branch3d import grid_state
 from rodstab.stability.statics3d import ChebyshevRest3D, solve_degree
 
 #: the buckle: tension and moment (scaled), decay rate k = 25.1 per rod length
@@ -139,21 +139,9 @@ def test_simulator_statics_converges_to_the_localised_buckle_at_second_order():
     orders 1.89, 1.97), and Richardson on the last two meets it to 1e-4 (measured 2.9e-5)."""
     sc = buckled_scene()
     rest = solve_degree(sc, 192, solve_degree(sc, 128, closed_form_start(sc, 128)))
-    L, EI = sc.rod.length, sc.rod.EI1
-    e3 = np.array([0.0, 0.0, 1.0])
     tensions = []
     for n in (257, 513, 1025):
-        s = np.linspace(0.0, L, n)
-        fields = rest.at(s)
-        y = np.zeros((n, 12))
-        y[:, 6:9], y[:, 9:12] = fields["force"], fields["curvature"]
-        # the turn about the chord in the simulator's scaled unknowns: the border of Newton
-        turn = np.concatenate([np.cross(e3, y[:, 6:9]) * L ** 2 / EI,
-                               np.cross(e3, y[:, 9:12]) * L], axis=1)
-        start = SpatialRest(s=s, state=y, positions=fields["positions"], frames=None,
-                            planar=False, non_planarity=0.0, plane_angle=0.0, growth=np.nan,
-                            iterations=0, residual=0.0, runtime_s=0.0, turn=turn)
-        grid = refine(sc, start, n)
+        grid = grid_state(sc, rest, n)
         tensions.append(scaled(sc, grid.state[0, 8], 0.0)[0])
     error = np.abs(np.array(tensions) - TAU)
     orders = np.log2(error[:-1] / error[1:])

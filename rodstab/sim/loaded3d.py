@@ -31,7 +31,7 @@ from .linearize import discrete_spectrum
 from .static3d import (SpatialRest, _Statics, refine, resolved_band, spatial_rest_state,
                        turns_freely)
 
-__all__ = ["loaded_branch_critical", "LoadArc", "ARC_STEP", "LOAD_MAX"]
+__all__ = ["loaded_branch_critical", "least_stable", "LoadArc", "ARC_STEP", "LOAD_MAX"]
 
 #: first and largest arclength step, the smallest before giving up, and the load up to which
 #: stability is searched (dimensionless: mu = F L^3 / EI, the state by its RMS)
@@ -63,11 +63,6 @@ class LoadArc:
                      else spatial_rest_state(self.unloaded, nodes))
         self.problem = _Statics(self.unloaded, nodes, 0.5)
         self.scale = load_scale(self.unloaded, "follower_density")     # N/m per unit mu
-        self.band = resolved_band(self.unloaded, nodes)
-        # a rod still free to turn keeps its neutral turn: left out of the eigenvalues (the
-        # statics' Newton is singular along it, so the loaded branch is followed only where
-        # the turn is held)
-        self.neutral = turns_freely(self.unloaded)
         n = self.problem.col.size
         self.weight = np.r_[np.full(n, 1.0 / np.sqrt(n)), 1.0]
 
@@ -127,11 +122,18 @@ class LoadArc:
     def least_stable(self, z: np.ndarray) -> complex:
         """The least stable resolved eigenvalue (1/s) of the full 3D pencil at a point."""
         sc = self.unloaded.with_values(**{"loads.follower_density": self.load(z)})
-        lam = discrete_spectrum(sc, self.state(z), np.arange(12))
-        lam = lam[np.abs(lam) < self.band]
-        if self.neutral and lam.size:
-            lam = np.delete(lam, int(np.argmin(np.abs(lam))))
-        return complex(lam[int(np.argmax(lam.real))])
+        return least_stable(sc, self.state(z))
+
+
+def least_stable(scene: Scene, state: np.ndarray) -> complex:
+    """The least stable resolved eigenvalue (1/s) of the full 3D pencil about a rest state of
+    the grid (below `resolved_band`), the neutral turn of a rod free to turn about its chord
+    (the eigenvalue nearest zero) left out."""
+    lam = discrete_spectrum(scene, state, np.arange(12))
+    lam = lam[np.abs(lam) < resolved_band(scene, state.shape[0])]
+    if turns_freely(scene) and lam.size:
+        lam = np.delete(lam, int(np.argmin(np.abs(lam))))
+    return complex(lam[int(np.argmax(lam.real))])
 
 
 def _kind(scene: Scene, lam: complex) -> str:

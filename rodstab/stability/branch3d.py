@@ -95,15 +95,10 @@ def grid_state(scene: Scene, rest: ChebyshevRest3D, nodes: int):
 
 
 def least_stable_growth(scene: Scene, state: np.ndarray) -> float:
-    """Real part (1/s) of the least stable resolved eigenvalue of the full 3D pencil about a
-    rest state of the grid, the neutral turn of a rod free to turn left out."""
-    from ..sim.linearize import discrete_spectrum
-    from ..sim.static3d import resolved_band, turns_freely
-    lam = discrete_spectrum(scene, state, np.arange(12))
-    lam = lam[np.abs(lam) < resolved_band(scene, state.shape[0])]
-    if turns_freely(scene) and lam.size:
-        lam = np.delete(lam, int(np.argmin(np.abs(lam))))
-    return float(np.max(lam.real))
+    """Real part (1/s) of `rodstab.sim.loaded3d.least_stable` about a rest state of the
+    grid."""
+    from ..sim.loaded3d import least_stable
+    return least_stable(scene, state).real
 
 
 def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | None = None,
@@ -153,7 +148,7 @@ def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | N
         except ConvergenceError as exc:
             exc.partial = _branch(key, values, rows, ended_at, degree, nodes, t0)
             raise
-        npl = _non_planarity(rest)
+        npl = rest.plane()[0]
         if npl < MERGED * L:
             ended_at = float(v)
             continue
@@ -161,14 +156,6 @@ def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | N
         rows["non_planarity"][i] = npl
         rows["growth"][i] = least_stable_growth(sc, grid_state(sc, rest, nodes).state)
     return _branch(key, values, rows, ended_at, degree, nodes, t0)
-
-
-def _non_planarity(rest: ChebyshevRest3D) -> float:
-    from ..sim.static3d import _plane
-    from . import cheb
-    L = float(rest.s[-1])
-    pos = cheb.evaluate(rest.positions, L, np.linspace(0.0, L, 4 * rest.degree + 1))
-    return _plane(pos)[0]
 
 
 def _branch(key, values, rows, ended_at, degree, nodes, t0) -> SpatialBranch:

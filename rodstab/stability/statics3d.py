@@ -126,6 +126,22 @@ class ChebyshevRest3D(PlainData):
         """The frames Lambda (N + 1, 3, 3), columns the directors, at the Lobatto points."""
         return _rotation(self.quaternion)
 
+    def tangents_at(self, s_new) -> np.ndarray:
+        """Unit tangents (n, 3) at arc lengths ``s_new``: the frame's third director from the
+        interpolated quaternion, normalised (interpolation leaves it off the unit sphere by
+        the truncation error)."""
+        q = cheb.evaluate(self.quaternion, float(self.s[-1]), np.asarray(s_new, float))
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        return _rotation(q)[:, :, 2]
+
+    def plane(self) -> tuple[float, float]:
+        """(largest distance (m) of the centreline from, angle (degrees) about the chord of)
+        its principal plane through the chord, on 4 N + 1 equally spaced points."""
+        from ..sim.static3d import _plane
+        L = float(self.s[-1])
+        return _plane(cheb.evaluate(self.positions, L, np.linspace(0.0, L,
+                                                                   4 * self.degree + 1)))
+
 
 # -------------------------------------------------------------------- quaternion algebra
 def _qmul(a, b):
@@ -241,7 +257,6 @@ class _Collocation:
         N, n = self.N, self.N + 1
         h = 1e-30
         dg = np.empty((FIELDS, FIELDS, n))               # dg[i, j] = d g_i / d u_j pointwise
-        du = np.empty((FIELDS, FIELDS))
         for j in range(FIELDS):
             Z = U.astype(complex)
             Z[:, j] += 1j * h
@@ -260,10 +275,9 @@ class _Collocation:
             z = ends.copy()
             z[j] += 1j * h
             rows[:, j] = self.boundary(z[:FIELDS], z[FIELDS:]).imag / h
-        du = rows
         r0 = FIELDS * N
-        J[r0:, 0::n] = du[:, :FIELDS]
-        J[r0:, N::n] = du[:, FIELDS:]
+        J[r0:, 0::n] = rows[:, :FIELDS]
+        J[r0:, N::n] = rows[:, FIELDS:]
         return J
 
     def turn(self, U):
