@@ -85,6 +85,8 @@ class SpatialCritical:
         Where the two grids disagree on the kind.
     stable_at_zero : bool
         False when the unloaded rest state is already unstable (value 0).
+    rtol : float or None
+        The relative tolerance the error estimate is held to (None for a drift).
     """
 
     param: str
@@ -103,6 +105,12 @@ class SpatialCritical:
     method: str = "Fredholm condition on the simulator's statics"
     note: str = ""
     stable_at_zero: bool = True
+    rtol: float | None = None
+
+    @property
+    def converged(self) -> bool:
+        """The error estimate meets ``rtol`` (a drift, decided on every grid, always does)."""
+        return self.rtol is None or self.error_estimate <= self.rtol * abs(self.value)
 
     def to_dict(self) -> dict:
         """The `rodstab critical` keys, with ``state`` ``non-planar``."""
@@ -110,7 +118,8 @@ class SpatialCritical:
              "kind": self.kind, "frequency": self.frequency,
              "error_estimate": self.error_estimate, "state": "non-planar", "family": "3d",
              "method": self.method, "nodes": list(self.nodes),
-             "non_planarity": self.non_planarity, "stable_at_zero": self.stable_at_zero}
+             "non_planarity": self.non_planarity, "stable_at_zero": self.stable_at_zero,
+             "converged": self.converged, **({"rtol": self.rtol} if self.rtol else {})}
         if self.kind == "drift":
             d.update(drift_rate=self.drift_rate, drift_rate_error=self.drift_rate_error,
                      rate_nodes=list(self.rate_nodes), solvability=list(self.solvability))
@@ -289,9 +298,15 @@ def loaded_critical_load(scene: Scene, param: str = "follower_density") -> Spati
             break
     value, frequency = extrapolated[-1]
     kinds = {f["kind"] for f in found}
-    note = ("" if len(kinds) == 1 else
-            f"the grids disagree on the kind ({', '.join(f['kind'] for f in found)} on "
-            f"{', '.join(str(f['nodes']) for f in found)} points)")
+    notes = [] if len(kinds) == 1 else [
+        f"the grids disagree on the kind ({', '.join(f['kind'] for f in found)} on "
+        f"{', '.join(str(f['nodes']) for f in found)} points)"]
+    if error > LOADED_RTOL * abs(value):
+        notes.append(f"not converged to rtol {LOADED_RTOL:g}: the estimate is "
+                     f"{error / abs(value):.1e} of the value on {found[-2]['nodes']}/"
+                     f"{found[-1]['nodes']} points (finer grids are not used: see "
+                     f"rodstab.sim.critical3d.LOADED_NODES)")
+    note = "; ".join(notes)
     rest = fine["rest"]
     return SpatialCritical(param=param, value=float(value), units=UNITS[param],
                            kind=fine["kind"], frequency=float(max(frequency, 0.0)),
@@ -302,4 +317,4 @@ def loaded_critical_load(scene: Scene, param: str = "follower_density") -> Spati
                            runtime_s=time.perf_counter() - t0,
                            method="continuation of the simulator's 3D statics along the load, "
                                   "with the full 3D pencil", note=note,
-                           stable_at_zero=bool(fine["stable_at_zero"]))
+                           stable_at_zero=bool(fine["stable_at_zero"]), rtol=LOADED_RTOL)
