@@ -42,7 +42,7 @@ def test_twisted_anisotropic_rod_rests_below_its_fold_and_turns_past_it():
     sc = section(paper_scene(0.9, 0.0).with_values(**{"prestress.twist": 0.5}), 0.7)
     cp = spatial_critical_load(sc.with_values(**{"loads.follower_density": 1.0}),
                                "follower_density")
-    assert cp.kind == "fold" and cp.error_estimate < 2e-3 * cp.value
+    assert cp.kind == "fold" and cp.error_estimate < 2e-3 * cp.value and cp.converged
     L = sc.rod.length
     motions = {}
     for factor in (0.96, 1.07):
