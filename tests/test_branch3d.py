@@ -27,3 +27,25 @@ def test_non_planar_branch_ends_at_the_spectral_limit_as_a_supercritical_pitchfo
     assert b.planar_growth[3] < 0.0
     # the non-planar state relieves the compression: below the planar one's
     assert np.all(b.compression[:3] < b.planar_compression[:3])
+
+
+def test_branch_in_gj_over_ei_ends_where_the_spectral_limit_passes_the_slack():
+    """At L_ee/L = 0.45, followed in GJ/EI (through the shear modulus): the non-planar branch
+    exists just below the ratio at which the spectral module's load-free limit equals 0.45
+    (0.68830, by Brent's method on it) and has merged into the planar branch just above it;
+    stable where the planar state is unstable."""
+    from scipy.optimize import brentq
+    sc = paper_scene(0.45, 0.0)
+    G0, r0 = sc.rod.shear_modulus, sc.rod.GJ / sc.rod.EI1
+
+    def limit_minus_slack(r):
+        return float(load_free_stability(sc, ratios=(r,), e_min=0.3, e_max=0.7)
+                     .end_to_end_critical[0]) - 0.45
+
+    r_star = brentq(limit_minus_slack, 0.6, 0.75, xtol=1e-5)
+    ratios = [0.55, r_star - 0.005, r_star + 0.005]
+    b = spatial_branch(sc, "rod.shear_modulus", [G0 * r / r0 for r in ratios])
+    assert np.all(np.isfinite(b.non_planarity[:2]))
+    assert b.ended_at == pytest.approx(G0 * ratios[2] / r0)
+    assert np.all(b.growth[:2] < 0.0) and np.all(b.planar_growth[:2] > 0.0)
+    assert b.planar_growth[2] < 0.0
