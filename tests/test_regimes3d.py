@@ -54,3 +54,16 @@ def test_crossover_is_where_the_drift_reaches_the_fold():
     assert r_lo["first"] == "out-of-plane" and r_lo["outplane"] < r_lo["inplane"]
     assert r_hi["first"] == "in-plane" and r_hi["outplane"] is None
     assert c["F"] == pytest.approx(0.5 * (r_lo["inplane"] + r_hi["inplane"]), rel=1e-9)
+
+
+def test_map_run_goes_on_in_chunks_until_the_classifier_settles():
+    """With ``t_max`` beyond ``t_end`` a map run continues from its checkpoint chunk after
+    chunk and stops once the classifier has called the motion settled, with the same label,
+    twice running.  At L_ee/L = 0.9 under 6 N/m, below the in-plane fold (11.18 N/m, the first
+    loss there: spectral), the rod comes to rest: settled first at 15 s (16 nodes, chunks of
+    5 s), so the run stops at 20 s of the 30 allowed, with the last chunk's shapes."""
+    from rodstab.studies.regimes3d import run_case
+    r = run_case(0.9, 6.0, {"nodes": 16, "dt": 0.02, "t_end": 5.0, "t_max": 30.0})
+    assert r["regime"] == "rest" and r["settled"] and r["failure"] is None
+    assert r["settled_at"] == pytest.approx(20.0, abs=0.05)
+    assert r["_shape_times"].min() >= r["t_end"] - 6.0 - 1e-9 and r["_shapes"].shape[0] == 61

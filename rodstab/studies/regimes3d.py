@@ -71,7 +71,10 @@ def numerics(quick: bool) -> dict:
                 "filaments": (("clamped-free, overdamped, tip follower", 1.1),
                               ("clamped-free, inertial, uniform follower", 1.1)),
                 "filament_periods": 1.0}
-    return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
+    # the full map's runs go on in chunks of t_end up to t_max (400 beating periods at 1 Hz)
+    # while the classifier has not settled: slow growth needs hundreds of periods to show
+    return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "t_max": 400.0,
+            "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
                                     0.75, 0.8, 0.85, 0.9, 0.95, 0.99),
@@ -128,15 +131,19 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
                                           "ends.right": right_end, "ends.left": left_end})
     L = sc.rod.length
     te = num["t_end"]
-    # every 0.1 s over the last 6 s: planarity of the late shapes and the animation frames
-    shapes_at = tuple(te - 0.1 * k for k in range(60, -1, -1))
+    t_max = max(num.get("t_max", te), te)
+    chunks = int(round(t_max / te))
+    # every 0.1 s over the last 6 s of each chunk: planarity of the late shapes and the
+    # animation frames, wherever the run stops
+    shapes_at = tuple(k * te - 0.1 * j for k in range(1, chunks + 1) for j in range(60, -1, -1))
     rec = RecordSpec(every=5, shear_midspan=False, positions_at=(0.5 * L, 0.25 * L, 0.75 * L),
                      shapes_at=shapes_at, closure=True, state_at=(0.5 * L,))
     t0 = time.perf_counter()
-    tr, failure = simulate_or_partial(sc, t_end=te, dt=num["dt"], nodes=num["nodes"],
-                                      planar=False, record=rec)
+    tr, failure, settled_at = settled_run(sc, rec, num, chunks)
     out = {"end_to_end": e, "F": F, "runtime_s": time.perf_counter() - t0, "failure": failure,
-           "initial_state": tr.settings.get("initial_state", "") if tr is not None else ""}
+           "initial_state": tr.settings.get("initial_state", "") if tr is not None else "",
+           "t_end": float(tr.t[-1]) if tr is not None and tr.t.size else 0.0,
+           "settled_at": settled_at}
     if failure is not None and (tr is None or tr.t.size < 32):
         out.update(regime="failed", planar=False, settled=False, frequency_hz=None,
                    rotation_hz=0.0, rotation_turns=0.0, flips=0, flip_interval_s=None,
@@ -147,10 +154,43 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
     if failure is not None:
         out["regime"] = "failed"
     out["closure_max"] = float(np.max(tr.records["closure"]))
-    out["_shapes"] = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
-    out["_shape_times"] = np.asarray(tr.records.get("shape_times", np.zeros(0)))
+    shapes = tr.records.get("shapes", np.zeros((0, num["nodes"], 3)))
+    times = np.asarray(tr.records.get("shape_times", np.zeros(0)))
+    late = times >= out["t_end"] - 6.0 - 1e-9          # the last chunk's frames
+    out["_shapes"], out["_shape_times"] = shapes[late], times[late]
     out["_track"] = (tr.t, tr.records["positions"][:, 0, :])
     return out
+
+
+def settled_run(scene, record: RecordSpec, num: dict, chunks: int):
+    """(trajectory, failure, settled_at) of a map run: ``chunks`` runs of ``num["t_end"]``
+    each continuing the last from its checkpoint (bit for bit the uninterrupted run), stopped
+    once the classifier calls the motion settled with the same label twice running, or after
+    the last chunk.  ``settled_at`` is the time it stopped early, None otherwise.  One chunk:
+    a plain run."""
+    import tempfile
+    te = num["t_end"]
+    options = dict(dt=num["dt"], nodes=num["nodes"], planar=False, record=record)
+    if chunks <= 1:
+        tr, failure = simulate_or_partial(scene, t_end=te, **options)
+        return tr, failure, None
+    L = scene.rod.length
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "run.npz"
+        previous = None
+        for k in range(1, chunks + 1):
+            # one step past the chunk's end: a checkpoint is written before the last step
+            # only, so the one at k t_end exists for the next chunk to resume from
+            tr, failure = simulate_or_partial(
+                scene, t_end=k * te + num["dt"], checkpoint_every=te, checkpoint_path=path,
+                resume_from=path if k > 1 else None, **options)
+            if failure is not None or tr is None:
+                return tr, failure, None
+            label = case_motion(tr.t, tr.records["positions"], L)
+            if label["settled"] and previous == label["regime"] and k < chunks:
+                return tr, None, float(tr.t[-1])
+            previous = label["regime"] if label["settled"] else None
+    return tr, None, None
 
 
 def branch_growth(e: float, loads, N: int) -> list[float]:
@@ -568,12 +608,13 @@ def write(r: dict, out: Path) -> list[str]:
                   ["L_ee_over_L", "F_N_per_m", "regime", "planar", "settled", "frequency_hz",
                    "rotation_hz", "rotation_turns", "flips", "flip_interval_s",
                    "out_of_plane_max_m", "amplitude_m", "amplitude_ratio", "closure_max",
-                   "runtime_s", "failure"],
+                   "t_end_s", "settled_at_s", "runtime_s", "failure"],
                   [(c["end_to_end"], c["F"], c["regime"], c["planar"], c["settled"],
                     _blank(c["frequency_hz"]), c["rotation_hz"], c["rotation_turns"], c["flips"],
                     _blank(c["flip_interval_s"]), c["out_of_plane_max"], c["amplitude"],
-                    c["amplitude_ratio"], c.get("closure_max", float("nan")), c["runtime_s"],
-                    c["failure"] or "") for c in r["cases"]]),
+                    c["amplitude_ratio"], c.get("closure_max", float("nan")), c["t_end"],
+                    _blank(c["settled_at"]), c["runtime_s"], c["failure"] or "")
+                   for c in r["cases"]]),
         write_csv(out / "regimes3d_clamped_pinned.csv",
                   ["pin", "L_ee_over_L", "F_N_per_m", "F_fold_N_per_m", "F_first_N_per_m",
                    "first_family", "first_kind", "regime", "planar", "settled", "frequency_hz",
