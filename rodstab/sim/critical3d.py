@@ -188,7 +188,7 @@ def drift_rate(scene: Scene, rest: SpatialRest, param: str) -> float:
     return float(-(l @ r))
 
 
-#: grids of a rest state's critical load under load (Richardson on the last two).  A third,
+#: grids of a rest state's critical load under load (Richardson on the two).  A third,
 #: 129 points, is not used: its pencil takes 5 s a point, and its resolved band reaches grid
 #: modes whose real parts come out positive (a Hopf at 2554 rad/s on a turned anisotropic
 #: state at 0.35 where 33 and 65 points find the fold)
@@ -269,42 +269,33 @@ def _rest_on(scene: Scene, nodes: int, found: dict) -> SpatialRest:
 
 def loaded_critical_load(scene: Scene, param: str = "follower_density") -> SpatialCritical:
     """First loss of stability of a non-planar rest state kept under load
-    (`rodstab.sim.loaded3d.loaded_branch_critical`) on the grids `LOADED_NODES`, each started
-    from the coarser one's unloaded state, Richardson-extrapolated (box scheme, O(h^2)).  The
-    error estimate is the extrapolation's correction (with more grids, the change of the
-    extrapolation; `LOADED_RTOL` stops the ladder early)."""
+    (`rodstab.sim.loaded3d.loaded_branch_critical`) on the two grids `LOADED_NODES`, the finer
+    started from the coarser one's unloaded state, Richardson-extrapolated (box scheme,
+    O(h^2)).  The error estimate is the extrapolation's correction, held to `LOADED_RTOL`."""
     t0 = time.perf_counter()
     if not load(param).distributed:
         raise SceneError("param", f"a rod held at both ends carries follower_density only, "
                                   f"got {param!r}")
     from .loaded3d import loaded_branch_critical
-    found = [loaded_branch_critical(scene, LOADED_NODES[0])]
-    extrapolated, error = [], float("inf")
-    for nodes in LOADED_NODES[1:]:
-        coarse = found[-1]
-        # the finer grid's eigenvalues from 0.9 of the coarser grid's load on (its shift is
-        # O(h^2): 0.3 % for the folds and Hopf pairs measured, 4 % for a hinge at 33/65
-        # points); folds are found at any load
-        quiet = 0.9 * coarse["value"] if coarse["stable_at_zero"] else 0.0
-        found.append(loaded_branch_critical(scene, nodes, quiet_below=quiet,
-                                            coarser=coarse["rest"]))
-        fine = found[-1]
-        extrapolated.append(np.array([(4.0 * fine[k] - coarse[k]) / 3.0
-                                      for k in ("value", "frequency")]))
-        # the extrapolation's change from the last one, or (two grids) its correction
-        error = float(abs(extrapolated[-1][0] - (extrapolated[-2][0] if len(extrapolated) > 1
-                                                 else fine["value"])))
-        if error <= LOADED_RTOL * abs(extrapolated[-1][0]):
-            break
-    value, frequency = extrapolated[-1]
+    coarse_nodes, fine_nodes = LOADED_NODES
+    coarse = loaded_branch_critical(scene, coarse_nodes)
+    # the finer grid's eigenvalues from 0.9 of the coarser grid's load on (its shift is
+    # O(h^2): 0.3 % for the folds and Hopf pairs measured, 4 % for a hinge at 33/65 points);
+    # folds are found at any load
+    quiet = 0.9 * coarse["value"] if coarse["stable_at_zero"] else 0.0
+    fine = loaded_branch_critical(scene, fine_nodes, quiet_below=quiet, coarser=coarse["rest"])
+    found = [coarse, fine]
+    value, frequency = ((4.0 * fine[k] - coarse[k]) / 3.0 for k in ("value", "frequency"))
+    # the extrapolation's correction
+    error = float(abs(value - fine["value"]))
     kinds = {f["kind"] for f in found}
     notes = [] if len(kinds) == 1 else [
         f"the grids disagree on the kind ({', '.join(f['kind'] for f in found)} on "
         f"{', '.join(str(f['nodes']) for f in found)} points)"]
     if error > LOADED_RTOL * abs(value):
         notes.append(f"not converged to rtol {LOADED_RTOL:g}: the estimate is "
-                     f"{error / abs(value):.1e} of the value on {found[-2]['nodes']}/"
-                     f"{found[-1]['nodes']} points (finer grids are not used: see "
+                     f"{error / abs(value):.1e} of the value on {coarse_nodes}/"
+                     f"{fine_nodes} points (finer grids are not used: see "
                      f"rodstab.sim.critical3d.LOADED_NODES)")
     note = "; ".join(notes)
     rest = fine["rest"]
