@@ -24,11 +24,14 @@ the same rows, so the stiffness operator of the stability problem is minus this 
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
+import warnings
 from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.special as ssp
 
 from ..errors import ConvergenceError, SceneError
@@ -354,27 +357,70 @@ def _max_abs(g: np.ndarray) -> float:
     return float(best)
 
 
+#: the chord iteration keeps its factorisation while each step is at most this fraction of
+#: the one before (linear convergence at that rate or better), and refactors at the iterate
+#: when it is not
+CHORD_RATE = 0.2
+#: Newton gives up after this many fresh-Jacobian steps no shorter than an earlier step
+STALLS = 4
+
+
+class _Chord:
+    """The LU factors of the Jacobian at one iterate, or least squares where it is exactly
+    singular: a gauge of the state (a pinned-free rod under follower loads turned rigidly
+    about its pin is again an equilibrium), whose least-norm step leaves that turn where it
+    is."""
+
+    def __init__(self, J: np.ndarray):
+        self.J = J
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            self.lu = sla.lu_factor(J, check_finite=False)
+        if not np.all(np.isfinite(self.lu[0])) or np.any(np.diag(self.lu[0]) == 0.0):
+            self.lu = None
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        if self.lu is None:
+            return np.linalg.lstsq(self.J, rhs, rcond=None)[0]
+        return sla.lu_solve(self.lu, rhs, check_finite=False)
+
+
 def _newton(disc: Discretization, u: np.ndarray, q: float, P: float, e: float, tol: float,
             max_iter: int) -> tuple[np.ndarray, float, int]:
+    """Newton's method as a chord iteration: one factorisation serves while the steps shrink
+    by `CHORD_RATE` per iteration (from a nearby equilibrium, nearly always), so that a
+    solve costs one dense factorisation and a few triangular solves instead of one
+    factorisation per iteration.  Stops when the step is below ``tol`` relative to the state."""
     r0 = None
+    chord, fresh, last = None, False, None
+    smallest, stalls = np.inf, 0
     for it in range(1, max_iter + 1):
         R = disc.residual(u, q, P, e)
         r = np.max(np.abs(R))
         r0 = r if r0 is None else r0
         if not np.isfinite(r) or r > 1e6 * max(r0, 1.0):
             break  # diverging: let the caller fall back to continuation
-        J = disc.jacobian(u, q, P, e)
-        try:
-            du = np.linalg.solve(J, -R)
-        except np.linalg.LinAlgError:
-            # exactly singular: a gauge of the state (a pinned-free rod under follower loads
-            # turned rigidly about its pin is again an equilibrium); the least-norm step
-            # leaves that turn where it is
-            du = np.linalg.lstsq(J, -R, rcond=None)[0]
+        if chord is None:
+            chord, fresh = _Chord(disc.jacobian(u, q, P, e)), True
+        du = chord.solve(-R)
+        step = np.max(np.abs(du))
+        if not fresh and (not np.isfinite(step) or step > CHORD_RATE * last):
+            chord, fresh = _Chord(disc.jacobian(u, q, P, e)), True
+            du = chord.solve(-R)
+            step = np.max(np.abs(du))
+        if fresh and step >= smallest:
+            # a step on a fresh Jacobian no shorter than one before: past a fold, where the
+            # callers expect a failure, this goes on to max_iter otherwise
+            stalls += 1
+            if stalls >= STALLS:
+                break
+        smallest = min(smallest, step)
+        fresh = False
+        last = step
         u = u + du
         # relative step test: loads of a few hundred EI/L^3 make the forces O(100)
         size = max(1.0, np.max(np.abs(u)))
-        if np.max(np.abs(du)) < tol * size:
+        if step < tol * size:
             return u, float(np.max(np.abs(disc.residual(u, q, P, e)))), it
     res = float(np.max(np.abs(disc.residual(u, q, P, e))))
     size = max(1.0, np.max(np.abs(u)))
@@ -585,6 +631,49 @@ def solve_at(scene: Scene, params: Mapping[str, float], guess: BaseState, *, N: 
     full.update(params)
     u, res, its = _newton(disc, u0, *disc.dimensionless(full), tol, max_iter)
     return _make_state(disc, u, full, res, its)
+
+
+#: base states solved along one load, by (scene, load, N): the in-plane and the out-of-plane
+#: branches of one critical search ask for the same planar states, at the same loads
+_PATHS: dict = {}
+_PATHS_KEEP = 16
+
+
+def _same_path(a: Mapping[float, BaseState], b: Mapping[float, BaseState]) -> bool:
+    """Whether two registered load paths are of one scene and load (at two degrees)."""
+    ka = next((k for k, v in _PATHS.items() if v is a), None)
+    kb = next((k for k, v in _PATHS.items() if v is b), None)
+    return ka is not None and kb is not None and ka[:2] == kb[:2]
+
+
+def load_path(scene: Scene, param: str, N: int, first: BaseState) -> dict:
+    """The base states of a scene along one load at degree N, keyed by the dimensionless load:
+    shared by every branch that starts from the scene's own equilibrium (``first`` at the
+    scene's load), private to a branch that starts elsewhere (at a located fold, say)."""
+    p_first = first.params[param] / load_scale(scene, param)
+    if first.params[param] != getattr(scene.loads, param):
+        return {p_first: first}
+    key = (scene, param, N)
+    if key not in _PATHS:
+        if len(_PATHS) >= _PATHS_KEEP:
+            _PATHS.pop(next(iter(_PATHS)))
+        _PATHS[key] = {p_first: first}
+    return _PATHS[key]
+
+
+def secant_guess(path: Mapping[float, BaseState], p: float) -> BaseState:
+    """A start for Newton at the load p on a load path: the same state solved at another
+    degree, when one was (the refinement pairs of a sweep solve each load twice); else the
+    nearest solved state moved to p along the secant through the two nearest."""
+    for other in _PATHS.values():
+        if other is not path and p in other and _same_path(other, path):
+            return other[p]
+    near = sorted(path, key=lambda k: abs(k - p))
+    guess = path[near[0]]
+    if len(near) > 1 and abs(near[1] - near[0]) > 0:
+        a = (p - near[0]) / (near[0] - near[1])
+        guess = dataclasses.replace(guess, u=guess.u + a * (guess.u - path[near[1]].u))
+    return guess
 
 
 #: equilibria solved lately, by (scene, N, tol): a critical search asks for the same base

@@ -45,7 +45,8 @@ from ..files import PlainData
 from ..model import UNITS, time_scale
 from ..scene import Scene, require_determinate
 from . import cheb
-from .base_state import BaseState, Discretization, equilibrium, load_scale, solve_at
+from .base_state import (BaseState, Discretization, equilibrium, load_path, load_scale,
+                         secant_guess, solve_at)
 from .eigen import TrustPolicy, default_refinement, eigenvalue_text, eigenvalues
 from .eigen import mode as eigen_mode
 from .defining import (drift_point, flutter_from_bracket, flutter_point, fold_system, hopf_point,
@@ -161,18 +162,12 @@ class PlanarBranch:
             first = _state_from(disc, self, disc.resample(first.u, first.N), None, first.params)
         elif first.N != N:
             first = solve_at(scene, {}, first, N=N)
-        self.cache: dict[float, BaseState] = {first.params[param] / self.scale: first}
+        self.cache: dict[float, BaseState] = load_path(scene, param, N, first)
 
     def state(self, p: float) -> BaseState:
         if p in self.cache:
             return self.cache[p]
-        near = sorted(self.cache, key=lambda k: abs(k - p))
-        guess = self.cache[near[0]]
-        if len(near) > 1 and abs(near[1] - near[0]) > 0:
-            # secant predictor from the two nearest states: fewer Newton iterations
-            a = (p - near[0]) / (near[0] - near[1])
-            u = guess.u + a * (guess.u - self.cache[near[1]].u)
-            guess = dataclasses.replace(guess, u=u)
+        guess = secant_guess(self.cache, p)
         # natural-parameter Newton only: a failure means the branch ended at a fold, which the
         # caller locates (pseudo-arclength would silently move to another branch)
         st = solve_at(self.scene, {self.param: p * self.scale}, guess, N=self.N)

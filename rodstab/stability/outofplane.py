@@ -61,8 +61,8 @@ from . import bifurcation, cheb
 from . import defining
 from .bifurcation import is_unstable
 from .defining import real_vector
-from .base_state import (BaseState, Discretization, continuation, equilibrium, load_scale,
-                         solve_at)
+from .base_state import (BaseState, Discretization, continuation, equilibrium, load_path,
+                         load_scale, secant_guess, solve_at)
 from .eigen import (Spectrum, TrustPolicy, default_refinement, drift, eigenvalue_text,
                     eigenvalues)
 from ..model import UNITS, end, out_of_plane_ends, time_scale
@@ -480,7 +480,7 @@ class OutOfPlaneBranch:
         first = start if start is not None else equilibrium(scene, N=N)
         if first.N != N:
             first = solve_at(scene, {}, first, N=N)
-        self.cache: dict[float, BaseState] = {first.params[param] / self.scale: first}
+        self.cache: dict[float, BaseState] = load_path(scene, param, N, first)
         self.pivot = _pencil(scene, first)[3]
 
     def state(self, p: float) -> BaseState:
@@ -488,7 +488,8 @@ class OutOfPlaneBranch:
             return self.cache[p]
         near = min(self.cache, key=lambda k: abs(k - p))
         # natural-parameter Newton: a failure means the planar branch ended at a fold
-        st = solve_at(self.scene, {self.param: p * self.scale}, self.cache[near], N=self.N)
+        st = solve_at(self.scene, {self.param: p * self.scale}, secant_guess(self.cache, p),
+                      N=self.N)
         if np.max(np.abs(st.theta - self.cache[near].theta)) > 0.3:
             # Newton past the fold can land on a far-away branch (another mode): not ours
             raise ConvergenceError("planar branch jumped (past a fold)", time=None,
