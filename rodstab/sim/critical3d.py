@@ -31,16 +31,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SceneError
-from ..model import UNITS, load, load_scale
+from ..errors import ConvergenceError, SceneError
+from ..model import UNITS, end, load, load_scale
 from ..scene import Scene
 from .discrete import FULL
 from .integrator import operator_for
 from .linearize import discrete_pencil
-from .static3d import SpatialRest, _Statics, refine, spatial_rest_state, turns_freely
+from .static3d import (SpatialRest, _Statics, refine, resolved_band, spatial_rest_state,
+                       turns_freely)
 
 __all__ = ["SpatialCritical", "spatial_critical_load", "loaded_critical_load",
-           "drift_solvability", "drift_rate", "turned_by_load", "LOADED_NODES"]
+           "grid_loaded_critical_load", "drift_solvability", "drift_rate", "turned_by_load",
+           "LOADED_NODES", "SPECTRAL_DEGREES"]
 
 #: |l . dR/dF| (scaled, per unit dimensionless load) above which a load has no rest state
 #: nearby; rounding leaves it near 1e-12 where the load has no moment about the chord
@@ -65,8 +67,8 @@ class SpatialCritical:
         rad/s at onset: 0 for a drift (it starts with a vanishing rate), a fold and a
         divergence.
     error_estimate : float
-        0 for a drift: the Fredholm condition decides it on every grid; else the Richardson
-        correction.
+        0 for a drift: the Fredholm condition decides it on every grid; else the difference of
+        the last two Chebyshev degrees (the Richardson correction on the grids).
     drift_rate : float or None
         rad/s per unit of the load (``units``): the rate at which a small load turns the rod
         about its chord (right-handed about e3, the chord from the left end to the right),
@@ -77,12 +79,13 @@ class SpatialCritical:
     solvability : tuple of float
         |l . dR/dF| on each grid (scaled; above `SOLVABILITY_TOL`).
     nodes : tuple of int
+        The grids, or for a state followed by Chebyshev collocation its degrees.
     non_planarity : float
-        m, of the unloaded rest state on the finer grid.
+        m, of the unloaded rest state at the finest resolution.
     runtime_s : float
     method : str
     note : str
-        Where the two grids disagree on the kind.
+        Where the two resolutions disagree on the kind, or the estimate misses ``rtol``.
     stable_at_zero : bool
         False when the unloaded rest state is already unstable (value 0).
     rtol : float or None
@@ -192,7 +195,12 @@ def drift_rate(scene: Scene, rest: SpatialRest, param: str) -> float:
 #: 129 points, is not used: its pencil takes 5 s a point, and its resolved band reaches grid
 #: modes whose real parts come out positive (a Hopf at 2554 rad/s on a turned anisotropic
 #: state at 0.35 where 33 and 65 points find the fold)
-LOADED_NODES, LOADED_RTOL = (33, 65), 1e-3
+LOADED_NODES, GRID_LOADED_RTOL = (33, 65), 1e-3
+#: Chebyshev degrees of a rest state's critical load under load, raised until two agree to
+#: LOADED_RTOL; the grid whose unloaded rest state starts them and whose resolved band bounds
+#: the eigenvalues; the fraction of a degree's critical load from which the next starts
+SPECTRAL_DEGREES, LOADED_RTOL = (24, 32, 48, 64, 96), 1e-8
+BRANCH_NODES, SHORT_OF = 33, 0.9
 #: grids of the drift rate's Richardson ladder (box scheme, O(h^2))
 RATE_NODES = (33, 65, 129)
 
@@ -268,10 +276,106 @@ def _rest_on(scene: Scene, nodes: int, found: dict) -> SpatialRest:
 
 
 def loaded_critical_load(scene: Scene, param: str = "follower_density") -> SpatialCritical:
+    """First loss of stability of a non-planar rest state kept under load: followed along the
+    load by Chebyshev collocation of the 3D statics with the Chebyshev 3D pencil
+    (`rodstab.stability.loadarc3d`), the degree raised through `SPECTRAL_DEGREES` until two
+    agree to `LOADED_RTOL`; the error estimate is their difference.  Each degree after the
+    first starts from the coarser one's point short of its critical load.  A rod whose left
+    end is not clamped (outside the Chebyshev statics) is followed on the simulator's grids
+    instead (`grid_loaded_critical_load`)."""
+    t0 = time.perf_counter()
+    if not load(param).distributed:
+        raise SceneError("param", f"a rod held at both ends carries follower_density only, "
+                                  f"got {param!r}")
+    if not end(scene.ends.left, "ends.left").clamps:
+        return grid_loaded_critical_load(scene, param)
+    from ..stability.loadarc3d import ChebyshevLoadArc
+    from .loaded3d import loaded_branch_critical
+    unloaded = scene.with_values(**{f"loads.{param}": 0.0})
+    start = spatial_rest_state(unloaded, BRANCH_NODES)
+    band = resolved_band(scene, BRANCH_NODES)
+    levels, first, quiet = [], None, 0.0
+    for N in SPECTRAL_DEGREES:
+        arc = ChebyshevLoadArc(scene, N, start, band, first=first)
+        found = _crossing_refined(scene, arc, levels[-1]) if levels else None
+        if found is None:
+            found = loaded_branch_critical(scene, N, arc=arc, quiet_below=quiet)
+        if first is not None and not found["stable_at_zero"]:
+            # unstable already where the coarser degree was not: walk this one from zero
+            arc = ChebyshevLoadArc(scene, N, start, band)
+            found = loaded_branch_critical(scene, N, arc=arc)
+        levels.append(found)
+        start = arc.rest
+        if len(levels) >= 2 and _agree(levels[-2], found):
+            break
+        first, quiet = _short_of(found)
+    fine = levels[-1]
+    error = abs(fine["value"] - levels[-2]["value"]) if len(levels) > 1 else float("inf")
+    kinds = {f["kind"] for f in levels[-2:]}
+    notes = [] if len(kinds) == 1 else [
+        f"the degrees disagree on the kind ({', '.join(f['kind'] for f in levels[-2:])} at "
+        f"degrees {', '.join(str(f['nodes']) for f in levels[-2:])})"]
+    if not error <= LOADED_RTOL * abs(fine["value"]):
+        notes.append(f"not converged to rtol {LOADED_RTOL:g}: degrees "
+                     f"{levels[-2]['nodes']} and {fine['nodes']} differ by "
+                     f"{error / max(abs(fine['value']), 1e-300):.1e} of the value")
+    return SpatialCritical(param=param, value=float(fine["value"]), units=UNITS[param],
+                           kind=fine["kind"], frequency=float(fine["frequency"]),
+                           error_estimate=float(error), drift_rate=None,
+                           drift_rate_error=None, rate_nodes=(), solvability=(),
+                           nodes=tuple(f["nodes"] for f in levels),
+                           non_planarity=float(fine["rest"].plane()[0]),
+                           runtime_s=time.perf_counter() - t0,
+                           method="Chebyshev continuation of the 3D statics along the load, "
+                                  "with the Chebyshev 3D pencil", note="; ".join(notes),
+                           stable_at_zero=bool(levels[0]["stable_at_zero"]),
+                           rtol=LOADED_RTOL)
+
+
+def _crossing_refined(scene: Scene, arc, coarse: dict):
+    """A coarser degree's Hopf pair or divergence located again at this degree by the secant
+    at fixed loads (`ChebyshevLoadArc.crossing_near`), in the shape of
+    `rodstab.sim.loaded3d.loaded_branch_critical`'s result; None for a fold, a loss at zero
+    load, or a secant that does not settle (the caller walks the arc instead)."""
+    from .loaded3d import _kind
+    if coarse["kind"] == "fold" or not coarse["stable_at_zero"] or coarse["value"] <= 0.0:
+        return None
+    near = coarse["arc"].state(coarse["points"][-1])
+    try:
+        F, lam, z = arc.crossing_near(near, coarse["value"])
+    except ConvergenceError:
+        return None
+    return {"value": float(F), "kind": _kind(scene, lam), "frequency": abs(lam.imag),
+            "eigenvalue": lam, "loads": [float(F)], "growth": [lam.real], "nodes": arc.nodes,
+            "stable_at_zero": True, "rest": arc.rest, "points": [z], "arc": arc}
+
+
+def _agree(coarse: dict, fine: dict) -> bool:
+    return (coarse["kind"] == fine["kind"]
+            and abs(fine["value"] - coarse["value"]) <= LOADED_RTOL * abs(fine["value"]))
+
+
+def _short_of(found: dict):
+    """(first, quiet_below) for the next degree: the walked point nearest below
+    `SHORT_OF` of the critical load (None from a loss at zero load), and that fraction of it
+    (no eigenvalues below: the next degree's shift of the load is far smaller)."""
+    arc, value = found["arc"], found["value"]
+    if not found["stable_at_zero"] or value <= 0.0:
+        return None, 0.0
+    below = [z for z in found["points"] if arc.load(z) <= SHORT_OF * value]
+    if not below:
+        return None, SHORT_OF * value
+    z = max(below, key=arc.load)
+    if arc.load(z) <= 0.0:
+        return None, SHORT_OF * value
+    return (arc.state(z), arc.load(z)), SHORT_OF * value
+
+
+def grid_loaded_critical_load(scene: Scene, param: str = "follower_density") -> SpatialCritical:
     """First loss of stability of a non-planar rest state kept under load
     (`rodstab.sim.loaded3d.loaded_branch_critical`) on the two grids `LOADED_NODES`, the finer
     started from the coarser one's unloaded state, Richardson-extrapolated (box scheme,
-    O(h^2)).  The error estimate is the extrapolation's correction, held to `LOADED_RTOL`."""
+    O(h^2)).  The error estimate is the extrapolation's correction, held to `GRID_LOADED_RTOL`."""
     t0 = time.perf_counter()
     if not load(param).distributed:
         raise SceneError("param", f"a rod held at both ends carries follower_density only, "
@@ -292,8 +396,8 @@ def loaded_critical_load(scene: Scene, param: str = "follower_density") -> Spati
     notes = [] if len(kinds) == 1 else [
         f"the grids disagree on the kind ({', '.join(f['kind'] for f in found)} on "
         f"{', '.join(str(f['nodes']) for f in found)} points)"]
-    if error > LOADED_RTOL * abs(value):
-        notes.append(f"not converged to rtol {LOADED_RTOL:g}: the estimate is "
+    if error > GRID_LOADED_RTOL * abs(value):
+        notes.append(f"not converged to rtol {GRID_LOADED_RTOL:g}: the estimate is "
                      f"{error / abs(value):.1e} of the value on {coarse_nodes}/"
                      f"{fine_nodes} points (finer grids are not used: see "
                      f"rodstab.sim.critical3d.LOADED_NODES)")
@@ -308,4 +412,4 @@ def loaded_critical_load(scene: Scene, param: str = "follower_density") -> Spati
                            runtime_s=time.perf_counter() - t0,
                            method="continuation of the simulator's 3D statics along the load, "
                                   "with the full 3D pencil", note=note,
-                           stable_at_zero=bool(fine["stable_at_zero"]), rtol=LOADED_RTOL)
+                           stable_at_zero=bool(fine["stable_at_zero"]), rtol=GRID_LOADED_RTOL)

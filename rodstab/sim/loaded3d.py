@@ -70,6 +70,10 @@ class LoadArc:
     def pack(self, y: np.ndarray, mu: float) -> np.ndarray:
         return np.r_[y[:, 6:].ravel() / self.problem.col, mu]
 
+    def start(self) -> np.ndarray:
+        """The curve's first point: the unloaded rest state."""
+        return self.pack(self.rest.state, 0.0)
+
     def state(self, z: np.ndarray) -> np.ndarray:
         y = np.zeros((self.nodes, 12))
         y[:, 6:] = (z[:-1] * self.problem.col).reshape(-1, 6)
@@ -144,7 +148,7 @@ def _kind(scene: Scene, lam: complex) -> str:
 
 
 def loaded_branch_critical(scene: Scene, nodes: int, *, quiet_below: float = 0.0,
-                           coarser: SpatialRest | None = None) -> dict:
+                           coarser: SpatialRest | None = None, arc=None) -> dict:
     """First loss of stability along the follower density of a rest state kept under load, on
     one grid: the first fold of the branch, or the first crossing of the least stable
     eigenvalue (computed from ``quiet_below`` on), whichever comes first along the arc.
@@ -158,14 +162,19 @@ def loaded_branch_critical(scene: Scene, nodes: int, *, quiet_below: float = 0.0
         for the grid's shift of it); folds are found at any load.
     coarser : SpatialRest, optional
         The unloaded rest state on a coarser grid (see `LoadArc`).
+    arc : optional
+        The curve to walk instead of the grid's `LoadArc` on ``nodes`` points: any object
+        with its interface, such as the Chebyshev one
+        (`rodstab.stability.loadarc3d.ChebyshevLoadArc`).
 
     Returns
     -------
     dict
         ``value`` (N/m), ``kind`` (``fold``, ``hopf``, ``flutter`` or ``divergence``),
         ``frequency`` (rad/s), ``eigenvalue`` at the crossing (0 at a fold), ``loads`` and
-        ``growth`` (nan where not computed) along the branch, ``nodes``, ``stable_at_zero``,
-        ``rest`` (the unloaded state).
+        ``growth`` (nan where not computed) along the branch, ``nodes``, ``stable_at_zero``
+        (at the arc's first point), ``rest`` (the unloaded state), ``points`` (the arc's
+        points z) and ``arc`` (the curve walked).
 
     Raises
     ------
@@ -175,8 +184,8 @@ def loaded_branch_critical(scene: Scene, nodes: int, *, quiet_below: float = 0.0
         The continuation failed at the smallest step (load, iteration, residual).
     """
     from ..stability.bifurcation import NoInstability
-    arc = LoadArc(scene, nodes, coarser)
-    z = arc.pack(arc.rest.state, 0.0)
+    arc = arc if arc is not None else LoadArc(scene, nodes, coarser)
+    z = arc.start()
     lam = arc.least_stable(z)
     points = [(z, lam)]
     if lam.real > 0.0:
@@ -234,4 +243,5 @@ def _result(arc: LoadArc, value, kind, lam, points, *, stable_at_zero=True) -> d
     return {"value": float(value), "kind": kind, "frequency": abs(lam.imag), "eigenvalue": lam,
             "loads": [arc.load(z) for z, _ in points],
             "growth": [float("nan") if v is None else v.real for _, v in points],
-            "nodes": arc.nodes, "stable_at_zero": stable_at_zero, "rest": arc.rest}
+            "nodes": arc.nodes, "stable_at_zero": stable_at_zero, "rest": arc.rest,
+            "points": [z for z, _ in points], "arc": arc}

@@ -235,18 +235,18 @@ class _Collocation:
         return out
 
     def boundary(self, u0, uN):
-        """The 13 boundary residuals from the end values (13,) each, complex-safe."""
-        parts = [u0[Q] - np.array([1.0, 0.0, 0.0, 0.0]), u0[R]]
-        parts.append(uN[:6][self.fixed] - self.values)
+        """The 13 boundary residuals from the end values (..., 13) each, complex-safe."""
+        parts = [u0[..., Q] - np.array([1.0, 0.0, 0.0, 0.0]), u0[..., R]]
+        parts.append(uN[..., :6][..., self.fixed] - self.values)
         if self.right.held:
-            parts.append(uN[R] - self.target)
+            parts.append(uN[..., R] - self.target)
             if self.right.orientation == "all":
                 conj = self.clamp_q * np.array([1.0, -1.0, -1.0, -1.0])
-                parts.append(_qmul(conj, uN[Q])[1:])
+                parts.append(_qmul(conj, uN[..., Q])[..., 1:])
             elif self.right.orientation == "axis":
-                a2 = _rotation(uN[Q])[:, 1]
-                parts.append(np.array([a2[0], a2[2]]))
-        return np.concatenate(parts)
+                a2 = _rotation(uN[..., Q])[..., :, 1]
+                parts.append(a2[..., [0, 2]])
+        return np.concatenate(parts, axis=-1)
 
     def residual(self, U):
         """U (N + 1, 13) -> residual (13 (N + 1),)."""
@@ -256,25 +256,23 @@ class _Collocation:
     def jacobian(self, U):
         N, n = self.N, self.N + 1
         h = 1e-30
-        dg = np.empty((FIELDS, FIELDS, n))               # dg[i, j] = d g_i / d u_j pointwise
-        for j in range(FIELDS):
-            Z = U.astype(complex)
-            Z[:, j] += 1j * h
-            dg[:, j, :] = (self.rhs(Z).imag / h).T
-        J = np.zeros((FIELDS * N + FIELDS, FIELDS * n))
-        for i in range(FIELDS):
-            rows = slice(i * N, (i + 1) * N)
-            for j in range(FIELDS):
-                block = -self.P * dg[i, j][None, :]
-                if i == j:
-                    block = block + self.PD
-                J[rows, j * n:(j + 1) * n] = block
-        ends = np.r_[U[0], U[-1]].astype(complex)
-        rows = np.empty((FIELDS, 2 * FIELDS))
-        for j in range(2 * FIELDS):
-            z = ends.copy()
-            z[j] += 1j * h
-            rows[:, j] = self.boundary(z[:FIELDS], z[FIELDS:]).imag / h
+        # dg[i, j] = d g_i / d u_j pointwise: the 13 complex steps in one batched call
+        Z = np.broadcast_to(U.astype(complex), (FIELDS,) + U.shape).copy()
+        Z[np.arange(FIELDS), :, np.arange(FIELDS)] += 1j * h
+        dg = np.transpose(self.rhs(Z).imag / h, (2, 0, 1))
+        J = np.empty((FIELDS * N + FIELDS, FIELDS * n))
+        # block (i, j) of the interior rows: PD delta_ij - P diag(dg_ij), all at once
+        interior = J[:FIELDS * N].reshape(FIELDS, N, FIELDS, n)
+        np.multiply(self.P[None, :, None, :], dg[:, None, :, :], out=interior)
+        np.negative(interior, out=interior)
+        diagonal = np.arange(FIELDS)
+        interior[diagonal, :, diagonal, :] += self.PD
+        J[FIELDS * N:] = 0.0
+        # the end rows: 26 complex steps of the two ends' values, batched likewise
+        ends = np.broadcast_to(np.r_[U[0], U[-1]].astype(complex),
+                               (2 * FIELDS, 2 * FIELDS)).copy()
+        ends[np.arange(2 * FIELDS), np.arange(2 * FIELDS)] += 1j * h
+        rows = (self.boundary(ends[:, :FIELDS], ends[:, FIELDS:]).imag / h).T
         r0 = FIELDS * N
         J[r0:, 0::n] = rows[:, :FIELDS]
         J[r0:, N::n] = rows[:, FIELDS:]
