@@ -6,10 +6,11 @@ the branch meets the planar one (the out-of-plane pitchfork) its non-planarity g
 and Newton lands on the planar state: the branch ends there.  The planar branch at the same
 values comes from the planar statics.
 
-Stability is that of the simulator's discrete rod about each state: the least stable resolved
-eigenvalue of the full 3D pencil (`rodstab.sim.linearize`; the neutral turn about the chord of
-a rod free to turn left out) on a grid of ``nodes`` points, the state there solved by Newton on
-the grid's statics from the Chebyshev one.
+Stability is the least stable eigenvalue of the Chebyshev 3D pencil about each state
+(`rodstab.stability.pencil3d`, at the statics' degree; the neutral turn about the chord of a
+rod free to turn left out), among those below the resolved band of a grid of ``nodes`` points.
+The planar state is solved by the same Chebyshev 3D statics, from the planar grid state, so
+that both branches' growth rates are converged alike.
 """
 from __future__ import annotations
 
@@ -46,10 +47,11 @@ class SpatialBranch(PlainData):
     compression, torque, non_planarity : ndarray
         N, N m, m of the non-planar branch at each value (nan past its end).
     growth : ndarray
-        1/s, the least stable resolved eigenvalue's real part on ``nodes`` points.
+        1/s, the real part of the least stable eigenvalue of the Chebyshev 3D pencil (below
+        the resolved band of ``nodes`` grid points).
     planar_compression, planar_growth : ndarray
-        The planar branch's compression and the real part of its least stable resolved
-        eigenvalue (out of its plane or in it).
+        The planar branch's compression and the real part of its least stable eigenvalue (out
+        of its plane or in it), from the same Chebyshev statics and pencil.
     ended_at : float or None
         The first value at which the branch had merged into the planar one.
     degree, nodes : int
@@ -101,6 +103,22 @@ def least_stable_growth(scene: Scene, state: np.ndarray) -> float:
     return least_stable(scene, state).real
 
 
+def chebyshev_growth(scene: Scene, rest: ChebyshevRest3D, nodes: int) -> float:
+    """Real part (1/s) of the least stable eigenvalue of the Chebyshev 3D pencil about
+    ``rest``, below the resolved band of ``nodes`` grid points."""
+    from ..sim.static3d import resolved_band
+    from .pencil3d import least_stable
+    return least_stable(scene, rest, resolved_band(scene, nodes)).real
+
+
+def planar_chebyshev(scene: Scene, planar, degree: int) -> ChebyshevRest3D:
+    """The planar rest state by the Chebyshev 3D statics, from the grid's planar state."""
+    from ..sim.static3d import _Statics
+    grid = _Statics(scene, planar.s.size, 0.5).result(planar.state_vector(), float("nan"), 0,
+                                                      time.perf_counter())
+    return solve_degree(scene, degree, grid)
+
+
 def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | None = None,
                    degree: int = BRANCH_DEGREE, nodes: int = STABILITY_NODES) -> SpatialBranch:
     """Follow the scene's non-planar rest state over ``values`` of the scene key ``key``.
@@ -116,7 +134,8 @@ def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | N
     start : ChebyshevRest3D, optional
         The state at the first value.
     degree, nodes : int
-        Chebyshev degree of the statics, grid of the stability check.
+        Chebyshev degree of the statics and the pencil; the grid whose resolved band bounds
+        the eigenvalues.
 
     Returns
     -------
@@ -137,9 +156,9 @@ def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | N
     ended_at, rest = None, start
     for i, v in enumerate(values):
         sc = scene.with_values(**{key: float(v)})
-        planar = static_state(sc, nodes)
+        planar = planar_chebyshev(sc, static_state(sc, nodes), degree)
         rows["planar_compression"][i] = planar.compression
-        rows["planar_growth"][i] = least_stable_growth(sc, planar.state_vector())
+        rows["planar_growth"][i] = chebyshev_growth(sc, planar, nodes)
         if ended_at is not None:
             continue
         try:
@@ -154,7 +173,7 @@ def spatial_branch(scene: Scene, key: str, values, *, start: ChebyshevRest3D | N
             continue
         rows["compression"][i], rows["torque"][i] = rest.compression, rest.torque
         rows["non_planarity"][i] = npl
-        rows["growth"][i] = least_stable_growth(sc, grid_state(sc, rest, nodes).state)
+        rows["growth"][i] = chebyshev_growth(sc, rest, nodes)
     return _branch(key, values, rows, ended_at, degree, nodes, t0)
 
 
