@@ -96,13 +96,6 @@ def grid_state(scene: Scene, rest: ChebyshevRest3D, nodes: int):
     return refine(scene, start, nodes)
 
 
-def least_stable_growth(scene: Scene, state: np.ndarray) -> float:
-    """Real part (1/s) of `rodstab.sim.loaded3d.least_stable` about a rest state of the
-    grid."""
-    from ..sim.loaded3d import least_stable
-    return least_stable(scene, state).real
-
-
 def chebyshev_growth(scene: Scene, rest: ChebyshevRest3D, nodes: int) -> float:
     """Real part (1/s) of the least stable eigenvalue of the Chebyshev 3D pencil about
     ``rest``, below the resolved band of ``nodes`` grid points."""
