@@ -231,3 +231,46 @@ def plot_filament_tracks(runs, path: str | Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def plot_whirls(whirls, path: str | Path) -> Path:
+    """Each whirl branch's rate over the Hopf frequency against the load over the onset
+    (log-log; solid where the whirl is stable, dashed where not, the loss of stability marked),
+    with the boundary layer's law through its last point; and the leading exponent's real part
+    over the rate."""
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6))
+    for w in whirls:
+        if not w["rows"]:
+            continue
+        m = np.array([r["multiple"] for r in w["rows"]])
+        om = np.array([r["omega_over_hopf"] for r in w["rows"]])
+        g = np.array([r["growth"] / abs(r["omega_rad_s"]) for r in w["rows"]])
+        stable = np.array([r["stable"] for r in w["rows"]])
+        label = w["rod"].replace("clamped-free, overdamped, ", "")
+        line, = ax.plot(m, np.where(stable, om, np.nan), lw=1.2, label=label)
+        ax.plot(m, np.where(stable, np.nan, om), lw=1.2, ls="--", color=line.get_color())
+        guide = om[-1] * (m / m[-1]) ** w["law"]
+        ax.plot(m[m > 0.3 * m[-1]], guide[m > 0.3 * m[-1]], lw=0.6, color="0.4")
+        ax.text(m[-1], om[-1], f"  ^{w['law']:.3g}", fontsize=6, va="center")
+        bx.plot(m, g, lw=1.2, color=line.get_color(), label=label)
+        if w["loss"]:
+            ax.plot(w["loss"]["multiple"], abs(w["loss"]["omega_rad_s"]) / w["hopf_rad_s"],
+                    "o", color=line.get_color(), ms=4)
+            bx.plot(w["loss"]["multiple"], 0.0, "o", color=line.get_color(), ms=4)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("load / onset load")
+    ax.set_ylabel("whirl rate / Hopf frequency")
+    ax.set_title("Whirls of overdamped clamped-free filaments", fontsize=8)
+    ax.legend(fontsize=6)
+    bx.axhline(0.0, color="0.5", lw=0.6)
+    bx.set_xscale("log")
+    bx.set_xlabel("load / onset load")
+    bx.set_ylabel("leading Floquet exponent (real part) / rate")
+    bx.set_title("Stability in the turning frame (dots: the loss, located)", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

@@ -35,9 +35,12 @@ def _end_rows(scene: Scene, which: str) -> tuple:
     return end(getattr(scene.ends, which), f"ends.{which}").fixed
 
 
-def spatial_pencil(scene: Scene, rest: ChebyshevRest3D) -> tuple[np.ndarray, np.ndarray]:
+def spatial_pencil(scene: Scene, rest: ChebyshevRest3D,
+                   motion=None) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) of the collocated linearisation about ``rest`` at its degree: lambda B x = A x,
-    x the 12 fields at the Lobatto points, field-major."""
+    x the 12 fields at the Lobatto points, field-major.  ``motion``: the body velocity and
+    angular velocity (each (N + 1, 3) at the Lobatto points) of a state steady in its body frame
+    but moving, such as a whirl (`rodstab.stability.whirl`); default at rest."""
     from ..sim.integrator import operator_for
     N, L = rest.degree, float(rest.s[-1])
     n = N + 1
@@ -47,6 +50,8 @@ def spatial_pencil(scene: Scene, rest: ChebyshevRest3D) -> tuple[np.ndarray, np.
     y0 = np.zeros((N, 12))
     y0[:, 6:9] = P @ rest.force
     y0[:, 9:12] = P @ rest.curvature
+    if motion is not None:
+        y0[:, 0:3], y0[:, 3:6] = P @ motion[0], P @ motion[1]
     op = operator_for(scene, 3)
     Jt, Jy, Js = op.jacobians(y0)
     A = np.zeros((FIELDS * N + FIELDS, FIELDS * n))
@@ -116,10 +121,10 @@ def _cumulative_integral(N: int, L: float) -> np.ndarray:
     return out
 
 
-def spatial_spectrum(scene: Scene, rest: ChebyshevRest3D) -> np.ndarray:
+def spatial_spectrum(scene: Scene, rest: ChebyshevRest3D, motion=None) -> np.ndarray:
     """Finite eigenvalues (1/s) of `spatial_pencil`, sorted by imaginary part."""
     from ..sim.linearize import _shift, pencil_eigenvalues
-    A, B = spatial_pencil(scene, rest)
+    A, B = spatial_pencil(scene, rest, motion)
     lam = pencil_eigenvalues(A, B, _shift(scene))[0]
     return lam[np.argsort(lam.imag)]
 

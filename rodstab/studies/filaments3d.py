@@ -10,7 +10,8 @@ second half.  For a whirl, the rotation rate is compared with the Hopf frequency
 wave of the double (isotropic) Hopf pair turns at that frequency at onset.  For the
 clamped-free rods the planar beating cycle is also converged as a periodic orbit
 (`rodstab.orbit`) and its out-of-plane Floquet multipliers say whether planar beating is stable
-in 3D.
+in 3D.  For the overdamped clamped-free rods the whirl is also converged as a steady state of
+the turning frame, and followed far above onset (`rodstab.studies.whirls`).
 
 The overdamped pinned-free rod is not run in 3D: with no mass and a ball joint, nothing resists
 a spin about its axis (`rodstab simulate` refuses it).
@@ -94,7 +95,9 @@ def run_state(name: str, multiple: float, crit: dict, periods_scale: float = 1.0
             "tip_extent": float(np.max(np.hypot(tip[half:, 0], tip[half:, 1]))) / L,
             "nodes": NODES, "dt": dt, "t_end": float(tr.t[-1]),
             "runtime_s": time.perf_counter() - t0, "failure": failure,
-            "_tip_track": tip[half:, :2] / L}
+            "_tip_track": tip[half:, :2] / L,
+            # the last state, from which `rodstab.studies.whirls` converges a whirl
+            "_state": tr.state if overdamped and name.startswith("clamped-free") else None}
 
 
 def planar_cycle_stability(name: str, multiple: float, crit: dict) -> dict:
@@ -139,7 +142,10 @@ def filament_states(cases, workers: int = 2, periods_scale: float = 1.0) -> dict
     cycles = run_many(planar_cycle_stability,
                       [(name, mult, crit[name]) for name, mult in first.items()
                        if name.startswith("clamped-free")], workers)
-    return {"onsets": list(crit.values()), "runs": runs, "cycles": cycles,
+    from .whirls import whirl_of_run
+    firsts = [r for r in runs if r["multiple"] == first[r["rod"]]]
+    whirls = [w for w in (whirl_of_run(r, crit[r["rod"]]) for r in firsts) if w is not None]
+    return {"onsets": list(crit.values()), "runs": runs, "cycles": cycles, "whirls": whirls,
             "runtime_s": time.perf_counter() - t0}
 
 

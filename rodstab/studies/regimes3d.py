@@ -24,7 +24,8 @@ F_out - F_in (`crossover`).  Its rows give the map's spectral thresholds.  Frequ
 are the classifier's, from the shape: the beating frequency, or the rotation rate about the chord
 for a rotation.
 The 3D state each filament selects above its onset (`rodstab.studies.filaments3d`,
-``regimes3d_filaments.csv/.png``).
+``regimes3d_filaments.csv/.png``), and the overdamped clamped-free filaments' whirls far above
+it, with their stability and rate law (`rodstab.studies.whirls`, ``regimes3d_whirls.csv/.png``).
 The unloaded rod's rest states over L_ee/L (`rest_branch`): the non-planar branch below the
 load-free out-of-plane limit beside the planar one, with both stabilities
 (``regimes3d_branch.csv/.png``).
@@ -48,6 +49,7 @@ from ..sim import RecordSpec, simulate
 from ..files import write_csv
 from .common import Claim, paper_scene, simulate_or_partial
 from .filaments3d import filament_states, whirl_claim
+from .whirls import whirl_claims, whirl_rows
 
 NAME = "regimes3d"
 FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
@@ -69,6 +71,7 @@ def numerics(quick: bool) -> dict:
                 "twisted_t_end": 40.0,
                 "branch_end_to_end": (0.25, 0.3, 0.35, 0.38, 0.4, 0.405, 0.41, 0.415, 0.42),
                 "filaments": (("clamped-free, overdamped, tip follower", 1.1),
+                              ("clamped-free, overdamped, uniform follower", 1.1),
                               ("clamped-free, inertial, uniform follower", 1.1)),
                 "filament_periods": 1.0}
     # the full map's runs go on in chunks of t_end up to t_max (400 beating periods at 1 Hz)
@@ -647,6 +650,7 @@ def write(r: dict, out: Path) -> list[str]:
                     _blank(c["shape_hz"]), _blank(c["rotation_over_hopf"]), c["tip_extent"],
                     c["nodes"], c["dt"], c["t_end"], c["runtime_s"], c["failure"] or "")
                    for c in r["filaments"]["runs"]]),
+        write_csv(out / "regimes3d_whirls.csv", *whirl_rows(r["filaments"]["whirls"])),
         write_csv(out / "regimes3d_twisted.csv",
                   ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
                    "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
@@ -662,11 +666,12 @@ def plot(r: dict, out: Path) -> list[str]:
     animation of the first moving regime."""
     from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
     cases, cpin = r["cases"], r["clamped_pinned"]
-    from ..plots.threed import plot_filament_tracks, plot_rest_branch
+    from ..plots.threed import plot_filament_tracks, plot_rest_branch, plot_whirls
     outputs = [str(plot_boundary_3d(r["curve_rows"], r["cross"], out / "regimes3d_boundary.png")),
                str(plot_rest_branch(r["branch"]["branch"], r["branch"]["limit"],
                                     out / "regimes3d_branch.png")),
                str(plot_filament_tracks(r["filaments"]["runs"], out / "regimes3d_filaments.png")),
+               str(plot_whirls(r["filaments"]["whirls"], out / "regimes3d_whirls.png")),
                str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
     reps = {}
     for c in cases:
@@ -698,7 +703,8 @@ def claims(r: dict) -> list:
     return _claims(r["cases"], r["thresholds"]) + [
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
         _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"]),
-        _branch_claim(r["branch"]), whirl_claim(r["filaments"])]
+        _branch_claim(r["branch"]), whirl_claim(r["filaments"])] + whirl_claims(
+            r["filaments"]["whirls"])
 
 
 def _branch_claim(rb: dict) -> Claim:
@@ -752,6 +758,7 @@ def _numbers(r: dict) -> dict:
             "filaments": {"onsets": r["filaments"]["onsets"],
                           "runs": [plain(c) for c in r["filaments"]["runs"]],
                           "cycles": r["filaments"]["cycles"],
+                          "whirls": r["filaments"]["whirls"],
                           "runtime_s": r["filaments"]["runtime_s"]}}
 
 

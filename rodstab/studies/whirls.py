@@ -1,0 +1,134 @@
+"""The whirl of an overdamped clamped-free filament as a steady state of the rotating frame
+(part of the `regimes3d` study, beside `rodstab.studies.filaments3d`).
+
+From the last state of each overdamped clamped-free filament's 3D run, the whirl is converged
+by Chebyshev collocation (`rodstab.stability.whirl`) and followed in the load up to `TOP`
+times the onset, with its Floquet exponents (the Chebyshev pencil in the turning frame).  The
+branch gives the whirl's rate law far above onset, to be set against the scaling of a bending
+boundary layer at the loaded end: a tip force P makes the length (EI/P)^(1/2) and the rate
+EI / (zeta l^4), so P^2; a distributed load q makes (EI/q)^(1/3), so q^(4/3).  The first load
+at which the whirl's leading exponent crosses zero is located by the secant method.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from .common import Claim
+
+#: top of each whirl branch (multiples of the onset load), points on it, and the rate law the
+#: boundary layer predicts far above onset
+TOP = {"tip_follower": 60.0, "follower_density": 200.0}
+POINTS = 30
+LAW = {"tip_follower": 2.0, "follower_density": 4.0 / 3.0}
+#: the fit of the rate law starts at this fraction of the top load; the largest deviation of
+#: its exponent from the law for a confirmed claim
+FIT_FROM, LAW_TOL = 0.3, 0.01
+
+
+def whirl_of_run(run: dict, crit: dict) -> dict | None:
+    """The whirl an overdamped clamped-free filament's run ended on, its branch in the load
+    and where it loses stability; None for other rods or runs without a final state."""
+    from ..stability.whirl import (leading_exponent, stability_loss, whirl, whirl_branch,
+                                   whirl_from_run)
+    from .filaments3d import filament
+    if not run["rod"].startswith("clamped-free, overdamped") or run.get("_state") is None:
+        return None
+    t0 = time.perf_counter()
+    sc, param = filament(run["rod"])
+    sc = sc.with_values(**{f"loads.{param}": run["load"]})
+    out = {"rod": run["rod"], "param": param, "onset": crit["value"],
+           "hopf_rad_s": crit["frequency"], "start_multiple": run["multiple"],
+           "run_rotation_rad_s": (2 * np.pi * run["rotation_hz"]
+                                  if run["rotation_hz"] is not None else None),
+           "run_motion": run["motion"]}
+    try:
+        start = whirl(sc, *whirl_from_run(sc, run["_state"]))
+    except ConvergenceError as exc:
+        out.update(failure=f"no whirl near the run's last state: {exc}", rows=[], loss=None,
+                   runtime_s=time.perf_counter() - t0)
+        return out
+    mults = np.geomspace(run["multiple"], TOP[param], POINTS)
+    branch = [start] + whirl_branch(sc, param, crit["value"] * mults[1:], start)
+    rows = []
+    for m, w in zip(mults, branch):
+        lam = leading_exponent(sc.with_values(**{f"loads.{param}": crit["value"] * m}), w)
+        rows.append({"multiple": float(m), "load": float(m * crit["value"]),
+                     "omega_rad_s": w.omega, "omega_error": w.omega_error,
+                     "omega_over_hopf": abs(w.omega) / crit["frequency"],
+                     "tip_radius": w.tip_radius, "growth": lam.real,
+                     "growth_frequency": abs(lam.imag), "stable": bool(lam.real < 0.0),
+                     "degree": w.degrees[-1]})
+    loss = None
+    k = next((i for i in range(1, len(rows)) if rows[i - 1]["stable"] and not rows[i]["stable"]),
+             None)
+    if k is not None:
+        F, w, lam = stability_loss(sc, param, branch[k - 1], branch[k], rows[k - 1]["load"],
+                                   rows[k]["load"])
+        loss = {"load": float(F), "multiple": float(F / crit["value"]),
+                "omega_rad_s": w.omega, "exponent_frequency": abs(lam.imag),
+                "tip_radius": w.tip_radius}
+    out.update(failure=None, rows=rows, loss=loss,
+               start_omega_rad_s=start.omega, start_growth=rows[0]["growth"],
+               end_exponent=top_exponent(rows), law=LAW[param],
+               runtime_s=time.perf_counter() - t0)
+    return out
+
+
+def top_exponent(rows: list) -> float:
+    """The exponent of the rate's power law over the branch's last half-decade of load
+    (least squares in log-log: the local exponent wanders by +-0.1 about the trend as the
+    boundary layer's shape changes)."""
+    m = np.array([r["multiple"] for r in rows])
+    om = np.abs([r["omega_rad_s"] for r in rows])
+    top = m >= FIT_FROM * m[-1]
+    return float(np.polyfit(np.log(m[top]), np.log(om[top]), 1)[0])
+
+
+def whirl_rows(whirls: list) -> tuple[list, list]:
+    """Columns and rows of ``regimes3d_whirls.csv``."""
+    cols = ["rod", "multiple_of_onset", "load", "omega_rad_s", "omega_error",
+            "omega_over_hopf", "tip_radius_over_L", "leading_growth_per_s",
+            "leading_growth_frequency_rad_s", "stable", "degree"]
+    rows = [(w["rod"], r["multiple"], r["load"], r["omega_rad_s"], r["omega_error"],
+             r["omega_over_hopf"], r["tip_radius"], r["growth"], r["growth_frequency"],
+             r["stable"], r["degree"]) for w in whirls for r in w["rows"]]
+    return cols, rows
+
+
+def whirl_claims(whirls: list) -> list:
+    """The rate law of each whirl branch against the boundary layer's, and where the whirl
+    loses stability."""
+    out = []
+    for w in whirls:
+        if w["failure"]:
+            out.append(Claim(f"{w['rod']}: the whirl far above onset", "-", w["failure"], "-",
+                             "not checked", ""))
+            continue
+        law = "P^2 (tip)" if w["param"] == "tip_follower" else "q^(4/3) (distributed)"
+        dev = abs(w["end_exponent"] - w["law"])
+        top = w["rows"][-1]
+        loss = w["loss"]
+        out.append(Claim(
+            f"{w['rod']}: the whirl's rate grows as {law} far above onset (the bending "
+            f"boundary layer at the loaded end)",
+            "the 4/3 law of active filaments under distributed follower forces (the paper's "
+            "|F|^(4/3) for the fixed-free filament)" if w["param"] == "follower_density" else
+            "dimensional analysis of the tip boundary layer",
+            (f"3D run at {w['start_multiple']:g} x onset: {w['run_motion']}"
+             + (f", turning at {abs(w['run_rotation_rad_s']):.6g} rad/s"
+                if w["run_rotation_rad_s"] else "")),
+            f"whirl at {w['start_multiple']:g} x onset: {abs(w['start_omega_rad_s']):.8g} "
+            f"rad/s; exponent {w['end_exponent']:.4f} from {FIT_FROM * top['multiple']:.0f} to "
+            f"{top['multiple']:.0f} x onset (there {top['omega_over_hopf']:.1f} x the Hopf "
+            f"frequency), law {w['law']:.4f}"
+            + (f"; loses stability at {loss['multiple']:.6g} x onset ({loss['load']:.6g}, a "
+               f"complex pair at {loss['exponent_frequency']:.5g} rad/s in the turning frame)"
+               if loss else "; stable over the whole branch"),
+            "confirmed" if dev < LAW_TOL else "refuted",
+            f"Chebyshev collocation of the whirl in the turning frame, degrees to rtol 1e-10; "
+            f"{len(w['rows'])} loads from {w['start_multiple']:g} to {top['multiple']:.0f} x "
+            f"onset"))
+    return out
