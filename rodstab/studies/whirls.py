@@ -23,6 +23,10 @@ from .common import Claim
 TOP = {"tip_follower": 60.0, "follower_density": 200.0}
 POINTS = 30
 LAW = {"tip_follower": 2.0, "follower_density": 4.0 / 3.0}
+LAW_TEXT = {"tip_follower": "P^2 (tip)", "follower_density": "q^(4/3) (distributed)"}
+LAW_SOURCE = {"tip_follower": "dimensional analysis of the tip boundary layer",
+              "follower_density": "the 4/3 law of active filaments under distributed follower "
+                                  "forces (the paper's |F|^(4/3) for the fixed-free filament)"}
 #: the fit of the rate law starts at this fraction of the top load; the largest deviation of
 #: its exponent from the law for a confirmed claim
 FIT_FROM, LAW_TOL = 0.3, 0.01
@@ -107,16 +111,14 @@ def whirl_claims(whirls: list) -> list:
             out.append(Claim(f"{w['rod']}: the whirl far above onset", "-", w["failure"], "-",
                              "not checked", ""))
             continue
-        law = "P^2 (tip)" if w["param"] == "tip_follower" else "q^(4/3) (distributed)"
+        law = LAW_TEXT[w["param"]]
         dev = abs(w["end_exponent"] - w["law"])
         top = w["rows"][-1]
         loss = w["loss"]
         out.append(Claim(
             f"{w['rod']}: the whirl's rate grows as {law} far above onset (the bending "
             f"boundary layer at the loaded end)",
-            "the 4/3 law of active filaments under distributed follower forces (the paper's "
-            "|F|^(4/3) for the fixed-free filament)" if w["param"] == "follower_density" else
-            "dimensional analysis of the tip boundary layer",
+            LAW_SOURCE[w["param"]],
             (f"3D run at {w['start_multiple']:g} x onset: {w['run_motion']}"
              + (f", turning at {abs(w['run_rotation_rad_s']):.6g} rad/s"
                 if w["run_rotation_rad_s"] else "")),
