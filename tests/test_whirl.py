@@ -1,7 +1,8 @@
-"""Whirls of the overdamped clamped-free filament (`rodstab.stability.whirl`): Chebyshev
-collocation of the steady state of the turning frame, against the simulator's time runs and
-its own discrete pencil (the box scheme, converging at O(h^2)), the spectral Hopf point, and
-the boundary layer's rate law."""
+"""Whirls (`rodstab.stability.whirl`): Chebyshev collocation of the steady state of the
+turning frame, for the overdamped clamped-free filament and for the swirl about the chord of
+the Table 1 rod held at both ends, against the simulator's time runs and its own discrete
+pencil (the box scheme, converging at O(h^2)), the spectral Hopf and drift points, and the
+boundary layer's rate law."""
 import numpy as np
 import pytest
 
@@ -36,9 +37,10 @@ def tip_whirl():
 
 def grid_state(w, n):
     """The whirl's body velocity, spin, force and curvature on n grid points."""
-    s = np.linspace(0.0, 1.0, n)
+    L = float(w.shape.s[-1])
+    s = np.linspace(0.0, L, n)
     fields = w.shape.at(s)
-    q = cheb.evaluate(w.shape.quaternion, 1.0, s)
+    q = cheb.evaluate(w.shape.quaternion, L, s)
     frame = _rotation(q / np.linalg.norm(q, axis=1, keepdims=True))
     y = np.zeros((n, 12))
     y[:, :3] = np.einsum("nji,nj->ni", frame, w.omega * np.cross([0.0, 0.0, 1.0],
@@ -49,6 +51,8 @@ def grid_state(w, n):
 
 
 def grid_exponent(scene, w, n):
+    """The least stable eigenvalue of the simulator's discrete pencil about the whirl on n
+    points (the neutral turn left out)."""
     lam = discrete_spectrum(scene, grid_state(w, n), np.arange(12))
     lam = lam[np.abs(lam) < resolved_band(scene, 33)]
     lam = np.delete(lam, int(np.argmin(np.abs(lam))))
@@ -159,20 +163,88 @@ def test_a_kicked_whirl_decays_at_its_leading_exponent(tip_whirl):
     assert rate == pytest.approx(leading_exponent(sc, w).real, rel=1e-2)
 
 
-def test_a_whirl_needs_a_clamped_free_overdamped_isotropic_rod():
-    """Bad input names the key: a rod held at both ends, or with mass."""
+def test_a_whirl_needs_an_isotropic_rod_free_to_turn_about_the_axis():
+    """Bad input names the key: a hinge (which holds the turn), an anisotropic section."""
     sc, _ = filament(TIP)
     with pytest.raises(SceneError, match="ends"):
-        whirl(sc.with_values(**{"ends.right": "clamped"}), None, 1.0)
-    with pytest.raises(SceneError, match="mass_per_length"):
-        whirl(sc.with_values(**{"rod.mass_per_length": 1.0}), None, 1.0)
+        whirl(sc.with_values(**{"ends.right": "hinged"}), None, 1.0)
+    from rodstab.studies.common import paper_scene
+    paper = paper_scene(0.5, 9.0)
+    with pytest.raises(SceneError, match="rod.I2"):
+        whirl(paper.with_values(**{"rod.I2": 0.5 * paper.rod.I1}), None, 1.0)
 
 
 def test_whirl_motion_is_the_rigid_turn(tip_whirl):
     """The body velocity of the whirl is Omega e_z x r seen in the body frame: its inertial
     speed at each point is |Omega| times the distance from the axis."""
     _, _, _, w = tip_whirl
-    v, _ = whirl_motion(w)
+    v, _, _ = whirl_motion(w)
     r = w.shape.positions
     assert np.allclose(np.linalg.norm(v, axis=1), abs(w.omega) * np.hypot(r[:, 0], r[:, 1]),
                        rtol=1e-12, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def paper_swirl():
+    """The Table 1 rod held at both ends at L_ee/L = 0.5 under 9 N/m, past its out-of-plane
+    drift: the swirl about the chord from the last state of a 3D run (33 nodes, 30 s)."""
+    from rodstab.studies.common import paper_scene
+    sc = paper_scene(0.5, 9.0).with_values(**{"perturbation.plane": "both",
+                                               "perturbation.amplitude": 1e-2})
+    run = simulate(sc, t_end=30.0, dt=0.01, nodes=33, planar=False,
+                   record=RecordSpec(every=10 ** 6, shear_midspan=False, closure=False))
+    return sc, whirl(sc, *whirl_from_run(sc, run.state))
+
+
+def test_the_swirl_is_born_at_the_spectral_drift(paper_swirl):
+    """Lowered towards the planar state's out-of-plane drift (`critical_load_3d`: the planar
+    base state's deflated out-of-plane operators, an independent module, 7.1991354583 N/m),
+    the swirl's rate vanishes as the square root of the distance: Omega^2 is linear in the load
+    over the last 0.04 N/m and vanishes at the drift load to 2e-5 (5.9e-6 measured)."""
+    from rodstab.stability.outofplane import critical_load_3d
+    from rodstab.studies.common import paper_scene
+    sc, w = paper_swirl
+    drift = critical_load_3d(paper_scene(0.5, 0.0))
+    assert drift.kind == "drift"
+    near = drift.value + np.array([0.04, 0.03, 0.02, 0.01, 0.005])
+    branch = whirl_branch(sc, "follower_density",
+                          np.r_[np.linspace(9.0, drift.value + 0.05, 12)[1:], near], w)
+    assert len(branch) == 11 + near.size
+    slope, intercept = np.polyfit(near, [x.omega ** 2 for x in branch[-near.size:]], 1)
+    assert -intercept / slope == pytest.approx(drift.value, rel=2e-5)
+
+
+def test_the_swirl_exponents_meet_the_simulators_pencil(paper_swirl):
+    """With inertia and both ends held: the swirl's leading Floquet exponent (-0.2718 -+ 3.0247i
+    1/s, stable) against the simulator's discrete pencil about it on 33, 65 and 129 points,
+    whose errors fall at O(h^2) (ratios 3.9 and 4.0 measured) to 1 % of the modulus at 129
+    points (0.76 %)."""
+    sc, w = paper_swirl
+    cheb_lam = leading_exponent(sc, w)
+    assert cheb_lam.real < 0.0
+    grid = [grid_exponent(sc, w, n) for n in (33, 65, 129)]
+    err = [abs(g - cheb_lam) for g in grid]
+    assert 3.5 < err[0] / err[1] < 4.6 and 3.5 < err[1] / err[2] < 4.6
+    assert err[2] < 1e-2 * abs(cheb_lam)
+
+
+@pytest.mark.slow
+def test_time_runs_swirl_at_the_rate_of_the_chebyshev_swirl(paper_swirl):
+    """3D runs of the rod held at both ends from a 3D disturbance (60 s, dt = 0.01 s) settle
+    on swirls whose rates on 33, 65 and 129 points approach the Chebyshev swirl's,
+    1.6295254 rad/s, at O(h^2) (ratios 4.2 and 4.15 measured; the quick map's 32-node run is
+    6 % low), their Richardson value within 5e-4 (1.7e-4 measured)."""
+    sc, w = paper_swirl
+    L = sc.rod.length
+    rates = []
+    for n in (33, 65, 129):
+        run = simulate(sc, t_end=60.0, dt=0.01, nodes=n, planar=False,
+                       record=RecordSpec(every=5, shear_midspan=False, closure=False,
+                                         positions_at=(0.5 * L,)))
+        mid = run.records["positions"][:, 0]
+        angle = np.unwrap(np.arctan2(mid[:, 1], mid[:, 0]))
+        late = 2 * angle.size // 3
+        rates.append(np.polyfit(run.t[late:], angle[late:], 1)[0])
+    err = np.array(rates) - w.omega
+    assert 3.6 < err[0] / err[1] < 4.6 and 3.6 < err[1] / err[2] < 4.6
+    assert (4 * rates[2] - rates[1]) / 3 == pytest.approx(w.omega, rel=5e-4)

@@ -248,8 +248,8 @@ def plot_whirls(whirls, path: str | Path) -> Path:
         g = np.array([r["growth"] / abs(r["omega_rad_s"]) for r in w["rows"]])
         stable = np.array([r["stable"] for r in w["rows"]])
         label = w["rod"].replace("clamped-free, overdamped, ", "")
-        line, = ax.plot(m, np.where(stable, om, np.nan), lw=1.2, label=label)
-        ax.plot(m, np.where(stable, np.nan, om), lw=1.2, ls="--", color=line.get_color())
+        line, = ax.plot(m, np.where(stable, om, np.nan), lw=1.4, label=label)
+        ax.plot(m, om, lw=0.9, ls="--", color=line.get_color())
         guide = om[-1] * (m / m[-1]) ** w["law"]
         ax.plot(m[m > 0.3 * m[-1]], guide[m > 0.3 * m[-1]], lw=0.6, color="0.4")
         ax.text(m[-1], om[-1], f"  ^{w['law']:.3g}", fontsize=6, va="center")
@@ -268,7 +268,50 @@ def plot_whirls(whirls, path: str | Path) -> Path:
     bx.set_xscale("log")
     bx.set_xlabel("load / onset load")
     bx.set_ylabel("leading Floquet exponent (real part) / rate")
-    bx.set_title("Stability in the turning frame (dots: the loss, located)", fontsize=8)
+    bx.set_title("Stability in the turning frame (dots: located crossings)", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_swirls(swirls, cases, path: str | Path) -> Path:
+    """Each swirl branch of the rod held at both ends: its rate against the follower density
+    (solid where stable, dashed where not), the drift load where it is born and the located
+    losses and regains of stability, with the map's whirling runs' rates as markers; and the
+    leading Floquet exponent's real part."""
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6))
+    for s in swirls:
+        if not s["rows"]:
+            continue
+        F = np.array([r["load"] for r in s["rows"]])
+        om = np.abs([r["omega_rad_s"] for r in s["rows"]])
+        g = np.array([r["growth"] for r in s["rows"]])
+        stable = np.array([r["stable"] for r in s["rows"]])
+        label = f"L_ee/L = {s['end_to_end']:g}"
+        line, = ax.plot(F, np.where(stable, om, np.nan), lw=1.4, label=label)
+        ax.plot(F, om, lw=0.9, ls="--", color=line.get_color())
+        ax.axvline(s["drift_load"], color=line.get_color(), lw=0.6, ls=":")
+        runs = [c for c in cases if c["end_to_end"] == s["end_to_end"]
+                and c["regime"] == "whirling"]
+        ax.plot([c["F"] for c in runs], [2 * np.pi * abs(c["rotation_hz"]) for c in runs], "x",
+                color=line.get_color(), ms=5, label=f"{label}: 3D runs (map)")
+        bx.plot(F, g, lw=1.2, color=line.get_color(), label=label)
+        for point in (s["loss"], s.get("regain")):
+            if point:
+                ax.plot(point["load"], abs(point["omega_rad_s"]), "o", color=line.get_color(),
+                        ms=4)
+                bx.plot(point["load"], 0.0, "o", color=line.get_color(), ms=4)
+    ax.set_xlabel("follower density (N/m)")
+    ax.set_ylabel("swirl rate about the chord (rad/s)")
+    ax.set_title("Swirl of the rod held at both ends (dotted: the drift load)", fontsize=8)
+    ax.legend(fontsize=6)
+    bx.axhline(0.0, color="0.5", lw=0.6)
+    bx.set_xlabel("follower density (N/m)")
+    bx.set_ylabel("leading Floquet exponent, real part (1/s)")
+    bx.set_title("Stability in the turning frame (dots: located crossings)", fontsize=8)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)

@@ -38,9 +38,11 @@ def _end_rows(scene: Scene, which: str) -> tuple:
 def spatial_pencil(scene: Scene, rest: ChebyshevRest3D,
                    motion=None) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) of the collocated linearisation about ``rest`` at its degree: lambda B x = A x,
-    x the 12 fields at the Lobatto points, field-major.  ``motion``: the body velocity and
-    angular velocity (each (N + 1, 3) at the Lobatto points) of a state steady in its body frame
-    but moving, such as a whirl (`rodstab.stability.whirl`); default at rest."""
+    x the 12 fields at the Lobatto points, field-major.  ``motion``: (v, w, Omega) of a state
+    steady in a frame that turns with it, such as a whirl (`rodstab.stability.whirl`): the body
+    velocity and the frame's angular velocity (each (N + 1, 3) at the Lobatto points), and the
+    rate at which the material frame spins back about the tangent in that frame, whose angular
+    momentum adds -Omega w x I e3 to the moments; default at rest."""
     from ..sim.integrator import operator_for
     N, L = rest.degree, float(rest.s[-1])
     n = N + 1
@@ -54,6 +56,13 @@ def spatial_pencil(scene: Scene, rest: ChebyshevRest3D,
         y0[:, 0:3], y0[:, 3:6] = P @ motion[0], P @ motion[1]
     op = operator_for(scene, 3)
     Jt, Jy, Js = op.jacobians(y0)
+    if motion is not None and motion[2] != 0.0:
+        # the material frame's spin -Omega e3 in the frame: the moments' w x I (w - Omega e3)
+        # has the extra part -Omega I3 (w x e3), linear in w (rows and columns 3-5)
+        spin = motion[2] * op.inertia[2]
+        Jy = np.array(Jy, copy=True)
+        Jy[:, 3, 4] -= spin
+        Jy[:, 4, 3] += spin
     A = np.zeros((FIELDS * N + FIELDS, FIELDS * n))
     B = np.zeros_like(A)
     for i in range(FIELDS):

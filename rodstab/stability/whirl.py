@@ -1,24 +1,29 @@
-"""Whirling: a bent filament turning rigidly about the axis of its clamp, as a steady state of
-the rotating frame, by Chebyshev collocation.
+"""Whirling: a bent rod turning rigidly about the axis of its clamp, as a steady state of the
+turning frame, by Chebyshev collocation.
 
 A rod clamped at s = 0 along e_z whose section is isotropic can turn as a whole about e_z: the
 rotated state, its material frame turned back about each tangent, is again a solution (the turn
-generator of `rodstab.stability.statics3d`).  A whirl is a state that does so at a constant rate
-Omega: its positions r(s, t) = R_z(Omega t) r(s, 0), with the velocity Omega e_z x r.  In the
-frame that turns with it (the material frame turned back about each tangent by the same angle,
-which an isotropic section allows) every body component is constant, and an overdamped rod's
-equations (`rodstab.sim.discrete`, E1-E2, no inertia) keep only the drag of that velocity:
+generator of `rodstab.stability.statics3d`).  Its other end may be free, or held on the axis by a
+clamp or a ball joint (the clamped-clamped rod's swirl about its chord).  A whirl is a state that
+turns at a constant rate Omega: its positions r(s, t) = R_z(Omega t) r(s, 0), with the velocity
+Omega e_z x r.  In the frame that turns with it (the gauge frame G: the material frame turned
+back about each tangent by Omega t, which an isotropic section allows) every body component is
+constant, with the velocity v = G^T (Omega e_z x r) and the gauge's angular velocity
+w = Omega G^T e_z; the material frame spins relative to it at -Omega about the tangent, so that
+the clamp stays still.  The rod's equations (`rodstab.sim.discrete`, E1-E2) in that frame, with
+the time derivatives zero, are
 
-    f' = -k x f + F e3 - D(v),   v = Lambda^T (Omega e_z x r),   B k' = -k x B k + f x e3,
+    f' = -k x f + F e3 - D(v) + m w x v,
+    B k' = -k x B k + f x e3 + w x I (w - Omega e3),
 
 with the quaternion and the centreline as in the statics: the Chebyshev 3D statics with a body
-force that depends on the state and on Omega.  (With inertia the material frame's own spin,
-held still at the clamp, would enter the moments; only overdamped rods are taken.)  The turn
-symmetry makes the collocated Jacobian singular along the turn; Omega is the unknown that takes
-its place: Newton on the bordered system [J dR/dOmega; t' 0] (t the turn at the iterate), which
-also pins where about e_z the whirl is.  No time step enters, so the whirl's rate converges
-exponentially in the degree, and its stability is not part of this module (the 3D time runs and
-the planar cycle's out-of-plane multipliers say which state is selected).
+force and moment that depend on the state and on Omega.  (The angular momentum is that of the
+material frame, I (w - Omega e3); an axisymmetric I makes it the same in either frame.)  The
+turn symmetry makes the collocated Jacobian singular along the turn; Omega is the unknown that
+takes its place: Newton on the bordered system [J dR/dOmega; t' 0] (t the turn at the iterate),
+which also pins where about e_z the whirl is.  No time step enters, so the rate converges
+exponentially in the degree.  Its stability is the spectrum of the Chebyshev pencil about the
+moving state in the same frame (`whirl_spectrum`).
 """
 from __future__ import annotations
 
@@ -33,7 +38,7 @@ from ..errors import ConvergenceError, SceneError
 from ..files import PlainData
 from ..model import end, time_scale
 from ..scene import Scene
-from .statics3d import (E3, FIELDS, ChebyshevRest3D, F, Q, R, _Collocation, _rotation,
+from .statics3d import (E3, FIELDS, ChebyshevRest3D, F, K, Q, R, _Collocation, _rotation,
                         _start_from)
 
 __all__ = ["Whirl", "whirl", "solve_degree", "whirl_branch", "whirl_from_run", "whirl_spectrum",
@@ -93,6 +98,8 @@ class _Whirling(_Collocation):
         self.omega = 0.0
         self.law = DRAG_LAWS[scene.drag.law]
         self.coeffs = drag_prefactors(scene.drag, rod.diameter)
+        self.mass = rod.mass_per_length
+        self.inertia = rod.rotary_inertia if rod.mass_per_length > 0 else np.zeros(3)
 
     def rhs(self, u):
         out = super().rhs(u)
@@ -102,8 +109,12 @@ class _Whirling(_Collocation):
         axis = np.broadcast_to(E3, u[..., R].shape)
         v_in = Om * L * np.cross(axis, u[..., R])                   # m/s, inertial
         v = np.einsum("...ji,...j->...i", frame, v_in)              # body components
+        w = Om * frame[..., 2, :]                                   # G^T Omega e_z
         drag = self.law.force(v.reshape(-1, 3), self.coeffs).reshape(v.shape)
-        out[..., F] -= drag * (L ** 3 / E0)                         # scaled like the statics
+        spin = w - Om * E3                                          # the material frame's
+        # scaled like the statics: forces per length by E0 / L^3, moments by E0 / L^2
+        out[..., F] += (self.mass * np.cross(w, v) - drag) * (L ** 3 / E0)
+        out[..., K] += np.cross(w, self.inertia * spin) * (L ** 2 / E0) / self.B
         return out
 
     def omega_column(self, U) -> np.ndarray:
@@ -150,17 +161,16 @@ class _Whirling(_Collocation):
 
 def _require_whirl_scene(scene: Scene) -> None:
     rod = scene.rod
-    if not end(scene.ends.left, "ends.left").clamps or not end(scene.ends.right,
-                                                                 "ends.right").free:
+    right = end(scene.ends.right, "ends.right")
+    turns = right.free or (right.held and (right.clamps or right.pins))
+    if not end(scene.ends.left, "ends.left").clamps or not turns:
         raise SceneError("ends", f"= {scene.ends.left!r}/{scene.ends.right!r}: a whirl turns "
-                                 "a rod clamped at s = 0 and free at s = L; allowed: clamped/"
-                                 "free")
+                                 "a rod clamped at s = 0 about the clamp's axis, its other end "
+                                 "free or held on the axis by a clamp or a ball joint; allowed: "
+                                 "clamped/free, clamped/clamped, clamped/pinned")
     if rod.EI1 != rod.EI2 or scene.prestress.twist != 0.0:
         raise SceneError("rod.I2", "a whirl needs an isotropic, untwisted section (the turn "
                                    "about the clamp's axis must cost nothing)")
-    if rod.mass_per_length > 0.0:
-        raise SceneError("rod.mass_per_length", f"= {rod.mass_per_length:g}: whirls are built "
-                                                "for overdamped rods (mass_per_length = 0)")
     if not DRAG_LAWS[scene.drag.law].acts:
         raise SceneError("drag.law", "= 'none': without drag nothing balances the follower "
                                      "load's work, and no steady whirl exists")
@@ -173,7 +183,8 @@ def whirl(scene: Scene, start: ChebyshevRest3D, omega: float, *, rtol: float = R
     Parameters
     ----------
     scene : Scene
-        Clamped at s = 0, free at s = L, isotropic and untwisted, overdamped, with drag.
+        Clamped at s = 0; free at s = L, or held there on the axis (clamp or ball joint);
+        isotropic and untwisted, with drag.
     start : ChebyshevRest3D or SpatialRest
         The shape at one instant (from `whirl_from_run`, or a whirl at a nearby load).
     omega : float
@@ -228,13 +239,14 @@ def solve_degree(scene: Scene, N: int, start, omega: float) -> Whirl:
 
 
 def whirl_motion(w: Whirl) -> tuple:
-    """(v, w) at the whirl's Lobatto points: the body velocity Lambda^T (Omega e_z x r) and the
-    angular velocity of the frame that turns with it, Omega Lambda^T e_z (m/s, rad/s)."""
+    """(v, w, Omega) of the whirl: at its Lobatto points the body velocity G^T (Omega e_z x r)
+    and the angular velocity of the frame that turns with it, Omega G^T e_z (m/s, rad/s), and
+    the rate, by which the material frame spins back about the tangent in that frame."""
     sh = w.shape
     q = sh.quaternion / np.linalg.norm(sh.quaternion, axis=1, keepdims=True)
     frame = _rotation(q)
     v_in = w.omega * np.cross(np.broadcast_to(E3, sh.positions.shape), sh.positions)
-    return (np.einsum("nji,nj->ni", frame, v_in), w.omega * frame[:, 2, :])
+    return (np.einsum("nji,nj->ni", frame, v_in), w.omega * frame[:, 2, :], w.omega)
 
 
 def whirl_spectrum(scene: Scene, w: Whirl) -> np.ndarray:

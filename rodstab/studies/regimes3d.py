@@ -49,7 +49,7 @@ from ..sim import RecordSpec, simulate
 from ..files import write_csv
 from .common import Claim, paper_scene, simulate_or_partial
 from .filaments3d import filament_states, whirl_claim
-from .whirls import whirl_claims, whirl_rows
+from .whirls import swirl_claims, whirl_claims, whirl_rows
 
 NAME = "regimes3d"
 FOLD_GAP = 1e-3  # N/m: how close to the in-plane fold the out-of-plane growth is taken
@@ -162,6 +162,7 @@ def run_case(e: float, F: float, num: dict, amplitude: float = 1e-2,
     late = times >= out["t_end"] - 6.0 - 1e-9          # the last chunk's frames
     out["_shapes"], out["_shape_times"] = shapes[late], times[late]
     out["_track"] = (tr.t, tr.records["positions"][:, 0, :])
+    out["_state"] = tr.state             # where `rodstab.studies.whirls` starts a swirl
     return out
 
 
@@ -567,12 +568,29 @@ def compute(quick: bool, workers: int = 2) -> dict:
     cases = run_many(run_case, [(e, F, num) for e in num["end_to_end"] for F in num["F"]],
                      workers)
     return {"num": num, "boundary": bnd, "cross": bnd["crossover"],
+            "swirls": swirls(cases, all_rows, max(num["F"])),
             "curve_rows": [all_rows[e] for e in sorted(all_rows)],
             "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
             "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
             "twisted": twisted_whirl(num), "branch": rest_branch(num),
             "filaments": filament_states(num["filaments"], workers, num["filament_periods"]),
             "runtime_s": time.perf_counter() - t_all}
+
+
+def swirls(cases: list, rows: dict, top_load: float) -> list:
+    """At each slack whose out-of-plane drift comes first, the swirl about the chord from the
+    map's lowest-load whirling run (`rodstab.studies.whirls.swirl_of_case`)."""
+    from .whirls import swirl_of_case
+    out = []
+    for e in sorted({c["end_to_end"] for c in cases}):
+        row = rows.get(e)
+        if row is None or row["outplane_kind"] != "drift" or row["first"] != "out-of-plane":
+            continue
+        whirling = sorted((c for c in cases if c["end_to_end"] == e
+                           and c["regime"] == "whirling"), key=lambda c: c["F"])
+        if whirling:
+            out.append(swirl_of_case(whirling[0], row["outplane"], top_load))
+    return out
 
 
 def rest_branch(num: dict) -> dict:
@@ -650,7 +668,8 @@ def write(r: dict, out: Path) -> list[str]:
                     _blank(c["shape_hz"]), _blank(c["rotation_over_hopf"]), c["tip_extent"],
                     c["nodes"], c["dt"], c["t_end"], c["runtime_s"], c["failure"] or "")
                    for c in r["filaments"]["runs"]]),
-        write_csv(out / "regimes3d_whirls.csv", *whirl_rows(r["filaments"]["whirls"])),
+        write_csv(out / "regimes3d_whirls.csv",
+                  *whirl_rows(r["filaments"]["whirls"] + r["swirls"])),
         write_csv(out / "regimes3d_twisted.csv",
                   ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
                    "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
@@ -666,12 +685,13 @@ def plot(r: dict, out: Path) -> list[str]:
     animation of the first moving regime."""
     from ..plots.threed import animate_3d, plot_boundary_3d, plot_regime_map, plot_shapes_3d
     cases, cpin = r["cases"], r["clamped_pinned"]
-    from ..plots.threed import plot_filament_tracks, plot_rest_branch, plot_whirls
+    from ..plots.threed import plot_filament_tracks, plot_rest_branch, plot_swirls, plot_whirls
     outputs = [str(plot_boundary_3d(r["curve_rows"], r["cross"], out / "regimes3d_boundary.png")),
                str(plot_rest_branch(r["branch"]["branch"], r["branch"]["limit"],
                                     out / "regimes3d_branch.png")),
                str(plot_filament_tracks(r["filaments"]["runs"], out / "regimes3d_filaments.png")),
                str(plot_whirls(r["filaments"]["whirls"], out / "regimes3d_whirls.png")),
+               str(plot_swirls(r["swirls"], cases, out / "regimes3d_swirl.png")),
                str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
     reps = {}
     for c in cases:
@@ -704,7 +724,7 @@ def claims(r: dict) -> list:
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
         _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"]),
         _branch_claim(r["branch"]), whirl_claim(r["filaments"])] + whirl_claims(
-            r["filaments"]["whirls"])
+            r["filaments"]["whirls"]) + swirl_claims(r["swirls"], r["cases"])
 
 
 def _branch_claim(rb: dict) -> Claim:
@@ -734,7 +754,7 @@ def _branch_claim(rb: dict) -> Claim:
         numbers + f" (Chebyshev degree {b.degree}, stability on {b.nodes} points, "
         f"{rb['runtime_s']:.1f} s)", "confirmed" if ok else "refuted",
         "followed by the Chebyshev 3D statics from the lowest slack up; the stability is the "
-        "simulator's full 3D pencil, its neutral turn about the chord left out")
+        "Chebyshev 3D pencil about each state, its neutral turn about the chord left out")
 
 
 def _numbers(r: dict) -> dict:
@@ -752,7 +772,7 @@ def _numbers(r: dict) -> dict:
                                             "runs": [plain(c) for c in
                                                      cpin["reversed"]["runs"]]},
                                "runtime_s": cpin["runtime_s"]},
-            "twisted": r["twisted"],
+            "twisted": r["twisted"], "swirls": r["swirls"],
             "branch": {**r["branch"]["branch"].to_dict(), "limit": r["branch"]["limit"],
                        "runtime_s": r["branch"]["runtime_s"]},
             "filaments": {"onsets": r["filaments"]["onsets"],

@@ -1,5 +1,6 @@
-"""The whirl of an overdamped clamped-free filament as a steady state of the rotating frame
-(part of the `regimes3d` study, beside `rodstab.studies.filaments3d`).
+"""Whirls as steady states of the turning frame (part of the `regimes3d` study): the overdamped
+clamped-free filaments' (beside `rodstab.studies.filaments3d`) and the swirl about the chord of
+the Table 1 rod held at both ends, past its out-of-plane drift.
 
 From the last state of each overdamped clamped-free filament's 3D run, the whirl is converged
 by Chebyshev collocation (`rodstab.stability.whirl`) and followed in the load up to `TOP`
@@ -7,7 +8,9 @@ times the onset, with its Floquet exponents (the Chebyshev pencil in the turning
 branch gives the whirl's rate law far above onset, to be set against the scaling of a bending
 boundary layer at the loaded end: a tip force P makes the length (EI/P)^(1/2) and the rate
 EI / (zeta l^4), so P^2; a distributed load q makes (EI/q)^(1/3), so q^(4/3).  The first load
-at which the whirl's leading exponent crosses zero is located by the secant method.
+at which the whirl's leading exponent crosses zero is located by the secant method.  The swirl
+of the rod held at both ends starts from the regime map's whirling run at each slack and is
+followed down to the drift load, where it is born, and up past the map's loads.
 """
 from __future__ import annotations
 
@@ -92,13 +95,16 @@ def top_exponent(rows: list) -> float:
 
 
 def whirl_rows(whirls: list) -> tuple[list, list]:
-    """Columns and rows of ``regimes3d_whirls.csv``."""
-    cols = ["rod", "multiple_of_onset", "load", "omega_rad_s", "omega_error",
-            "omega_over_hopf", "tip_radius_over_L", "leading_growth_per_s",
+    """Columns and rows of ``regimes3d_whirls.csv`` (filaments: the load over the onset and
+    the free end's distance from the axis over L; swirls of the rod held at both ends: over
+    the drift load, and the mid-span's distance in m)."""
+    cols = ["rod", "multiple_of_onset_or_drift", "load", "omega_rad_s", "omega_error",
+            "omega_over_hopf", "radius", "leading_growth_per_s",
             "leading_growth_frequency_rad_s", "stable", "degree"]
     rows = [(w["rod"], r["multiple"], r["load"], r["omega_rad_s"], r["omega_error"],
-             r["omega_over_hopf"], r["tip_radius"], r["growth"], r["growth_frequency"],
-             r["stable"], r["degree"]) for w in whirls for r in w["rows"]]
+             "" if r["omega_over_hopf"] is None else r["omega_over_hopf"], r["tip_radius"],
+             r["growth"], r["growth_frequency"], r["stable"], r["degree"])
+            for w in whirls for r in w["rows"]]
     return cols, rows
 
 
@@ -133,4 +139,109 @@ def whirl_claims(whirls: list) -> list:
             f"Chebyshev collocation of the whirl in the turning frame, degrees to rtol 1e-10; "
             f"{len(w['rows'])} loads from {w['start_multiple']:g} to {top['multiple']:.0f} x "
             f"onset"))
+    return out
+
+
+#: a swirl branch runs from just above the drift load (this multiple of it) to this multiple of
+#: the map's top load, in this many points each way
+SWIRL_FROM, SWIRL_TOP, SWIRL_POINTS = 1.01, 1.5, 11
+
+
+def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None:
+    """The swirl about the chord of the Table 1 rod held at both ends: the whirl the map's
+    run ``case`` (classified whirling) ended on, converged, followed in the follower density
+    from just above the out-of-plane drift at ``drift_load`` (where it is born) to
+    `SWIRL_TOP` x ``top_load``, with its exponents and where it loses stability."""
+    from ..stability.whirl import (leading_exponent, stability_loss, whirl, whirl_branch,
+                                   whirl_from_run)
+    from .common import paper_scene
+    if case.get("_state") is None or case["regime"] != "whirling":
+        return None
+    t0 = time.perf_counter()
+    e, F0 = case["end_to_end"], case["F"]
+    sc = paper_scene(e, F0)
+    out = {"rod": f"clamped-clamped (Table 1), L_ee/L = {e:g}", "param": "follower_density",
+           "end_to_end": e, "drift_load": drift_load, "start_load": F0,
+           "run_rotation_rad_s": 2 * np.pi * case["rotation_hz"]}
+    try:
+        start = whirl(sc, *whirl_from_run(sc, case["_state"]))
+    except ConvergenceError as exc:
+        out.update(failure=f"no swirl near the run's last state: {exc}", rows=[], loss=None,
+                   runtime_s=time.perf_counter() - t0)
+        return out
+    down = whirl_branch(sc, "follower_density",
+                        np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:], start)
+    loads_up = np.linspace(F0, SWIRL_TOP * top_load, SWIRL_POINTS)[1:]
+    up = whirl_branch(sc, "follower_density", loads_up, start)
+    loads = np.r_[np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:1 + len(down)][::-1],
+                  F0, loads_up[:len(up)]]
+    branch = down[::-1] + [start] + up
+    rows = []
+    for F, w in zip(loads, branch):
+        lam = leading_exponent(sc.with_values(**{"loads.follower_density": float(F)}), w)
+        rows.append({"multiple": float(F / drift_load), "load": float(F),
+                     "omega_rad_s": w.omega, "omega_error": w.omega_error,
+                     "omega_over_hopf": None, "tip_radius": float(np.hypot(
+                         *w.shape.at(np.array([0.5 * sc.rod.length]))["positions"][0, :2])),
+                     "growth": lam.real, "growth_frequency": abs(lam.imag),
+                     "stable": bool(lam.real < 0.0), "degree": w.degrees[-1]})
+    loss = regain = None
+    k = next((i for i in range(1, len(rows)) if rows[i - 1]["stable"] and not rows[i]["stable"]),
+             None)
+    if k is not None:
+        F, w, lam = stability_loss(sc, "follower_density", branch[k - 1], branch[k],
+                                   rows[k - 1]["load"], rows[k]["load"])
+        loss = {"load": float(F), "multiple": float(F / drift_load), "omega_rad_s": w.omega,
+                "exponent_frequency": abs(lam.imag)}
+        j = next((i for i in range(k + 1, len(rows)) if rows[i]["stable"]), None)
+        if j is not None:
+            # stable again: the same secant with the ends' roles swapped
+            F, w, lam = stability_loss(sc, "follower_density", branch[j], branch[j - 1],
+                                       rows[j]["load"], rows[j - 1]["load"])
+            regain = {"load": float(F), "omega_rad_s": w.omega,
+                      "exponent_frequency": abs(lam.imag)}
+    out.update(failure=None, rows=rows, loss=loss, regain=regain, start_omega_rad_s=start.omega,
+               start_growth=next(r["growth"] for r in rows if r["load"] == F0),
+               runtime_s=time.perf_counter() - t0)
+    return out
+
+
+def swirl_claims(swirls: list, cases: list) -> list:
+    """Each swirl branch against the map's runs at its slack: between the drift and the loss
+    of stability the runs whirl (a rigid turn about the chord); between the loss and where the
+    swirl is stable again they do not."""
+    out = []
+    for s in swirls:
+        if s["failure"]:
+            out.append(Claim(f"{s['rod']}: the swirl about the chord", "-", s["failure"], "-",
+                             "not checked", ""))
+            continue
+        loss, regain = s["loss"], s["regain"]
+        top = loss["load"] if loss else float("inf")
+        back = regain["load"] if regain else float("inf")
+        runs = [c for c in cases if c["end_to_end"] == s["end_to_end"]]
+        inside = [c for c in runs if s["drift_load"] < c["F"] < top]
+        above = [c for c in runs if top < c["F"] < back]
+        ok = (all(c["regime"] == "whirling" for c in inside)
+              and all(c["regime"] != "whirling" for c in above) and bool(inside))
+        start = next(r for r in s["rows"] if r["load"] == s["start_load"])
+        out.append(Claim(
+            f"{s['rod']}: past the out-of-plane drift the rod swirls about its chord, a whirl "
+            f"steady in the turning frame, stable up to a loss of stability",
+            "PRE 2021 (Fatehiboroujeni, Gopinath, Goyal): swirling of clamped-clamped rods",
+            "; ".join(f"{c['F']:g} N/m: {c['regime']}"
+                      + (f" at {2 * np.pi * abs(c['rotation_hz']):.4g} rad/s"
+                         if c["regime"] == "whirling" else "") for c in runs),
+            f"swirl born at the drift {s['drift_load']:.6g} N/m; at {s['start_load']:g} N/m "
+            f"{abs(s['start_omega_rad_s']):.6g} rad/s, leading exponent "
+            f"{start['growth']:+.4g} 1/s; "
+            + (f"loses stability at {loss['load']:.6g} N/m ({abs(loss['omega_rad_s']):.5g} "
+               f"rad/s; a complex pair at {loss['exponent_frequency']:.4g} rad/s in the "
+               f"turning frame)" if loss else "stable over the branch")
+            + (f", stable again from {regain['load']:.6g} N/m" if regain else ""),
+            "confirmed" if ok else "refuted",
+            f"Chebyshev whirl in the turning frame (rtol 1e-10 in the degree) from the map's "
+            f"run at {s['start_load']:g} N/m, {len(s['rows'])} loads from "
+            f"{s['rows'][0]['load']:.4g} to {s['rows'][-1]['load']:.4g} N/m; the map's runs "
+            f"classify the motion"))
     return out
