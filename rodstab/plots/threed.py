@@ -264,10 +264,17 @@ def plot_whirls(whirls, path: str | Path) -> Path:
     ax.set_ylabel("whirl rate / Hopf frequency")
     ax.set_title("Whirls of overdamped clamped-free filaments", fontsize=8)
     ax.legend(fontsize=6)
-    bx.axhline(0.0, color="0.5", lw=0.6)
     bx.set_xscale("log")
-    bx.set_xlabel("load / onset load")
-    bx.set_ylabel("leading Floquet exponent (real part) / rate")
+    return _stability_panel(fig, bx, "load / onset load",
+                            "leading Floquet exponent (real part) / rate", path)
+
+
+def _stability_panel(fig, bx, xlabel: str, ylabel: str, path) -> Path:
+    """Label a whirl branch's exponent panel (the zero line marked) and save the figure."""
+    plt = _plt()
+    bx.axhline(0.0, color="0.5", lw=0.6)
+    bx.set_xlabel(xlabel)
+    bx.set_ylabel(ylabel)
     bx.set_title("Stability in the turning frame (dots: located crossings)", fontsize=8)
     fig.tight_layout()
     path = Path(path)
@@ -308,12 +315,5 @@ def plot_swirls(swirls, cases, path: str | Path) -> Path:
     ax.set_ylabel("swirl rate about the chord (rad/s)")
     ax.set_title("Swirl of the rod held at both ends (dotted: the drift load)", fontsize=8)
     ax.legend(fontsize=6)
-    bx.axhline(0.0, color="0.5", lw=0.6)
-    bx.set_xlabel("follower density (N/m)")
-    bx.set_ylabel("leading Floquet exponent, real part (1/s)")
-    bx.set_title("Stability in the turning frame (dots: located crossings)", fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _stability_panel(fig, bx, "follower density (N/m)",
+                            "leading Floquet exponent, real part (1/s)", path)

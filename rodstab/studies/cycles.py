@@ -7,7 +7,8 @@ two-resolution error estimate.  The full run also continues the cycle down in th
 locates where the branch ends (a fold of cycles), and any loss of planar stability on the way;
 and, at several slacks and both drags, it lowers the load from 15 N/m by a time sweep and
 locates the fold of cycles where the beating it follows ends (`rodstab.orbit.window`), with
-time runs either side saying whether the rod comes to rest there.
+time runs either side saying whether the rod comes to rest there; and it continues the mode-1
+Stokes cycle and the Morrison cycle across the second frequency jump (`JUMP_BRANCHES`).
 
 The study is data: `compute` returns a frozen `CyclesResult`, `claims` derives every verdict from
 its numbers and error bars, `write` puts the CSV, NPZ and figures on disk.
@@ -33,6 +34,11 @@ SCAN_RATIOS = (1.15, 1.35)
 #: the full run's ends of the bistable window (slack, drag law), at the boundary study's
 #: time-domain numerics (64 nodes, dt 0.01 s), each from a time sweep down from 15 N/m
 WINDOW_CASES = ((0.9, "stokes"), (0.9, "morrison"), (0.8, "stokes"), (0.95, "stokes"))
+#: the full run's cycle branches across the second Stokes jump, at L_ee/L = 0.9: (drag, from,
+#: to (N/m), nodes, dt (s), first step): the mode-1 Stokes cycle up past its torus, and the
+#: Morrison cycle over the same loads and beyond
+JUMP_BRANCHES = (("stokes", 25.0, 27.5, 96, 0.0025, 0.25),
+                 ("morrison", 15.0, 40.0, 64, 0.01, 0.5))
 
 
 @dataclass(frozen=True)
@@ -53,6 +59,8 @@ class CyclesResult:
     windows : tuple of (slack, drag, WindowEnd or str)
         Full run only: the located end of the bistable window of each `WINDOW_CASES` entry
         (`rodstab.orbit.window.window_end`), or why it was not found.
+    jumps : tuple of (drag, CycleBranch or str)
+        Full run only: the `JUMP_BRANCHES` continued (in-plane family), or why not.
     runtime_s : float
     """
 
@@ -62,6 +70,7 @@ class CyclesResult:
     runtime_s: float
     scan: tuple = ()
     windows: tuple = ()
+    jumps: tuple = ()
 
 
 def compute(quick: bool) -> CyclesResult:
@@ -70,14 +79,31 @@ def compute(quick: bool) -> CyclesResult:
     t0 = time.perf_counter()
     scene = load_scene(SCENES / "prestressed_stokes.toml")
     orbit = periodic_orbit(scene)
-    branch, scan, windows = None, (), ()
+    branch, scan, windows, jumps = None, (), (), ()
     if not quick:
         branch = continue_cycle(scene, "follower_density", BRANCH_TO, first_step=0.3,
                                 max_points=40)
         scan = tuple(_scan(scene))
         windows = tuple(_windows(scene, WINDOW_CASES))
+        jumps = tuple(_jumps(scene, JUMP_BRANCHES))
     return CyclesResult(orbit, float(orbit.settle["frequency_hz"]), branch,
-                        time.perf_counter() - t0, scan, windows)
+                        time.perf_counter() - t0, scan, windows, jumps)
+
+
+def _jumps(scene, cases):
+    """(drag, the cycle branch or why there is none) for each `JUMP_BRANCHES` entry: settled
+    by a 100 s run at its first load, continued in the in-plane family, no relocation."""
+    from ..errors import RodstabError
+    from ..orbit.continuation import continue_cycle
+    for drag, start, to, nodes, dt, step in cases:
+        sc = scene.with_values(**{"loads.follower_density": start, "drag.law": drag,
+                                  "numerics.t_end": 100.0})
+        try:
+            yield drag, continue_cycle(sc, "follower_density", to, nodes=nodes, dt=dt,
+                                       first_step=step, families=("in-plane",), check=False,
+                                       max_points=60)
+        except RodstabError as exc:
+            yield drag, str(exc)
 
 
 def _windows(scene, cases):
@@ -163,7 +189,41 @@ def claims(result: CyclesResult) -> list[Claim]:
     if result.scan:
         out.append(_scan_claim(result.scan))
     out += [_window_claim(e, drag, w) for e, drag, w in result.windows]
+    if result.jumps:
+        out.append(_jump_claim(dict(result.jumps)))
     return out
+
+
+def _jump_claim(jumps: dict) -> Claim:
+    """The second Stokes jump: the mode-1 cycle's first loss of stability on its way up is a
+    torus (a complex pair of multipliers leaving the unit circle), and the Morrison cycle over
+    the same and higher loads has no bifurcation at all."""
+    stokes, morrison = jumps.get("stokes"), jumps.get("morrison")
+    what = ("The second Stokes frequency jump is a torus (Neimark-Sacker) bifurcation of the "
+            "mode-1 cycle; the Morrison cycle has none")
+    if isinstance(stokes, str) or isinstance(morrison, str) or stokes is None or morrison is None:
+        why = "; ".join(x for x in (stokes, morrison) if isinstance(x, str))
+        return Claim(what, "'may be related to activation of higher order modes'", "-",
+                     why or "not run", "not checked", "")
+    first = min(stokes.bifurcations, key=lambda b: b.value, default=None)
+    torus = first is not None and first.kind == "torus" and first.located
+    mu = max(abs(p.leading("in-plane")) for p in morrison.points)
+    calm = not morrison.bifurcations and mu < 0.5
+    lo, hi = (min(p.value for p in morrison.points), max(p.value for p in morrison.points))
+    ang = (np.degrees(np.angle(first.multiplier))
+           if first is not None and first.multiplier is not None else float("nan"))
+    stokes_text = ("no crossing on the mode-1 branch" if first is None else
+                   f"mode-1 cycle: first crossing a {first.kind} at {first.value:.4f} N/m "
+                   f"({first.frequency_hz:.4f} Hz, multiplier at {abs(ang):.1f} degrees)")
+    return Claim(
+        what, "'may be related to activation of higher order modes' (a higher mode takes over)",
+        "the frequency study's cold starts: a jump between 30 and 32 N/m, not steady past it",
+        f"{stokes_text}; Morrison cycle {lo:.1f}-{hi:.1f} N/m: {len(morrison.bifurcations)} "
+        f"bifurcations, leading multiplier at most {mu:.4f}",
+        "confirmed" if torus and calm else "refuted",
+        f"L_ee/L = 0.9; Stokes {stokes.nodes} nodes, {stokes.steps} steps per period; "
+        f"Morrison {morrison.nodes} nodes, {morrison.steps} steps per period; the torus's "
+        "spread over five resolutions is +-0.3 N/m (docs/orbits.md)")
 
 
 def _window_claim(e: float, drag: str, w) -> Claim:
@@ -256,6 +316,13 @@ def write(result: CyclesResult, out: Path) -> list[str]:
         files.append(write_csv(out / "cycles_branch.csv", cols, table.tolist()))
         files.append(plot_branch(result.branch, out / "cycles_branch.png",
                                  "cycle branch, L_ee/L = 0.9, Stokes"))
+    for drag, branch in result.jumps:
+        if isinstance(branch, str):
+            continue
+        cols, table = branch.table()
+        files.append(write_csv(out / f"cycles_jump_{drag}.csv", cols, table.tolist()))
+        files.append(plot_branch(branch, out / f"cycles_jump_{drag}.png",
+                                 f"cycle branch across the second jump, L_ee/L = 0.9, {drag}"))
     return [str(f) for f in files]
 
 
@@ -298,5 +365,11 @@ def run(quick: bool, out: Path) -> dict:
                                             {"fold": w.value, "error_estimate": w.error_estimate,
                                              "ends_at_rest": w.ends_at_rest})}
             for e, d, w in result.windows]
+    if result.jumps:
+        numbers["jump_branches"] = {
+            drag: ({"note": b} if isinstance(b, str) else
+                   {"bifurcations": [x.to_dict() for x in b.bifurcations],
+                    "nodes": b.nodes, "steps_per_period": b.steps, "runtime_s": b.runtime_s})
+            for drag, b in result.jumps}
     return {"name": NAME, "claims": claims(result), "numbers": numbers,
             "outputs": write(result, out), "runtime_s": result.runtime_s}

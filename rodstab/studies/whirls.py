@@ -38,8 +38,7 @@ FIT_FROM, LAW_TOL = 0.3, 0.01
 def whirl_of_run(run: dict, crit: dict) -> dict | None:
     """The whirl an overdamped clamped-free filament's run ended on, its branch in the load
     and where it loses stability; None for other rods or runs without a final state."""
-    from ..stability.whirl import (leading_exponent, stability_loss, whirl, whirl_branch,
-                                   whirl_from_run)
+    from ..stability.whirl import leading_exponent, whirl_branch
     from .filaments3d import filament
     if not run["rod"].startswith("clamped-free, overdamped") or run.get("_state") is None:
         return None
@@ -51,11 +50,8 @@ def whirl_of_run(run: dict, crit: dict) -> dict | None:
            "run_rotation_rad_s": (2 * np.pi * run["rotation_hz"]
                                   if run["rotation_hz"] is not None else None),
            "run_motion": run["motion"]}
-    try:
-        start = whirl(sc, *whirl_from_run(sc, run["_state"]))
-    except ConvergenceError as exc:
-        out.update(failure=f"no whirl near the run's last state: {exc}", rows=[], loss=None,
-                   runtime_s=time.perf_counter() - t0)
+    start = _start(sc, run["_state"], out, t0)
+    if start is None:
         return out
     mults = np.geomspace(run["multiple"], TOP[param], POINTS)
     branch = [start] + whirl_branch(sc, param, crit["value"] * mults[1:], start)
@@ -68,20 +64,47 @@ def whirl_of_run(run: dict, crit: dict) -> dict | None:
                      "tip_radius": w.tip_radius, "growth": lam.real,
                      "growth_frequency": abs(lam.imag), "stable": bool(lam.real < 0.0),
                      "degree": w.degrees[-1]})
-    loss = None
-    k = next((i for i in range(1, len(rows)) if rows[i - 1]["stable"] and not rows[i]["stable"]),
-             None)
-    if k is not None:
-        F, w, lam = stability_loss(sc, param, branch[k - 1], branch[k], rows[k - 1]["load"],
-                                   rows[k]["load"])
-        loss = {"load": float(F), "multiple": float(F / crit["value"]),
-                "omega_rad_s": w.omega, "exponent_frequency": abs(lam.imag),
-                "tip_radius": w.tip_radius}
-    out.update(failure=None, rows=rows, loss=loss,
+    loss, regain = crossings(sc, param, branch, rows, crit["value"])
+    out.update(failure=None, rows=rows, loss=loss, regain=regain,
                start_omega_rad_s=start.omega, start_growth=rows[0]["growth"],
                end_exponent=top_exponent(rows), law=LAW[param],
                runtime_s=time.perf_counter() - t0)
     return out
+
+
+def crossings(scene, param: str, branch: list, rows: list, unit: float):
+    """(loss, regain) along a whirl branch: the first load where its leading exponent crosses
+    into the right half-plane and the next where it comes back, each located by
+    `rodstab.stability.whirl.stability_loss` (None where there is none); ``unit`` is the load
+    the ``multiple`` is given in."""
+    from ..stability.whirl import stability_loss
+    k = next((i for i in range(1, len(rows)) if rows[i - 1]["stable"] and not rows[i]["stable"]),
+             None)
+    if k is None:
+        return None, None
+    F, w, lam = stability_loss(scene, param, branch[k - 1], branch[k], rows[k - 1]["load"],
+                               rows[k]["load"])
+    loss = {"load": float(F), "multiple": float(F / unit), "omega_rad_s": w.omega,
+            "exponent_frequency": abs(lam.imag), "tip_radius": w.tip_radius}
+    j = next((i for i in range(k + 1, len(rows)) if rows[i]["stable"]), None)
+    if j is None:
+        return loss, None
+    # stable again: the same secant with the ends' roles swapped
+    F, w, lam = stability_loss(scene, param, branch[j], branch[j - 1], rows[j]["load"],
+                               rows[j - 1]["load"])
+    return loss, {"load": float(F), "multiple": float(F / unit), "omega_rad_s": w.omega,
+                  "exponent_frequency": abs(lam.imag)}
+
+
+def _start(scene, state, out: dict, t0: float):
+    """The whirl near a run's last state, or None with ``out`` filled in as a failure."""
+    from ..stability.whirl import whirl, whirl_from_run
+    try:
+        return whirl(scene, *whirl_from_run(scene, state))
+    except ConvergenceError as exc:
+        out.update(failure=f"no whirl near the run's last state: {exc}", rows=[], loss=None,
+                   regain=None, runtime_s=time.perf_counter() - t0)
+        return None
 
 
 def top_exponent(rows: list) -> float:
@@ -152,8 +175,7 @@ def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None
     run ``case`` (classified whirling) ended on, converged, followed in the follower density
     from just above the out-of-plane drift at ``drift_load`` (where it is born) to
     `SWIRL_TOP` x ``top_load``, with its exponents and where it loses stability."""
-    from ..stability.whirl import (leading_exponent, stability_loss, whirl, whirl_branch,
-                                   whirl_from_run)
+    from ..stability.whirl import leading_exponent, whirl_branch
     from .common import paper_scene
     if case.get("_state") is None or case["regime"] != "whirling":
         return None
@@ -163,11 +185,8 @@ def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None
     out = {"rod": f"clamped-clamped (Table 1), L_ee/L = {e:g}", "param": "follower_density",
            "end_to_end": e, "drift_load": drift_load, "start_load": F0,
            "run_rotation_rad_s": 2 * np.pi * case["rotation_hz"]}
-    try:
-        start = whirl(sc, *whirl_from_run(sc, case["_state"]))
-    except ConvergenceError as exc:
-        out.update(failure=f"no swirl near the run's last state: {exc}", rows=[], loss=None,
-                   runtime_s=time.perf_counter() - t0)
+    start = _start(sc, case["_state"], out, t0)
+    if start is None:
         return out
     down = whirl_branch(sc, "follower_density",
                         np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:], start)
@@ -185,21 +204,7 @@ def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None
                          *w.shape.at(np.array([0.5 * sc.rod.length]))["positions"][0, :2])),
                      "growth": lam.real, "growth_frequency": abs(lam.imag),
                      "stable": bool(lam.real < 0.0), "degree": w.degrees[-1]})
-    loss = regain = None
-    k = next((i for i in range(1, len(rows)) if rows[i - 1]["stable"] and not rows[i]["stable"]),
-             None)
-    if k is not None:
-        F, w, lam = stability_loss(sc, "follower_density", branch[k - 1], branch[k],
-                                   rows[k - 1]["load"], rows[k]["load"])
-        loss = {"load": float(F), "multiple": float(F / drift_load), "omega_rad_s": w.omega,
-                "exponent_frequency": abs(lam.imag)}
-        j = next((i for i in range(k + 1, len(rows)) if rows[i]["stable"]), None)
-        if j is not None:
-            # stable again: the same secant with the ends' roles swapped
-            F, w, lam = stability_loss(sc, "follower_density", branch[j], branch[j - 1],
-                                       rows[j]["load"], rows[j - 1]["load"])
-            regain = {"load": float(F), "omega_rad_s": w.omega,
-                      "exponent_frequency": abs(lam.imag)}
+    loss, regain = crossings(sc, "follower_density", branch, rows, drift_load)
     out.update(failure=None, rows=rows, loss=loss, regain=regain, start_omega_rad_s=start.omega,
                start_growth=next(r["growth"] for r in rows if r["load"] == F0),
                runtime_s=time.perf_counter() - t0)
