@@ -20,9 +20,11 @@ whose rest states form the same family: its rest state is non-planar at any slac
 follower load turns it.
 
 A rod not free to turn about its chord (an anisotropic section, a hinge) keeps a rest state
-under load.  `loaded_critical_load` follows it along the load (`rodstab.sim.loaded3d`) and
-finds where the branch folds or the least stable eigenvalue of its full 3D pencil crosses (a
-Hopf pair or a real divergence), Richardson-extrapolated over two grids.
+under load.  `loaded_critical_load` follows it along the load by Chebyshev collocation
+(`rodstab.stability.loadarc3d`, walked by `rodstab.sim.loaded3d`) and finds where the branch
+folds or the least stable eigenvalue of its Chebyshev 3D pencil crosses (a Hopf pair or a real
+divergence), converged in the degree; `grid_loaded_critical_load` does the same on the
+simulator's grids, Richardson-extrapolated over two, for a rod outside the Chebyshev statics.
 """
 from __future__ import annotations
 
