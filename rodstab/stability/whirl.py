@@ -64,7 +64,7 @@ class Whirl(PlainData):
     shape : ChebyshevRest3D
         The state at t = 0 (force, curvature, frame and centreline at the Lobatto points).
     tip_radius : float
-        m, the free end's distance from the axis.
+        m, the far end's distance from the axis (0 for an end held on it).
     degrees : tuple of int
         The degrees solved.
     residual : float
