@@ -38,7 +38,7 @@ FIT_FROM, LAW_TOL = 0.3, 0.01
 def whirl_of_run(run: dict, crit: dict) -> dict | None:
     """The whirl an overdamped clamped-free filament's run ended on, its branch in the load
     and where it loses stability; None for other rods or runs without a final state."""
-    from ..stability.whirl import leading_exponent, whirl_branch
+    from ..stability.whirl import whirl_branch
     from .filaments3d import filament
     if not run["rod"].startswith("clamped-free, overdamped") or run.get("_state") is None:
         return None
@@ -55,21 +55,34 @@ def whirl_of_run(run: dict, crit: dict) -> dict | None:
         return out
     mults = np.geomspace(run["multiple"], TOP[param], POINTS)
     branch = [start] + whirl_branch(sc, param, crit["value"] * mults[1:], start)
-    rows = []
-    for m, w in zip(mults, branch):
-        lam = leading_exponent(sc.with_values(**{f"loads.{param}": crit["value"] * m}), w)
-        rows.append({"multiple": float(m), "load": float(m * crit["value"]),
-                     "omega_rad_s": w.omega, "omega_error": w.omega_error,
-                     "omega_over_hopf": abs(w.omega) / crit["frequency"],
-                     "tip_radius": w.tip_radius, "growth": lam.real,
-                     "growth_frequency": abs(lam.imag), "stable": bool(lam.real < 0.0),
-                     "degree": w.degrees[-1]})
+    rows = branch_rows(sc, param, crit["value"] * mults, branch, crit["value"],
+                       hopf=crit["frequency"])
     loss, regain = crossings(sc, param, branch, rows, crit["value"])
     out.update(failure=None, rows=rows, loss=loss, regain=regain,
                start_omega_rad_s=start.omega, start_growth=rows[0]["growth"],
                end_exponent=top_exponent(rows), law=LAW[param],
                runtime_s=time.perf_counter() - t0)
     return out
+
+
+def branch_rows(scene, param: str, loads, branch: list, unit: float, *, hopf=None,
+                radius_at=None) -> list:
+    """One row per whirl of a branch: its load (and over ``unit``), rate (over ``hopf`` when
+    given), the distance from the axis of the far end (or of the point at ``radius_at``), and
+    its leading Floquet exponent."""
+    from ..stability.whirl import leading_exponent
+    rows = []
+    for F, w in zip(loads, branch):
+        lam = leading_exponent(scene.with_values(**{f"loads.{param}": float(F)}), w)
+        radius = (w.tip_radius if radius_at is None else float(np.hypot(
+            *w.shape.at(np.array([radius_at]))["positions"][0, :2])))
+        rows.append({"multiple": float(F / unit), "load": float(F),
+                     "omega_rad_s": w.omega, "omega_error": w.omega_error,
+                     "omega_over_hopf": None if hopf is None else abs(w.omega) / hopf,
+                     "tip_radius": radius, "growth": lam.real,
+                     "growth_frequency": abs(lam.imag), "stable": bool(lam.real < 0.0),
+                     "degree": w.degrees[-1]})
+    return rows
 
 
 def crossings(scene, param: str, branch: list, rows: list, unit: float):
@@ -175,7 +188,7 @@ def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None
     run ``case`` (classified whirling) ended on, converged, followed in the follower density
     from just above the out-of-plane drift at ``drift_load`` (where it is born) to
     `SWIRL_TOP` x ``top_load``, with its exponents and where it loses stability."""
-    from ..stability.whirl import leading_exponent, whirl_branch
+    from ..stability.whirl import whirl_branch
     from .common import paper_scene
     if case.get("_state") is None or case["regime"] != "whirling":
         return None
@@ -188,22 +201,14 @@ def swirl_of_case(case: dict, drift_load: float, top_load: float) -> dict | None
     start = _start(sc, case["_state"], out, t0)
     if start is None:
         return out
-    down = whirl_branch(sc, "follower_density",
-                        np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:], start)
+    loads_down = np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:]
     loads_up = np.linspace(F0, SWIRL_TOP * top_load, SWIRL_POINTS)[1:]
+    down = whirl_branch(sc, "follower_density", loads_down, start)
     up = whirl_branch(sc, "follower_density", loads_up, start)
-    loads = np.r_[np.linspace(F0, SWIRL_FROM * drift_load, SWIRL_POINTS)[1:1 + len(down)][::-1],
-                  F0, loads_up[:len(up)]]
+    loads = np.r_[loads_down[:len(down)][::-1], F0, loads_up[:len(up)]]
     branch = down[::-1] + [start] + up
-    rows = []
-    for F, w in zip(loads, branch):
-        lam = leading_exponent(sc.with_values(**{"loads.follower_density": float(F)}), w)
-        rows.append({"multiple": float(F / drift_load), "load": float(F),
-                     "omega_rad_s": w.omega, "omega_error": w.omega_error,
-                     "omega_over_hopf": None, "tip_radius": float(np.hypot(
-                         *w.shape.at(np.array([0.5 * sc.rod.length]))["positions"][0, :2])),
-                     "growth": lam.real, "growth_frequency": abs(lam.imag),
-                     "stable": bool(lam.real < 0.0), "degree": w.degrees[-1]})
+    rows = branch_rows(sc, "follower_density", loads, branch, drift_load,
+                       radius_at=0.5 * sc.rod.length)
     loss, regain = crossings(sc, "follower_density", branch, rows, drift_load)
     out.update(failure=None, rows=rows, loss=loss, regain=regain, start_omega_rad_s=start.omega,
                start_growth=next(r["growth"] for r in rows if r["load"] == F0),
