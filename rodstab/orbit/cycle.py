@@ -342,40 +342,18 @@ def _errors(fine: Cycle, coarse: Cycle, tail: float, asymptotic: bool) -> dict:
 
 def _ladder(scene, nodes, steps, x0, period0, rtol, families, progress):
     """rodstab's own numerics: refine by 4/3 in nodes and steps until the frequencies of
-    successive levels converge like a sequence in its asymptotic range and the tail meets rtol.
-
-    With d_k the change of the frequency from level k-1 to k and rho = |d_k / d_(k-1)|, a
-    second-order method in its asymptotic range gives rho = 9/16; the remaining error of level
-    k is then the geometric tail |d_k| rho / (1 - rho).  Two levels alone cannot tell that
-    range: for the paper's beating rod, 96 and 128 nodes differ by 1.7e-4 Hz while 128 nodes
-    are 1.5e-3 Hz from the converged frequency (the snap of the beat is not yet resolved).
+    successive levels converge like a sequence in its asymptotic range and the tail meets rtol
+    (`refinement_ladder`).  For the paper's beating rod, 96 and 128 nodes differ by 1.7e-4 Hz
+    while 128 nodes are 1.5e-3 Hz from the converged frequency (the snap of the beat is not yet
+    resolved): two levels alone cannot tell the asymptotic range.
     """
-    from ..accuracy import REFINE
     first = converge_cycle(scene, nodes, steps, x0, period0, families=(), progress=progress)
-    try:
-        levels = [_refined(scene, first, 1.0 / REFINE, (), progress), first]
-    except ConvergenceError as exc:
+    levels, tail, asymptotic, failure = refinement_ladder(
+        first, lambda c, factor: _refined(scene, c, factor, (), progress),
+        lambda c: 1.0 / c.period, rtol)
+    if len(levels) == 1:
         fine = _refined(scene, first, 1.0, families, progress) if families else first
-        return [fine], {CHECK_FAILURE: f"the coarser orbit failed: {exc}"}, fine
-    freq = lambda c: 1.0 / c.period
-    asymptotic = False
-    tail = 3.0            # used only if the ladder ends before the asymptotic range
-    failure = None
-    while len(levels) < 2 + MAX_LEVELS:
-        try:
-            levels.append(_refined(scene, levels[-1], REFINE, (), progress))
-        except ConvergenceError as exc:
-            # keep the levels computed; the estimate is the conservative one, not asymptotic
-            failure, asymptotic, tail = f"level {len(levels)} failed: {exc}", False, 3.0
-            break
-        d_new = freq(levels[-1]) - freq(levels[-2])
-        d_old = freq(levels[-2]) - freq(levels[-3])
-        rho = abs(d_new) / max(abs(d_old), 1e-300)
-        if rho <= ASYMPTOTIC_RATIO:
-            r = max(rho, 1.0 / REFINE ** 2)
-            tail, asymptotic = r / (1.0 - r), True
-            if abs(d_new) * tail <= rtol * freq(levels[-1]):
-                break
+        return [fine], {CHECK_FAILURE: failure}, fine
     errors = _errors(levels[-1], levels[-2], tail, asymptotic)
     if failure:
         errors[CHECK_FAILURE] = failure
@@ -388,6 +366,57 @@ def _ladder(scene, nodes, steps, x0, period0, rtol, families, progress):
     with_mult = [_refined(scene, c, 1.0, families, progress) for c in levels[:2]]
     errors["multipliers"] = _multiplier_errors(with_mult[1], with_mult[0], 1.0 / tail)
     return levels, errors, with_mult[1]
+
+
+def refinement_ladder(first, refine, frequency, rtol: float):
+    """Levels of one orbit refined by 4/3 (nodes and steps) until converged.
+
+    With d_k the change of the frequency from level k-1 to k and rho = |d_k / d_(k-1)|, a
+    second-order method in its asymptotic range gives rho = 9/16; the remaining error of level
+    k is then the geometric tail |d_k| rho / (1 - rho).  The ladder stops once rho is below
+    `ASYMPTOTIC_RATIO` and that tail meets rtol, or after `MAX_LEVELS` refinements.
+
+    Parameters
+    ----------
+    first : orbit
+        The starting level.
+    refine : callable
+        ``refine(orbit, factor)``: the orbit with nodes and steps scaled by factor.
+    frequency : callable
+        The frequency (Hz) of an orbit.
+    rtol : float
+
+    Returns
+    -------
+    levels : list
+        Coarsest first; only ``[first]`` when the coarser level failed.
+    tail : float
+        The factor from the last change to the error estimate (3: not asymptotic).
+    asymptotic : bool
+    failure : str or None
+        Why the ladder stopped short (the levels computed are kept).
+    """
+    from ..accuracy import REFINE
+    try:
+        levels = [refine(first, 1.0 / REFINE), first]
+    except ConvergenceError as exc:
+        return [first], 3.0, False, f"the coarser orbit failed: {exc}"
+    asymptotic, tail, failure = False, 3.0, None
+    while len(levels) < 2 + MAX_LEVELS:
+        try:
+            levels.append(refine(levels[-1], REFINE))
+        except ConvergenceError as exc:
+            # keep the levels computed; the estimate is the conservative one, not asymptotic
+            return levels, 3.0, False, f"level {len(levels)} failed: {exc}"
+        d_new = frequency(levels[-1]) - frequency(levels[-2])
+        d_old = frequency(levels[-2]) - frequency(levels[-3])
+        rho = abs(d_new) / max(abs(d_old), 1e-300)
+        if rho <= ASYMPTOTIC_RATIO:
+            r = max(rho, 1.0 / REFINE ** 2)
+            tail, asymptotic = r / (1.0 - r), True
+            if abs(d_new) * tail <= rtol * frequency(levels[-1]):
+                break
+    return levels, tail, asymptotic, failure
 
 
 def _settle(scene: Scene, nodes: int, dt: float, progress):

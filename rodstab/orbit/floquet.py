@@ -15,7 +15,7 @@ import numpy as np
 from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, LinearOperator, eigs
 
 from ..errors import ConvergenceError
-from .period_map import OUT_OF_PLANE, PeriodMap
+from .period_map import OUT_OF_PLANE, ChordTurn, PeriodMap
 
 #: multipliers computed per family (the rest are below the smallest of these in modulus)
 LEADING = 6
@@ -35,13 +35,15 @@ class Multipliers:
     vectors : ndarray, shape (size, k)
         Eigenvectors in the family's scaled components.
     family : str
-        ``"in-plane"`` or ``"out-of-plane"``.
+        ``"in-plane"``, ``"out-of-plane"`` or ``"spatial"`` (a non-planar cycle: all of them).
+    trivial : int or tuple of int, optional
+        Index (or indices) of the symmetry multipliers.
     """
 
     values: np.ndarray
     vectors: np.ndarray
     family: str
-    trivial: int | None = None
+    trivial: int | tuple | None = None
 
 
 def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
@@ -71,7 +73,9 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
     order = np.argsort(-np.abs(vals))
     vals, vecs = vals[order], vecs[:, order]
     trivial = None
-    if symmetry is not None:
+    if isinstance(symmetry, (list, tuple)):
+        trivial = _trivial_of_span(vals, vecs, symmetry)
+    elif symmetry is not None:
         m = symmetry.size
         g = symmetry / max(np.linalg.norm(symmetry), 1e-300)
         align = [abs(np.vdot(vecs[:m, j], g)) / max(np.linalg.norm(vecs[:m, j]), 1e-300)
@@ -79,6 +83,21 @@ def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
         tied = [j for j in range(vals.size) if align[j] >= ALIGN_TIE * max(align)]
         trivial = int(min(tied, key=lambda j: abs(vals[j] - 1.0)))
     return Multipliers(vals, vecs, family, trivial)
+
+
+def _trivial_of_span(vals, vecs, directions: list) -> tuple:
+    """Indices of the multipliers of several neutral directions (the phase and the turn about
+    the chord).  Their multiplier 1 is multiple, and Arnoldi returns any basis of its
+    eigenspace, so each eigenvector is measured by the part of it in the span of the
+    directions; the best aligned are theirs, nearness to 1 breaking ties as above."""
+    m = directions[0].size
+    basis = np.linalg.qr(np.column_stack(directions))[0]
+    align = [np.linalg.norm(basis.T @ vecs[:m, j]) / max(np.linalg.norm(vecs[:m, j]), 1e-300)
+             for j in range(vals.size)]
+    order = sorted(range(vals.size), key=lambda j: -align[j])
+    k = len(directions)
+    tied = [j for j in order if align[j] >= ALIGN_TIE * align[order[k - 1]]]
+    return tuple(sorted(sorted(tied, key=lambda j: abs(vals[j] - 1.0))[:k]))
 
 
 def in_plane(pmap: PeriodMap, k: int = LEADING) -> Multipliers:
@@ -97,13 +116,7 @@ def rotation_about_chord(spatial: PeriodMap, y: np.ndarray, yd: np.ndarray) -> n
     """The neutral out-of-plane direction of an isotropic rod with its ends on the e3 axis:
     the whole rod turned about e3 with its sections turned back about their tangents, which
     rotates every body-frame triple u (v, w, f, k and their rates) into e3 x u."""
-    def turn(a):
-        out = np.zeros_like(a)
-        for j in (0, 3, 6, 9):
-            out[:, j] = -a[:, j + 1]
-            out[:, j + 1] = a[:, j]
-        return out
-    return spatial.pack(turn(y), turn(yd))
+    return ChordTurn(spatial).generator(spatial.pack(y, yd))
 
 
 def out_of_plane(spatial: PeriodMap, path: list, period: float, start_rates: np.ndarray,
@@ -129,6 +142,7 @@ def out_of_plane(spatial: PeriodMap, path: list, period: float, start_rates: np.
 def combine(families: list) -> tuple[list, list]:
     """All families' multipliers as (value, family) pairs, largest modulus first, and the
     indices of the trivial ones in that list."""
-    tagged = [(v, m.family, j == m.trivial) for m in families for j, v in enumerate(m.values)]
+    marked = lambda m: m.trivial if isinstance(m.trivial, tuple) else (m.trivial,)
+    tagged = [(v, m.family, j in marked(m)) for m in families for j, v in enumerate(m.values)]
     tagged.sort(key=lambda q: -abs(q[0]))
     return [(v, f) for v, f, _ in tagged], [i for i, q in enumerate(tagged) if q[2]]

@@ -55,6 +55,58 @@ def require_orbit_scene(scene: Scene) -> None:
         raise SceneError("loads", "no follower load: a rod without one has no beating cycle")
 
 
+#: the body-frame triples of a nodal state (v, w, f, k): the columns a turn about the chord mixes
+TRIPLES = (0, 3, 6, 9)
+
+
+def turned(a: np.ndarray, angle: float) -> np.ndarray:
+    """Nodal unknowns or rates (..., 12) of the rod turned about the chord by ``angle``, each
+    section turned back about its tangent so that the clamps stay still: every body-frame triple
+    u goes to R_e3(angle) u, and the centreline turns by +angle about e3."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.array(a, float, copy=True)
+    for j in TRIPLES:
+        out[..., j] = c * a[..., j] - s * a[..., j + 1]
+        out[..., j + 1] = s * a[..., j] + c * a[..., j + 1]
+    return out
+
+
+class ChordTurn:
+    """The turn about the chord as it acts on a 3D `PeriodMap`'s scaled state.
+
+    It maps cycles to cycles when both ends lie on the e3 axis and the section is isotropic (the
+    equations are then unchanged by it); `shooting.shoot` takes it to converge cycles that come
+    back turned and to remove the family of turned copies.
+    """
+
+    def __init__(self, pmap: "PeriodMap"):
+        op = pmap.stepper.op
+        if pmap.nc != 12:
+            raise ValueError("a turn about the chord acts on the 3D map's state")
+        if op.stiffness[0] != op.stiffness[1] or op.inertia[0] != op.inertia[1]:
+            raise SceneError("rod.I2", "a rod whose section is not isotropic has no turn "
+                                       "about its chord; allowed: I2 = I1")
+        self.pmap = pmap
+
+    def apply(self, x: np.ndarray, angle: float) -> np.ndarray:
+        """The scaled state x turned by ``angle`` (rad)."""
+        y, yd = self.pmap.unpack(x)
+        return self.pmap.pack(turned(y, angle), turned(yd, angle))
+
+    def generator(self, x: np.ndarray) -> np.ndarray:
+        """d/d angle of `apply` at angle 0: the turn's direction at x (linear in x)."""
+        y, yd = self.pmap.unpack(x)
+        return self.pmap.pack(_generator(y), _generator(yd))
+
+
+def _generator(a: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(a)
+    for j in TRIPLES:
+        out[..., j] = -a[..., j + 1]
+        out[..., j + 1] = a[..., j]
+    return out
+
+
 @dataclass
 class _StepLinearisation:
     """What the tangent of one step needs: the factored Newton matrix at the converged state,

@@ -11,6 +11,13 @@ system
     [ M - I   dP/dT ] [dx]     [P(x, T) - x]
     [  c^T      0   ] [dT] = - [     0     ]
 
+A rod whose equations are unchanged by a turn R(a) about its chord (`ChordTurn`: both ends on
+the axis, an isotropic section) also has cycles that come back turned, P(x, T) = R(a) x, a
+relative periodic orbit, and every cycle comes with the family of its turned copies.  With
+``turn`` given, the drift a per period is a third unknown, the equation is R(-a) P(x, T) - x = 0,
+and a second phase condition keeps the correction orthogonal to the turn's direction G x_k; a
+cycle that swings back and forth converges with a = 0 to the step map's error.
+
 by GMRES, with M v applied by the exact tangent of `PeriodMap` (N banded solves with the step's
 own factors; no extra period integration).  The beating cycles of a damped rod have few
 multipliers away from 0, so M - I has its eigenvalues clustered at -1 and GMRES needs about as
@@ -51,6 +58,8 @@ class ShootingResult:
     history : list of float
         The relative residual before each Newton correction.
     runtime_s : float
+    drift : float
+        The turn about the chord over one period (rad; 0 unless shot with a `ChordTurn`).
     """
 
     state: np.ndarray
@@ -61,6 +70,7 @@ class ShootingResult:
     periods_integrated: int
     history: list
     runtime_s: float
+    drift: float = 0.0
 
 
 def flow_direction(pmap: PeriodMap, x: np.ndarray) -> np.ndarray:
@@ -96,8 +106,11 @@ def return_time(pmap: PeriodMap, x0: np.ndarray, period0: float, *, reach: float
 
 
 def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOOTING_RTOL,
-          max_newton: int = MAX_NEWTON, progress=None) -> ShootingResult:
-    """Converge a periodic orbit from a guess (x0, period0) near it.
+          max_newton: int = MAX_NEWTON, progress=None, turn=None,
+          drift0: float = 0.0) -> ShootingResult:
+    """Converge a periodic orbit from a guess (x0, period0) near it; with ``turn`` (a
+    `ChordTurn`) a cycle that may come back turned about the chord, from the drift guess
+    ``drift0`` (rad per period).
 
     Raises
     ------
@@ -106,26 +119,27 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
         at which correction and with which residual.
     """
     t_wall = time.perf_counter()
-    x, T = np.array(x0, float), float(period0)
+    x, T, a = np.array(x0, float), float(period0), float(drift0)
     history, krylov, periods = [], 0, 0
-    r, rel = _residual(pmap, x, T)
+    r, rel = _residual(pmap, x, T, turn, a)
     for it in range(max_newton + 1):
         periods += 1
         history.append(rel)
         if progress:
-            progress(f"orbit: Newton {it}, residual {rel:.2e}, period {T:.8g} s")
+            turned = f", drift {a:.6g} rad" if turn is not None else ""
+            progress(f"orbit: Newton {it}, residual {rel:.2e}, period {T:.8g} s{turned}")
         if rel < rtol:
             return ShootingResult(x, T, rel, it, krylov, periods, history,
-                                  time.perf_counter() - t_wall)
+                                  time.perf_counter() - t_wall, a)
         if it == max_newton:
             break
-        dx, dT, k_it = _correction(pmap, x, T, r)
+        dx, dT, da, k_it = _correction(pmap, x, T, r, turn, a)
         krylov += k_it
         # damped Newton: halve the correction while the map fails on it or the residual grows
         for damping in range(DAMPING_HALVINGS + 1):
             lam = 0.5 ** damping
             try:
-                r_new, rel_new = _residual(pmap, x + lam * dx, T + lam * dT)
+                r_new, rel_new = _residual(pmap, x + lam * dx, T + lam * dT, turn, a + lam * da)
             except ConvergenceError:
                 periods += 1
                 continue
@@ -137,7 +151,7 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
                                    f"correction {it + 1} leaves the period map unsolvable"
                                    f"{_far(history)}", time=None, iteration=it + 1,
                                    residual=rel)
-        x, T, r, rel = x + lam * dx, T + lam * dT, r_new, rel_new
+        x, T, a, r, rel = x + lam * dx, T + lam * dT, a + lam * da, r_new, rel_new
     raise ConvergenceError(f"shooting for a cycle did not converge in {max_newton} Newton "
                            f"corrections (period {T:.6g} s){_far(history)}", time=None,
                            iteration=max_newton, residual=history[-1])
@@ -152,27 +166,33 @@ def _far(history: list) -> str:
     return ""
 
 
-def _residual(pmap: PeriodMap, x: np.ndarray, T: float):
-    """P(x, T) - x (the map is left linearised at x) and its size relative to x."""
-    r = pmap.advance(x, T, linearise=True) - x
+def _residual(pmap: PeriodMap, x: np.ndarray, T: float, turn=None, drift: float = 0.0):
+    """P(x, T) - x, or R(-drift) P(x, T) - x with a turn (the map is left linearised at x), and
+    its size relative to x."""
+    end = pmap.advance(x, T, linearise=True)
+    if turn is not None:
+        end = turn.apply(end, -drift)
+    r = end - x
     return r, float(np.max(np.abs(r)) / max(np.max(np.abs(x)), 1e-300))
 
 
 def bordered_solve(pmap: PeriodMap, columns: list, rows: list, rhs: np.ndarray,
-                   rtol: float) -> tuple[np.ndarray, int]:
-    """Solve [[M - I, columns], [rows]] z = rhs by GMRES, M applied by the map's tangent.
+                   rtol: float, tangent=None) -> tuple[np.ndarray, int]:
+    """Solve [[M - I, columns], [rows]] z = rhs by GMRES, M applied by the map's tangent (or
+    by ``tangent``, a function of one state vector, in its place).
 
     ``columns`` are the k extra columns (each of the state's size), ``rows`` the k extra rows
     (each of size + k); returns the solution and the number of products with M.
     """
     n, k = pmap.size, len(columns)
     count = [0]
+    tangent = tangent or pmap.tangent
 
     def matvec(z):
         z = np.asarray(z).ravel()
         count[0] += 1
         out = np.empty(n + k)
-        out[:n] = pmap.tangent(z[:n]) - z[:n]
+        out[:n] = tangent(z[:n]) - z[:n]
         for j, col in enumerate(columns):
             out[:n] += col * z[n + j]
         for i, row in enumerate(rows):
@@ -187,10 +207,23 @@ def bordered_solve(pmap: PeriodMap, columns: list, rows: list, rhs: np.ndarray,
     return sol, count[0]
 
 
-def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray):
-    """One bordered Newton correction (dx, dT) by GMRES; the period unknown is scaled by T."""
+def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray, turn=None,
+                drift: float = 0.0):
+    """One bordered Newton correction (dx, dT, d drift) by GMRES; the period unknown is scaled
+    by T.  With a turn, M is R(-drift) M, the drift's column -G R(-drift) P (the turn's
+    generator at the period's end) and its row the turn's direction at x."""
     n = x.size
-    phase_row = np.concatenate([flow_direction(pmap, x), [0.0]])
     b = pmap.tangent(np.zeros(n), np.array([T]))        # dP/dT times T
-    sol, products = bordered_solve(pmap, [b], [phase_row], np.concatenate([-r, [0.0]]), 1e-10)
-    return sol[:n], T * sol[n], products
+    if turn is None:
+        phase_row = np.concatenate([flow_direction(pmap, x), [0.0]])
+        sol, products = bordered_solve(pmap, [b], [phase_row], np.concatenate([-r, [0.0]]),
+                                       1e-10)
+        return sol[:n], T * sol[n], 0.0, products
+    back = lambda v: turn.apply(v, -drift)
+    g = turn.generator(x)
+    rows = [np.concatenate([flow_direction(pmap, x), [0.0, 0.0]]),
+            np.concatenate([g / max(np.linalg.norm(g), 1e-300), [0.0, 0.0]])]
+    columns = [back(b), -turn.generator(r + x)]
+    sol, products = bordered_solve(pmap, columns, rows, np.concatenate([-r, [0.0, 0.0]]), 1e-10,
+                                   tangent=lambda z: back(pmap.tangent(z)))
+    return sol[:n], T * sol[n], sol[n + 1], products

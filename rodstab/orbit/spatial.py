@@ -1,0 +1,386 @@
+"""Cycles of the rod out of its plane: swings about the chord and cycles that come back turned.
+
+A rod held at both ends on the e3 axis with an isotropic section is unchanged by a turn about
+its chord.  Past the planar state's out-of-plane drift it swirls about the chord (a steady
+state of the turning frame, `rodstab.stability.whirl`); where that swirl is unstable it can
+swing back and forth about the chord, a cycle of the full 3D rod, or swirl with a periodic
+modulation, a cycle that comes back turned by a drift angle (a relative periodic orbit).  Both
+are fixed points of the 3D period map up to a turn, R(-a) P(x, T) = x, and `shooting.shoot`
+converges them with the drift a as an unknown (a = 0 for a swing).
+
+Their stability is the spectrum of R(-a) M (M the 3D monodromy) on every component: two
+multipliers are 1 by symmetry (the phase and the turn), and how close they come out measures the
+accuracy of the tangent.  The error of every number is estimated from the same cycle at 3/4 of
+the nodes and 4/3 of the step, as for planar cycles (`rodstab.orbit.cycle`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..model import end
+from ..scene import Scene
+from . import floquet
+from ..sim.discrete import K
+from .cycle import (ASYMPTOTIC_KEY, CHECK_FAILURE, MULTIPLIER_TRUST, NoCycle,
+                    refinement_ladder, resample)
+from .period_map import ChordTurn, PeriodMap, require_orbit_scene, turned
+from .shooting import ShootingResult, return_time, shoot
+
+#: a drift guess below this (rad per period) starts the shooting as a plain cycle (with the
+#: first return refining the period): a swing's drift is zero
+SWING_DRIFT = 0.05
+
+
+@dataclass(frozen=True)
+class SpatialCycle:
+    """One converged non-planar cycle at one discretisation.
+
+    Attributes
+    ----------
+    nodes, steps : int
+        Grid points and steps per period.
+    shooting : ShootingResult
+        With ``drift`` the turn about the chord over one period (rad).
+    shapes : ndarray, shape (steps + 1, N + 1, 3)
+        Centrelines over the period (m).
+    multipliers : floquet.Multipliers or None
+        Of R(-drift) M on every component (family ``"spatial"``).
+    multiplier_nodes : int, optional
+        The grid the multipliers were computed on, when not this cycle's own.
+    """
+
+    nodes: int
+    steps: int
+    shooting: ShootingResult
+    shapes: np.ndarray = field(repr=False)
+    multipliers: floquet.Multipliers | None = field(repr=False, default=None)
+    multiplier_nodes: int | None = None
+
+    @property
+    def period(self) -> float:
+        return self.shooting.period
+
+    @property
+    def drift(self) -> float:
+        return self.shooting.drift
+
+    def mid_span(self) -> np.ndarray:
+        """The mid-span node's position over the period, (steps + 1, 3)."""
+        return self.shapes[:, self.shapes.shape[1] // 2]
+
+    def azimuth(self) -> np.ndarray:
+        """The mid-span's angle about the chord over the period (rad, continuous)."""
+        p = self.mid_span()
+        return np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+
+    @property
+    def swing(self) -> float:
+        """Peak-to-peak of the mid-span's azimuth about its drift over one period (rad)."""
+        az = self.azimuth()
+        trend = self.drift * np.linspace(0.0, 1.0, az.size)
+        return float(np.ptp(az - trend))
+
+    @property
+    def radius(self) -> tuple[float, float]:
+        """Least and greatest distance of the mid-span from the chord over the period (m)."""
+        r = np.hypot(*self.mid_span()[:, :2].T)
+        return float(r.min()), float(r.max())
+
+
+@dataclass(frozen=True)
+class SpatialOrbit:
+    """A non-planar cycle with its stability and error estimates (`spatial_orbit`).
+
+    Attributes
+    ----------
+    scene : Scene
+    fine, coarse : SpatialCycle
+        The reported cycle and the one of the error estimate (None when not checked).
+    errors : dict
+        Absolute estimates of ``period``, ``drift``, ``swing`` and of each multiplier
+        (``multipliers``, the fine cycle's order).
+    settle : dict
+        The run the cycle was found from.
+    runtime_s : float
+    levels : list of (nodes, steps, frequency_hz, drift)
+        The refinement ladder, coarsest first.
+    rtol : float
+        Relative tolerance of the frequency.
+    """
+
+    scene: Scene
+    fine: SpatialCycle
+    coarse: SpatialCycle | None
+    errors: dict
+    settle: dict
+    runtime_s: float
+    levels: list = field(default_factory=list)
+    rtol: float = 1e-2
+
+    @property
+    def period(self) -> float:
+        return self.fine.period
+
+    @property
+    def converged(self) -> bool:
+        """The frequency's estimate meets rtol in the ladder's asymptotic range."""
+        err = self.errors.get("frequency_hz")
+        return bool(err is not None and self.errors.get(ASYMPTOTIC_KEY) is True
+                    and err <= self.rtol * self.frequency_hz)
+
+    @property
+    def frequency_hz(self) -> float:
+        return 1.0 / self.fine.period
+
+    @property
+    def drift(self) -> float:
+        return self.fine.drift
+
+    @property
+    def kind(self) -> str:
+        """``"swing"`` (no net turn per period, within its error) or ``"modulated swirl"``."""
+        err = self.errors.get("drift", 0.0) or 0.0
+        return "swing" if abs(self.drift) <= max(3.0 * err, 1e-6) else "modulated swirl"
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        return self.fine.multipliers.values
+
+    @property
+    def trivial(self) -> tuple:
+        return self.fine.multipliers.trivial
+
+    def leading(self) -> tuple[float, float]:
+        """(modulus, its error) of the largest non-trivial multiplier."""
+        errs = self.errors.get("multipliers") or [float("nan")] * self.multipliers.size
+        rest = [(abs(v), e) for i, (v, e) in enumerate(zip(self.multipliers, errs))
+                if i not in self.trivial]
+        return max(rest) if rest else (0.0, 0.0)
+
+    @property
+    def stable(self) -> bool:
+        return self.leading()[0] < 1.0
+
+    @property
+    def stability_settled(self) -> bool:
+        mod, err = self.leading()
+        return bool(abs(mod - 1.0) > err)
+
+    def to_dict(self) -> dict:
+        """Numbers of the cycle (the keys of the `orbit` command's JSON where they apply)."""
+        errs = self.errors.get("multipliers")
+        mults = self.multipliers
+        rmin, rmax = self.fine.radius
+        return {
+            "kind": self.kind, "period": self.period, "frequency_hz": self.frequency_hz,
+            "drift": self.drift, "swing": self.fine.swing,
+            "radius_min": rmin, "radius_max": rmax,
+            "multipliers": [[float(v.real), float(v.imag), "spatial"] for v in mults],
+            "multiplier_modulus": [float(abs(v)) for v in mults],
+            "multiplier_trusted": [e <= MULTIPLIER_TRUST for e in errs] if errs else
+                                  [False] * mults.size,
+            "trivial": list(self.trivial),
+            "trivial_deviation": [float(abs(mults[i] - 1.0)) for i in self.trivial],
+            "stable": bool(self.stable), "stability_settled": self.stability_settled,
+            "leading_nontrivial_modulus": self.leading()[0],
+            "error_estimate": self.errors.get("frequency_hz"),
+            "errors": {k: v for k, v in self.errors.items()
+                       if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},
+            "asymptotic": self.errors.get(ASYMPTOTIC_KEY),
+            "check_failure": self.errors.get(CHECK_FAILURE),
+            "converged": self.converged, "rtol": self.rtol,
+            "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
+                         "dt": self.period / self.fine.steps,
+                         "coarse": None if self.coarse is None else
+                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
+                         "multipliers_nodes": self.fine.multiplier_nodes,
+                         "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
+                                     "drift": a} for n, k, f, a in self.levels]},
+            "shooting": {"residual": self.fine.shooting.residual,
+                         "newton_iterations": self.fine.shooting.newton_iterations,
+                         "krylov_iterations": self.fine.shooting.krylov_iterations},
+            "settle": self.settle, "runtime_s": self.runtime_s,
+        }
+
+
+def require_turning_scene(scene: Scene) -> None:
+    """Reject scenes without the turn about the chord, naming the key."""
+    require_orbit_scene(scene)
+    right = end(scene.ends.right)
+    if not right.held or right.orientation == "axis":
+        raise SceneError("ends.right", f"= {scene.ends.right!r}: a cycle about the chord needs "
+                                       "both ends on it, free to turn about it together "
+                                       "(a hinge holds the turn); allowed: clamped, pinned")
+    if scene.rod.EI1 != scene.rod.EI2:
+        raise SceneError("rod.I2", f"= {scene.rod.I2:g}: a turn about the chord needs an "
+                                   f"isotropic section; allowed: I2 = I1 = {scene.rod.I1:g}")
+
+
+def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
+                           period0: float, drift0: float = 0.0, *, multipliers: bool = True,
+                           relax: int = 2, progress=None) -> SpatialCycle:
+    """Shoot a non-planar cycle from a guess (scaled state of a 3D `PeriodMap` with these
+    nodes and steps) and, with ``multipliers``, its leading Floquet multipliers; ``relax``
+    periods first pull the guess onto the cycle (the rates a self-starting step gives a run's
+    last state are off by O(1) of theirs)."""
+    pmap = PeriodMap(scene, nodes, steps, planar=False)
+    turn = ChordTurn(pmap)
+    x = np.asarray(x0, float)
+    for _ in range(relax):
+        x = pmap.advance(x, period0)
+    if abs(drift0) < SWING_DRIFT:
+        period0 = return_time(pmap, x, period0) or period0
+    result = shoot(pmap, x, period0, turn=turn, drift0=drift0, progress=progress)
+    pmap.advance(result.state, result.period, linearise=True, keep_path=True)
+    shapes = _centrelines(pmap, pmap.path)
+    mults = _multipliers(pmap, turn, result) if multipliers else None
+    return SpatialCycle(nodes, steps, result, shapes, mults)
+
+
+def _multipliers(pmap: PeriodMap, turn: ChordTurn, result: ShootingResult):
+    """Leading multipliers of R(-drift) M along the last linearised period; the phase's
+    direction is the central difference about the start (the step before it is the period's
+    last but one, turned back by the drift) and the turn's its generator, both on the nodal
+    unknowns (the rates' part of the phase is not known)."""
+    a = result.drift
+    path = pmap.path
+    phase = ((path[1] - turned(path[-2], -a))[:, pmap.comps] / pmap.y_scale).ravel()
+    apply = lambda v: turn.apply(pmap.tangent(v), -a)
+    return floquet.leading_multipliers(apply, pmap.size, "spatial", floquet.LEADING + 2,
+                                       [phase, turn.generator(result.state)[:phase.size]])
+
+
+def _centrelines(pmap: PeriodMap, path) -> np.ndarray:
+    from ..sim.kinematics import reconstruct
+    st = pmap.stepper
+    return np.asarray([reconstruct(st.op.averages(y)[0][:, K], st.op.h, st.frame0, st.r0)[1]
+                       for y in path])
+
+
+def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
+                  settle_time: float | None = None, rtol: float | None = None,
+                  check: bool = True, progress=None) -> SpatialOrbit:
+    """Converge the non-planar cycle a scene's 3D run settles on, with its multipliers and
+    error estimates.
+
+    The run settles at (nodes, dt); the cycle it reaches is then refined by 4/3 in nodes and
+    steps until its frequency converges to rtol in the asymptotic range
+    (`rodstab.orbit.cycle.refinement_ladder`), and the finest level is reported.  The
+    multipliers come from the first two levels, their change scaled by the same tail (the 3D
+    tangent's Arnoldi costs more than the ladder at the finest levels).
+
+    Parameters
+    ----------
+    scene : Scene
+        Both ends on the chord, an isotropic section; its perturbation should reach out of the
+        plane (``perturbation.plane = "both"``).
+    nodes, dt : int, float
+        The resolution of the settling run and of the ladder's second level (its first is 3/4
+        of the nodes and 4/3 of dt).
+    settle_time : float, optional
+        Length of the settling run (s); default the scene's ``numerics.t_end``.
+    rtol : float, optional
+        Relative tolerance of the frequency (default 1e-2, as `simulate`).
+    check : bool
+        Refine and estimate the errors; False: the cycle at (nodes, dt) alone, no estimate.
+    progress : callable, optional
+        Receives one line per stage.
+
+    Raises
+    ------
+    NoCycle
+        When the settling run ends at rest or in a steady swirl (no cycle in the turning frame).
+    ConvergenceError
+        When shooting fails (with the Newton residual history in the message).
+    """
+    from ..accuracy import SIM_RTOL
+    t_wall = time.perf_counter()
+    require_turning_scene(scene)
+    rtol = rtol or scene.numerics.rtol or SIM_RTOL
+    pmap, x0, period0, drift0, settle = _settle(scene, nodes, dt,
+                                                settle_time or scene.numerics.t_end, progress)
+    first = converge_spatial_cycle(scene, nodes, pmap.steps, x0, period0, drift0,
+                                   multipliers=not check, progress=progress)
+    if not check:
+        return SpatialOrbit(scene, first, None, {}, settle, time.perf_counter() - t_wall,
+                            rtol=rtol)
+    refine = lambda c, factor, mult=False: _refined(scene, c, factor, mult, progress)
+    levels, tail, asymptotic, failure = refinement_ladder(first, refine,
+                                                          lambda c: 1.0 / c.period, rtol)
+    if len(levels) == 1:
+        fine = refine(first, 1.0, True)
+        return SpatialOrbit(scene, fine, None, {CHECK_FAILURE: failure}, settle,
+                            time.perf_counter() - t_wall, rtol=rtol)
+    with_mult = [refine(c, 1.0, True) for c in levels[:2]]
+    errors = _errors(levels[-1], levels[-2], tail, with_mult[1], with_mult[0])
+    errors[ASYMPTOTIC_KEY] = asymptotic
+    if failure:
+        errors[CHECK_FAILURE] = failure
+    fine = replace(levels[-1], multipliers=with_mult[1].multipliers,
+                   multiplier_nodes=with_mult[1].nodes)
+    return SpatialOrbit(scene, fine, levels[-2], errors, settle, time.perf_counter() - t_wall,
+                        [(c.nodes, c.steps, 1.0 / c.period, c.drift) for c in levels], rtol)
+
+
+def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
+             progress) -> SpatialCycle:
+    """The same cycle with nodes and steps scaled by ``factor``, started from it."""
+    n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
+    if factor == 1.0:
+        return converge_spatial_cycle(scene, n, k, cycle.shooting.state, cycle.period,
+                                      cycle.drift, multipliers=multipliers, relax=0,
+                                      progress=progress)
+    if progress:
+        progress(f"orbit: {n} nodes, {k} steps per period")
+    x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), cycle.shooting.state,
+                 PeriodMap(scene, n, k, planar=False))
+    return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift,
+                                  multipliers=multipliers, progress=progress)
+
+
+def _errors(fine: SpatialCycle, coarse: SpatialCycle, tail: float, mult_fine: SpatialCycle,
+            mult_coarse: SpatialCycle) -> dict:
+    """|fine - coarse| tail for each number; each multiplier against the nearest one of the
+    coarser level that has them."""
+    cm = mult_coarse.multipliers.values
+    return {"period": abs(fine.period - coarse.period) * tail,
+            "frequency_hz": abs(1 / fine.period - 1 / coarse.period) * tail,
+            "drift": abs(fine.drift - coarse.drift) * tail,
+            "swing": abs(fine.swing - coarse.swing) * tail,
+            "multipliers": [float(np.min(np.abs(cm - v)) * tail)
+                            for v in mult_fine.multipliers.values]}
+
+
+def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
+    """A 3D run at the cycle's numerics; its final state, the period of the mid-span's azimuth
+    about its trend over the last half, and the drift per period that trend gives."""
+    from ..analysis import dominant_frequency
+    from ..sim import RecordSpec
+    from ..sim.integrator import simulate
+    if progress:
+        progress(f"orbit: settling 3D run of {t_end:g} s at {nodes} nodes, dt {dt:g} s")
+    L = scene.rod.length
+    try:
+        traj = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=False,
+                        record=RecordSpec(positions_at=(0.5 * L,)))
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"the settling run failed ({exc})", time=exc.time,
+                               iteration=exc.iteration, residual=exc.residual) from None
+    half = traj.t.size // 2
+    t = traj.t[half:]
+    p = traj.records["positions"][half:, 0, :]
+    az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    rate, offset = np.polyfit(t, az, 1)
+    freq = dominant_frequency(t, az - (rate * t + offset))
+    if freq is None or np.ptp(az - (rate * t + offset)) < 1e-3:
+        raise NoCycle(f"the 3D run of {t_end:g} s ends at rest or in a steady swirl "
+                      f"({rate:.4g} rad/s about the chord); there is no cycle to converge")
+    period = 1.0 / freq
+    pmap = PeriodMap(scene, nodes, int(round(period / dt)), planar=False)
+    info = {"t_end": t_end, "nodes": nodes, "dt": dt, "frequency_hz": freq,
+            "drift_rate": float(rate), "runtime_s": traj.runtime_s}
+    return pmap, pmap.start(traj.state, period), period, rate * period, info

@@ -1,0 +1,108 @@
+"""Non-planar cycles: the swing of the paper's rod about its chord (L_ee/L = 0.5, 13 N/m).
+
+References are independent of the shooting: the exact symmetries of the discrete equations (a
+turn about the chord maps cycles to cycles; a swing comes back unturned), a time run of
+`simulate` at the cycle's own numerics, and the growth of a small perturbation integrated by the
+nonlinear 3D map.
+"""
+import numpy as np
+import pytest
+
+from rodstab.errors import SceneError
+from rodstab.orbit.period_map import ChordTurn, PeriodMap
+from rodstab.orbit.spatial import spatial_orbit
+from rodstab.sim import RecordSpec
+from rodstab.sim.integrator import simulate
+from rodstab.studies.common import paper_scene
+
+NODES = 24
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return paper_scene(0.5, 13.0).with_values(**{"perturbation.plane": "both"})
+
+
+@pytest.fixture(scope="module")
+def swing(scene):
+    """The 24-node swing without the refinement ladder, from a 60 s settling run."""
+    return spatial_orbit(scene, nodes=NODES, dt=0.4 / 30, settle_time=60.0, check=False)
+
+
+def _peak_period(t: np.ndarray, signal: np.ndarray) -> float:
+    """Mean interval of the signal's maxima, each placed by a parabola through three samples."""
+    i = np.flatnonzero((signal[1:-1] > signal[:-2]) & (signal[1:-1] >= signal[2:])) + 1
+    a, b, c = signal[i - 1], signal[i], signal[i + 1]
+    peaks = t[i] + 0.5 * (a - c) / (a - 2 * b + c) * (t[1] - t[0])
+    return float(np.mean(np.diff(peaks)))
+
+
+def test_swing_comes_back_unturned_with_unit_symmetry_multipliers(swing):
+    """A swing about the chord has no net turn per period, and the phase and the turn each give
+    a multiplier 1 (the turn exactly; the phase to the step map's locking)."""
+    assert swing.kind == "swing"
+    assert abs(swing.drift) < 1e-10
+    assert swing.fine.shooting.residual < 1e-9
+    assert len(swing.trivial) == 2
+    assert max(abs(swing.multipliers[i] - 1.0) for i in swing.trivial) < 1e-8
+    assert swing.stable and swing.leading()[0] < 0.5
+    assert swing.fine.swing > 2.0                      # rad: the rod swings through 115 degrees
+
+
+def test_a_turned_swing_is_a_swing(scene, swing):
+    """The turn about the chord is a symmetry of the discrete 3D map: the cycle turned by any
+    angle closes after one period to the shooting's tolerance."""
+    fine = swing.fine
+    pmap = PeriodMap(scene, fine.nodes, fine.steps, planar=False)
+    turn = ChordTurn(pmap)
+    x = turn.apply(fine.shooting.state, 0.7)
+    gap = pmap.advance(x, fine.period) - x
+    assert np.max(np.abs(gap)) < 1e-8 * np.max(np.abs(x))
+
+
+def test_swing_frequency_equals_the_time_run_at_the_same_numerics(scene, swing):
+    """`simulate` at the cycle's nodes and step: the period of the mid-span's azimuth about the
+    chord is the cycle's to 1e-4, and the motion classifier calls it a settled non-planar
+    periodic motion at the cycle's frequency."""
+    from rodstab.motion import classify_motion
+    fine = swing.fine
+    L = scene.rod.length
+    rec = RecordSpec(positions_at=(0.5 * L, 0.25 * L, 0.75 * L))
+    traj = simulate(scene, nodes=NODES, dt=fine.period / fine.steps, t_end=60.0, planar=False,
+                    record=rec)
+    half = traj.t.size // 2
+    p = traj.records["positions"][half:, 0]
+    azimuth = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    assert abs(_peak_period(traj.t[half:], azimuth) - fine.period) < 1e-4 * fine.period
+    motion = classify_motion(traj.t, traj.records["positions"], L)
+    assert motion.label == "non-planar-periodic" and motion.settled
+    assert abs(motion.frequencies["shape"] - swing.frequency_hz) < 1e-3 * swing.frequency_hz
+
+
+def test_leading_multiplier_is_the_growth_of_a_perturbation(scene, swing):
+    """A small perturbation along the leading non-trivial Floquet vector, integrated by the
+    nonlinear 3D map, shrinks by |mu| per period and turns by arg mu."""
+    fine = swing.fine
+    pmap = PeriodMap(scene, fine.nodes, fine.steps, planar=False)
+    x_star, T = fine.shooting.state, fine.period
+    mults = fine.multipliers
+    k = next(j for j in range(mults.values.size) if j not in mults.trivial)
+    mu, w = mults.values[k], mults.vectors[:, k]
+    eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
+    periods = 2
+    x, ref = x_star + eps * np.real(w), x_star
+    for _ in range(periods):
+        x, ref = pmap.advance(x, T), pmap.advance(ref, T)
+    predicted = eps * np.real(mu ** periods * w)
+    assert np.linalg.norm((x - ref) - predicted) < 0.01 * np.linalg.norm(predicted)
+
+
+def test_spatial_orbit_refuses_rods_without_the_turn_before_any_work():
+    with pytest.raises(SceneError, match="ends.right"):
+        spatial_orbit(paper_scene(0.5, 13.0).with_values(**{"ends.right": "free",
+                                                           "prestress.end_to_end": 1.0}))
+    anisotropic = paper_scene(0.5, 13.0).with_values(**{"rod.I2": 8.48e-10})
+    with pytest.raises(SceneError, match="rod.I2"):
+        spatial_orbit(anisotropic)
+    with pytest.raises(SceneError, match="rod.I2"):
+        ChordTurn(PeriodMap(anisotropic, 8, 4, planar=False))
