@@ -106,3 +106,22 @@ def test_spatial_orbit_refuses_rods_without_the_turn_before_any_work():
         spatial_orbit(anisotropic)
     with pytest.raises(SceneError, match="rod.I2"):
         ChordTurn(PeriodMap(anisotropic, 8, 4, planar=False))
+
+
+def test_followed_swing_equals_a_fresh_shooting_at_its_load(scene, swing):
+    """Followed up the load in two steps, the branch's last cycle is the one shooting finds at
+    that load from the starting swing on the same grid and step (period to 1e-8, the leading
+    multiplier to 1e-6), and it still swings without drift."""
+    from rodstab.orbit.spatial import converge_spatial_cycle, follow_spatial_cycle
+    fine = swing.fine
+    branch = follow_spatial_cycle(scene, fine, "follower_density", [13.3, 13.6])
+    assert branch.values == [13.3, 13.6] and branch.stopped == "reached"
+    last = branch.cycles[-1]
+    at = scene.with_values(**{"loads.follower_density": 13.6})
+    fresh = converge_spatial_cycle(at, fine.nodes, last.steps, fine.shooting.state,
+                                   fine.period, relax=0)
+    assert abs(last.period - fresh.period) < 1e-8 * fresh.period
+    assert abs(last.drift) < 1e-9 and abs(fresh.drift) < 1e-9
+    m = fresh.multipliers
+    lead = max((v for i, v in enumerate(m.values) if i not in m.trivial), key=abs)
+    assert abs(abs(branch.leading(1)) - abs(lead)) < 1e-6

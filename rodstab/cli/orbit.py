@@ -17,6 +17,8 @@ def _progress(args):
 
 def cmd_orbit(args) -> dict:
     from ..orbit.cycle import periodic_orbit
+    if args.spatial:
+        return _spatial_orbit(args)
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, rtol=args.rtol,
                           t_end=args.t_end)
     orbit = periodic_orbit(scene, check=not args.no_check, progress=_progress(args))
@@ -35,6 +37,29 @@ def cmd_orbit(args) -> dict:
                             families=np.array([f for _, f in orbit.multipliers]))
         png = plot_orbit(orbit, out / f"{name}_orbit.png", title=name)
         result["outputs"] = [str(out / f"{name}_orbit.npz"), str(png)]
+    return result
+
+
+def _spatial_orbit(args) -> dict:
+    """``orbit --spatial``: the cycle of the full 3D rod (`rodstab.orbit.spatial`)."""
+    from ..orbit.spatial import spatial_orbit
+    scene = with_numerics(load_scene(args.scene), rtol=args.rtol, t_end=args.t_end)
+    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    orbit = spatial_orbit(scene, check=not args.no_check, progress=_progress(args), **options)
+    result = orbit.to_dict()
+    if args.out:
+        from ..plots.orbit import plot_spatial_orbit
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        name = Path(args.scene).stem
+        fine = orbit.fine
+        npz = out / f"{name}_spatial_orbit.npz"
+        np.savez_compressed(npz, shapes=fine.shapes,
+                            t=np.linspace(0, orbit.period, fine.steps + 1),
+                            azimuth=fine.azimuth(), multipliers=orbit.multipliers,
+                            drift=orbit.drift)
+        png = plot_spatial_orbit(orbit, out / f"{name}_spatial_orbit.png", title=name)
+        result["outputs"] = [str(npz), str(png)]
     return result
 
 
@@ -111,6 +136,11 @@ def register(subparsers, common) -> None:
     p.add_argument("--rtol", type=float, help="relative tolerance of the frequency (default 1e-2)")
     p.add_argument("--no-check", action="store_true", dest="no_check",
                    help="skip the coarser orbit of the error estimate")
+    p.add_argument("--spatial", action="store_true",
+                   help="the cycle of the full 3D rod, in or out of its plane (a swing about "
+                        "the chord, or a cycle that comes back turned): both ends on the chord, "
+                        "an isotropic section; 32 nodes and dt 0.01 s unless given, refined "
+                        "until the frequency meets rtol")
     p.add_argument("--out", help="folder for NPZ and PNG outputs")
     p.set_defaults(func=cmd_orbit)
 

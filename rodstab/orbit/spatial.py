@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import ConvergenceError, SceneError
-from ..model import end
+from ..model import end, load
 from ..scene import Scene
 from . import floquet
 from ..sim.discrete import K
@@ -384,3 +384,132 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
     info = {"t_end": t_end, "nodes": nodes, "dt": dt, "frequency_hz": freq,
             "drift_rate": float(rate), "runtime_s": traj.runtime_s}
     return pmap, pmap.start(traj.state, period), period, rate * period, info
+
+
+
+@dataclass(frozen=True)
+class SpatialBranch:
+    """Non-planar cycles along a load (`follow_spatial_cycle`).
+
+    Attributes
+    ----------
+    param : str
+    values : list of float
+        The loads reached, in order.
+    cycles : list of SpatialCycle
+        One per value, with its multipliers.
+    stopped : str
+        ``"reached"``, or where and why the branch could not be followed further.
+    runtime_s : float
+    """
+
+    param: str
+    values: list
+    cycles: list = field(repr=False)
+    stopped: str
+    runtime_s: float
+
+    def leading(self, k: int) -> complex:
+        """The largest non-trivial multiplier of cycle k."""
+        m = self.cycles[k].multipliers
+        return max((v for i, v in enumerate(m.values) if i not in m.trivial), key=abs)
+
+    def crossings(self) -> list[tuple[float, float, complex, complex]]:
+        """(load before, load after, multiplier before, after) wherever the largest
+        non-trivial multiplier crosses the unit circle between successive cycles."""
+        out = []
+        for k in range(len(self.cycles) - 1):
+            a, b = self.leading(k), self.leading(k + 1)
+            if (abs(a) - 1.0) * (abs(b) - 1.0) < 0:
+                out.append((self.values[k], self.values[k + 1], a, b))
+        return out
+
+    def table(self) -> tuple[list[str], list[list]]:
+        """Columns and rows of the branch's CSV."""
+        cols = ["value", "period", "frequency_hz", "drift", "swing", "radius_min", "radius_max",
+                "leading_modulus", "leading_re", "leading_im", "trivial_deviation"]
+        rows = []
+        for k, (v, c) in enumerate(zip(self.values, self.cycles)):
+            lead, m = self.leading(k), c.multipliers
+            dev = max(abs(m.values[i] - 1.0) for i in m.trivial)
+            rows.append([v, c.period, 1.0 / c.period, c.drift, c.swing, *c.radius, abs(lead),
+                         lead.real, lead.imag, dev])
+        return cols, rows
+
+
+def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, *,
+                         dt: float | None = None, min_step: float | None = None,
+                         progress=None) -> SpatialBranch:
+    """Follow a non-planar cycle along a load, each cycle shot from the previous two.
+
+    Natural continuation with a secant predictor: the guess at the next load is the line
+    through the last two cycles (state, period, drift); a load where shooting fails is
+    approached again in halved steps down to ``min_step``.  The step dt is kept (the steps per
+    period follow the period), so the branch is one discretisation.
+
+    Parameters
+    ----------
+    scene : Scene
+        The rod at ``start``'s load.
+    start : SpatialCycle
+    param : {"follower_density", "tip_follower"}
+    values : sequence of float
+        Loads to reach, in order, moving away from ``start``'s.
+    dt : float, optional
+        Default: ``start``'s.
+    min_step : float, optional
+        Smallest load step tried before the branch is given up (default 1e-3 of the first).
+
+    Returns
+    -------
+    SpatialBranch
+        ``stopped`` says at which load and why the last step failed, when it did.
+    """
+    t_wall = time.perf_counter()
+    load(param)
+    dt = dt or start.period / start.steps
+    values = [float(v) for v in values]
+    p_prev = float(getattr(scene.loads, param))
+    min_step = min_step or 1e-3 * abs(values[0] - p_prev)
+    history = [(p_prev, start)]
+    reached, cycles, stopped = [], [], "reached"
+    targets = list(values)
+    while targets:
+        target = targets[0]
+        p_last, last = history[-1]
+        guess = _secant_guess(history, target)
+        at = scene.with_values(**{f"loads.{param}": target})
+        try:
+            c = converge_spatial_cycle(at, last.nodes, max(1, int(round(guess[1] / dt))),
+                                       *guess, relax=0)
+        except ConvergenceError as exc:
+            step = target - p_last
+            if abs(step) / 2 < min_step:
+                stopped = f"no cycle found at {param} = {target:.6g} from {p_last:.6g} ({exc})"
+                break
+            targets.insert(0, p_last + step / 2)
+            continue
+        if progress:
+            progress(f"orbit: {param} = {target:.6g}, period {c.period:.6g} s, "
+                     f"drift {c.drift:.3g} rad")
+        history.append((target, c))
+        targets.pop(0)
+        if target in values:
+            reached.append(target)
+            cycles.append(c)
+    return SpatialBranch(param, reached, cycles, stopped, time.perf_counter() - t_wall)
+
+
+def _secant_guess(history: list, target: float):
+    """(state, period, drift) at ``target`` on the line through the last two cycles, or the
+    last cycle itself when there is one only."""
+    p1, c1 = history[-1]
+    if len(history) < 2:
+        return c1.shooting.state, c1.period, c1.drift
+    p0, c0 = history[-2]
+    w = (target - p1) / (p1 - p0)
+    mix = lambda a, b: b + w * (b - a)
+    if c0.shooting.state.size != c1.shooting.state.size:
+        return c1.shooting.state, c1.period, c1.drift
+    return (mix(c0.shooting.state, c1.shooting.state), mix(c0.period, c1.period),
+            mix(c0.drift, c1.drift))

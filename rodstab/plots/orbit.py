@@ -41,6 +41,67 @@ def plot_orbit(orbit, path: str | Path, title: str = "") -> Path:
     return save(fig, path)
 
 
+def plot_spatial_orbit(orbit, path: str | Path, title: str = "") -> Path:
+    """A non-planar cycle (a `rodstab.orbit.spatial.SpatialOrbit`): the centrelines over one
+    period seen along the chord, the mid-span's angle about the chord over the period, and the
+    multipliers with the unit circle."""
+    plt = _plt()
+    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(13, 4.2))
+    fine = orbit.fine
+    shapes = fine.shapes
+    n = shapes.shape[0] - 1
+    for j in range(0, n, max(1, n // 16)):
+        ax1.plot(shapes[j, :, 0], shapes[j, :, 1], color=plt.cm.twilight(j / n), lw=1.0)
+    mid = fine.mid_span()
+    ax1.plot(mid[:, 0], mid[:, 1], color="k", lw=1.6, label="mid-span")
+    ax1.plot(0, 0, "k+", ms=10)
+    ax1.set_aspect("equal")
+    ax1.set_xlabel("$R_1$ (m)")
+    ax1.set_ylabel("$R_2$ (m)")
+    ax1.set_title("one period seen along the chord")
+    ax1.legend(loc="lower left", fontsize=8)
+    t = np.linspace(0.0, orbit.period, n + 1)
+    ax2.plot(t, fine.azimuth(), color="C0")
+    ax2.set_xlabel("t (s)")
+    ax2.set_ylabel("mid-span angle about the chord (rad)")
+    ax2.set_title(f"{orbit.kind}: T = {orbit.period:.5g} s, drift {orbit.drift:.3g} rad")
+    phi = np.linspace(0, 2 * np.pi, 400)
+    ax3.plot(np.cos(phi), np.sin(phi), color="0.5", lw=0.8)
+    for i, value in enumerate(orbit.multipliers):
+        face = "none" if i in orbit.trivial else "C3"
+        ax3.plot(value.real, value.imag, "s", mfc=face, mec="C3", ms=6)
+    ax3.set_aspect("equal")
+    ax3.set_xlabel("Re $\\mu$")
+    ax3.set_ylabel("Im $\\mu$")
+    ax3.set_title("Floquet multipliers (open: symmetry)")
+    fig.suptitle(title)
+    return save(fig, path)
+
+
+def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path) -> Path:
+    """A non-planar cycle followed down and up a load (``branch``: {"down", "up"}
+    `rodstab.orbit.spatial.SpatialBranch`; ``start`` the cycle at ``start_load``): its period
+    and its largest non-trivial multiplier's modulus against the load."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    down, up = branch["down"], branch["up"]
+    loads = down.values[::-1] + [start_load] + up.values
+    cycles = down.cycles[::-1] + [start] + up.cycles
+    lead = [max(abs(v) for i, v in enumerate(c.multipliers.values)
+                if i not in c.multipliers.trivial) for c in cycles]
+    ax1.plot(loads, [c.period for c in cycles], "o-", color="C0", ms=3)
+    ax1.set_ylabel("period (s)")
+    ax2.plot(loads, lead, "s-", color="C3", ms=3)
+    ax2.axhline(1.0, color="0.5", lw=0.8)
+    ax2.set_ylabel("largest non-trivial |multiplier|")
+    for ax in (ax1, ax2):
+        ax.set_xlabel(f"{down.param} (N/m)")
+        for x in (loads[0], loads[-1]):
+            ax.axvline(x, color="0.7", lw=0.8, ls=":")
+    ax1.set_title("followed until shooting loses the cycle (dotted)")
+    return save(fig, path)
+
+
 def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -> Path:
     """Frequency and amplitude of the cycle against the load (solid: stable, dotted: unstable),
     the rest state (amplitude 0) with its first loss of stability, and the located bifurcations

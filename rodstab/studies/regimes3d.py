@@ -33,7 +33,7 @@ Outputs: ``regimes3d_boundary.csv/.png``, ``regimes3d_crossover.csv``, ``regimes
 map, one 3D shape figure per regime and ``regimes3d_motion.gif`` (the most three-dimensional
 moving regime; quick: 21 frames).  Run time (one BLAS thread): quick (32 nodes, dt = 0.01 s,
 20 s, 3 x 3 map, boundary at 3 slacks + 6 bisections, clamped-pinned at 0.9 with both pins)
-about 1.5 min wall on 2 cores; full (48 nodes, 40 s, 5 x 5 map, boundary at 10 slacks + 8
+about 1.5 min wall on 2 cores; full (96 nodes, dt = 0.005 s, chunks of 40 s up to 400 s, 5 x 5 map, boundary at 17 slacks + 8
 bisections, clamped-pinned at 5 slacks with both pins, 61-frame GIF): see docs/threed.md and docs/studies.md.
 """
 from __future__ import annotations
@@ -49,6 +49,7 @@ from ..sim import RecordSpec, simulate
 from ..files import write_csv
 from .common import Claim, paper_scene, simulate_or_partial
 from .filaments3d import filament_states, whirl_claim
+from .swings import swing_case, swing_claims, swing_of_case, swing_rows
 from .whirls import swirl_claims, whirl_claims, whirl_rows
 
 NAME = "regimes3d"
@@ -76,7 +77,12 @@ def numerics(quick: bool) -> dict:
                 "filament_periods": 1.0}
     # the full map's runs go on in chunks of t_end up to t_max (400 beating periods at 1 Hz)
     # while the classifier has not settled: slow growth needs hundreds of periods to show
-    return {"nodes": 48, "dt": 0.01, "t_end": 40.0, "t_max": 400.0,
+    # 96 nodes and dt = 0.005 s, the numerics of the Stokes beating's converged branch: on 48
+    # nodes the beating at 0.9 and 15 N/m flips out of its plane within 200 s (a false
+    # swirl-flip; 96 nodes beat in the plane at 1.3725 Hz for 200 s).  The swing is converged
+    # and followed on 32 nodes, dt = 0.01 s (0.5 % in frequency by the refinement ladder)
+    return {"nodes": 96, "dt": 0.005, "t_end": 40.0, "t_max": 400.0,
+            "swing_nodes": 32, "swing_dt": 0.01,
             "end_to_end": (0.5, 0.6, 0.7, 0.8, 0.9),
             "F": (6.0, 8.0, 10.0, 12.0, 15.0), "chebyshev": 40,
             "boundary_end_to_end": (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
@@ -569,12 +575,21 @@ def compute(quick: bool, workers: int = 2) -> dict:
                      workers)
     return {"num": num, "boundary": bnd, "cross": bnd["crossover"],
             "swirls": swirls(cases, all_rows, max(num["F"])),
+            "swing": _swing(cases, all_rows, num, quick),
             "curve_rows": [all_rows[e] for e in sorted(all_rows)],
             "thresholds": _as_thresholds([all_rows[e] for e in num["end_to_end"]]),
             "cases": cases, "clamped_pinned": clamped_pinned(num, num["chebyshev"], workers),
             "twisted": twisted_whirl(num), "branch": rest_branch(num),
             "filaments": filament_states(num["filaments"], workers, num["filament_periods"]),
             "runtime_s": time.perf_counter() - t_all}
+
+
+def _swing(cases: list, rows: dict, num: dict, quick: bool) -> dict | None:
+    """The swing about the chord as a cycle of the 3D rod, from the map's lowest non-planar
+    periodic run at the swirl's slack (`rodstab.studies.swings`); the full study follows it
+    along the load."""
+    case = swing_case(cases, rows)
+    return None if case is None else swing_of_case(case, num, follow=not quick)
 
 
 def swirls(cases: list, rows: dict, top_load: float) -> list:
@@ -670,6 +685,7 @@ def write(r: dict, out: Path) -> list[str]:
                    for c in r["filaments"]["runs"]]),
         write_csv(out / "regimes3d_whirls.csv",
                   *whirl_rows(r["filaments"]["whirls"] + r["swirls"])),
+        write_csv(out / "regimes3d_swing.csv", *swing_rows(r["swing"])),
         write_csv(out / "regimes3d_twisted.csv",
                   ["L_ee_over_L", "turns", "F_N_per_m", "kind", "drift_rate_rad_s_per_N_m",
                    "drift_rate_error", "rate_on_grid", "motion", "measured_rate", "nodes",
@@ -693,6 +709,15 @@ def plot(r: dict, out: Path) -> list[str]:
                str(plot_whirls(r["filaments"]["whirls"], out / "regimes3d_whirls.png")),
                str(plot_swirls(r["swirls"], cases, out / "regimes3d_swirl.png")),
                str(plot_regime_map(cases, r["thresholds"], out / "regimes3d_map.png"))]
+    if r["swing"] and not r["swing"]["failure"]:
+        from ..plots.orbit import plot_spatial_branch, plot_spatial_orbit
+        sw = r["swing"]
+        outputs.append(str(plot_spatial_orbit(
+            sw["orbit"], out / "regimes3d_swing.png",
+            f"{sw['rod']}, {sw['F']:g} N/m: the swing about the chord")))
+        if sw.get("branch"):
+            outputs.append(str(plot_spatial_branch(
+                sw["branch"], sw["orbit"].fine, sw["F"], out / "regimes3d_swing_branch.png")))
     reps = {}
     for c in cases:
         reps.setdefault(c["regime"], c)
@@ -724,7 +749,8 @@ def claims(r: dict) -> list:
         _crossover_claim(r["curve_rows"], r["cross"]), _pinned_claim(r["clamped_pinned"]),
         _reversed_claim(r["clamped_pinned"]), _twisted_claim(r["twisted"]),
         _branch_claim(r["branch"]), whirl_claim(r["filaments"])] + whirl_claims(
-            r["filaments"]["whirls"]) + swirl_claims(r["swirls"], r["cases"])
+            r["filaments"]["whirls"]) + swirl_claims(r["swirls"], r["cases"]) + swing_claims(
+                r["swing"])
 
 
 def _branch_claim(rb: dict) -> Claim:
@@ -772,7 +798,7 @@ def _numbers(r: dict) -> dict:
                                             "runs": [plain(c) for c in
                                                      cpin["reversed"]["runs"]]},
                                "runtime_s": cpin["runtime_s"]},
-            "twisted": r["twisted"], "swirls": r["swirls"],
+            "twisted": r["twisted"], "swirls": r["swirls"], "swing": _swing_numbers(r["swing"]),
             "branch": {**r["branch"]["branch"].to_dict(), "limit": r["branch"]["limit"],
                        "runtime_s": r["branch"]["runtime_s"]},
             "filaments": {"onsets": r["filaments"]["onsets"],
@@ -780,6 +806,20 @@ def _numbers(r: dict) -> dict:
                           "cycles": r["filaments"]["cycles"],
                           "whirls": r["filaments"]["whirls"],
                           "runtime_s": r["filaments"]["runtime_s"]}}
+
+
+def _swing_numbers(swing: dict | None) -> dict | None:
+    """The swing's JSON: the cycle's numbers (`SpatialOrbit.to_dict`) and its branch rows."""
+    if not swing:
+        return None
+    out = {k: v for k, v in swing.items() if k not in ("orbit", "branch")}
+    if "orbit" in swing:
+        out["orbit"] = swing["orbit"].to_dict()
+    cols, rows = swing_rows(swing)
+    out["rows"] = [dict(zip(cols, (float(x) for x in row))) for row in rows]
+    if swing.get("branch"):
+        out["stopped"] = {k: b.stopped for k, b in swing["branch"].items()}
+    return out
 
 
 def run(quick: bool, out: Path, workers: int = 2) -> dict:
