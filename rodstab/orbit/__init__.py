@@ -3,9 +3,14 @@ multipliers through its exact tangent, and their error estimates.
 
 Layers: `period_map` (the step map over one period and its tangent) <- `shooting` (Newton-Krylov
 on the fixed point) and `floquet` (Arnoldi on the monodromy) <- `cycle` (what `rodstab orbit`
-reports) <- `commands`.
+reports) <- `commands`.  `spatial` (cycles of the full 3D rod, with the turn about the chord)
+sits beside `cycle` on the same layers.
 """
 from .cycle import Cycle, NoCycle, PeriodicOrbit, periodic_orbit
-from .period_map import PeriodMap
+from .period_map import ChordTurn, PeriodMap
+from .spatial import (SpatialBranch, SpatialCycle, SpatialOrbit, follow_spatial_cycle,
+                      spatial_orbit)
 
-__all__ = ["Cycle", "NoCycle", "PeriodicOrbit", "PeriodMap", "periodic_orbit"]
+__all__ = ["ChordTurn", "Cycle", "NoCycle", "PeriodicOrbit", "PeriodMap", "SpatialBranch",
+           "SpatialCycle", "SpatialOrbit", "follow_spatial_cycle", "periodic_orbit",
+           "spatial_orbit"]
