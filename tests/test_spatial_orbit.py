@@ -125,3 +125,48 @@ def test_followed_swing_equals_a_fresh_shooting_at_its_load(scene, swing):
     m = fresh.multipliers
     lead = max((v for i, v in enumerate(m.values) if i not in m.trivial), key=abs)
     assert abs(abs(branch.leading(1)) - abs(lead)) < 1e-6
+
+
+SWING_TOML = """
+[prestress]
+end_to_end = 0.5
+
+[loads]
+follower_density = 13.0
+
+[drag]
+law = "stokes"
+
+[perturbation]
+plane = "both"
+"""
+
+
+def test_orbit_spatial_refuses_a_free_end_in_one_line():
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit", "cantilever_follower",
+                           "--spatial", "--json"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "ends.right" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_orbit_spatial_command_converges_the_swing(tmp_path, swing):
+    """`rodstab orbit --spatial` on a scene file: the swing of the fixture (same numerics), with
+    its outputs."""
+    import json
+    import subprocess
+    import sys
+    scene = tmp_path / "swing.toml"
+    scene.write_text(SWING_TOML)
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit", str(scene), "--spatial",
+                           "--nodes", str(NODES), "--dt", str(0.4 / 30), "--t-end", "60",
+                           "--no-check", "--json", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["kind"] == "swing" and abs(out["drift"]) < 1e-10
+    assert abs(out["period"] - swing.period) < 1e-9 * swing.period
+    assert max(out["trivial_deviation"]) < 1e-8
+    assert all(p.endswith((".npz", ".png")) for p in out["outputs"])
