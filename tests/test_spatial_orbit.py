@@ -44,7 +44,7 @@ def test_swing_comes_back_unturned_with_unit_symmetry_multipliers(swing):
     assert abs(swing.drift) < 1e-10
     assert swing.fine.shooting.residual < 1e-9
     assert len(swing.trivial) == 2
-    assert max(abs(swing.multipliers[i] - 1.0) for i in swing.trivial) < 1e-8
+    assert max(abs(swing.multipliers[i][0] - 1.0) for i in swing.trivial) < 1e-8
     assert swing.stable and swing.leading()[0] < 0.5
     assert swing.fine.swing > 2.0                      # rad: the rod swings through 115 degrees
 

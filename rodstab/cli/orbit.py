@@ -25,18 +25,8 @@ def cmd_orbit(args) -> dict:
     result = orbit.to_dict()
     if args.out:
         from ..plots.orbit import plot_orbit
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        name = Path(args.scene).stem
-        fine = orbit.fine
-        mults = np.array([v for v, _ in orbit.multipliers])
-        np.savez_compressed(out / f"{name}_orbit.npz", shapes=fine.shapes,
-                            states=np.asarray(fine.path), t=np.linspace(0, orbit.period,
-                                                                        fine.steps + 1),
-                            multipliers=mults,
-                            families=np.array([f for _, f in orbit.multipliers]))
-        png = plot_orbit(orbit, out / f"{name}_orbit.png", title=name)
-        result["outputs"] = [str(out / f"{name}_orbit.npz"), str(png)]
+        result["outputs"] = _orbit_files(args, orbit, "orbit", plot_orbit,
+                                         states=np.asarray(orbit.fine.path))
     return result
 
 
@@ -49,18 +39,23 @@ def _spatial_orbit(args) -> dict:
     result = orbit.to_dict()
     if args.out:
         from ..plots.orbit import plot_spatial_orbit
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        name = Path(args.scene).stem
-        fine = orbit.fine
-        npz = out / f"{name}_spatial_orbit.npz"
-        np.savez_compressed(npz, shapes=fine.shapes,
-                            t=np.linspace(0, orbit.period, fine.steps + 1),
-                            azimuth=fine.azimuth(), multipliers=orbit.multipliers,
-                            drift=orbit.drift)
-        png = plot_spatial_orbit(orbit, out / f"{name}_spatial_orbit.png", title=name)
-        result["outputs"] = [str(npz), str(png)]
+        result["outputs"] = _orbit_files(args, orbit, "spatial_orbit", plot_spatial_orbit,
+                                         azimuth=orbit.fine.azimuth(), drift=orbit.drift)
     return result
+
+
+def _orbit_files(args, orbit, suffix: str, plot, **arrays) -> list[str]:
+    """The orbit's NPZ (shapes over the period, multipliers and their families, ``arrays``)
+    and its figure in ``args.out``."""
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = Path(args.scene).stem
+    fine = orbit.fine
+    npz = out / f"{name}_{suffix}.npz"
+    np.savez_compressed(npz, shapes=fine.shapes, t=np.linspace(0, orbit.period, fine.steps + 1),
+                        multipliers=np.array([v for v, _ in orbit.multipliers]),
+                        families=np.array([f for _, f in orbit.multipliers]), **arrays)
+    return [str(npz), str(plot(orbit, out / f"{name}_{suffix}.png", title=name))]
 
 
 def cmd_orbits(args) -> dict:

@@ -76,8 +76,87 @@ class Cycle:
         return floquet.combine(self.multipliers)[1]
 
 
+class OrbitReport:
+    """What a converged orbit reports about its stability and accuracy, shared by planar and
+    non-planar cycles.  Needs ``fine`` (with ``period`` and ``shooting``), ``multipliers``
+    ((value, family) pairs, largest modulus first), ``trivial`` (their symmetry indices),
+    ``errors``, ``rtol``, ``settle`` and ``runtime_s``."""
+
+    @property
+    def period(self) -> float:
+        return self.fine.period
+
+    @property
+    def frequency_hz(self) -> float:
+        return 1.0 / self.fine.period
+
+    @property
+    def asymptotic(self) -> bool | None:
+        """Whether the error check's levels were seen in their asymptotic range (None: not
+        known, two levels only)."""
+        return self.errors.get(ASYMPTOTIC_KEY)
+
+    @property
+    def converged(self) -> bool:
+        err = self.errors.get("frequency_hz")
+        return bool(err is not None and err <= self.rtol * self.frequency_hz
+                    and self.asymptotic is not False)
+
+    def trusted(self) -> list[bool]:
+        errs = self.errors.get("multipliers")
+        if errs is None:
+            return [False] * len(self.multipliers)
+        return [e <= MULTIPLIER_TRUST for e in errs]
+
+    def leading(self, family: str | None = None) -> tuple[float, float]:
+        """(modulus, its error) of the largest non-trivial multiplier, of one family or of
+        all."""
+        errs = self.errors.get("multipliers") or [float("nan")] * len(self.multipliers)
+        rest = [(abs(v), e) for i, ((v, f), e) in enumerate(zip(self.multipliers, errs))
+                if i not in self.trivial and family in (None, f)]
+        return max(rest) if rest else (0.0, 0.0)
+
+    @property
+    def stable(self) -> bool:
+        """Every non-trivial multiplier inside the unit circle."""
+        return self.leading()[0] < 1.0
+
+    @property
+    def stability_settled(self) -> bool:
+        """The largest non-trivial modulus is farther from 1 than its error estimate."""
+        mod, err = self.leading()
+        return bool(abs(mod - 1.0) > err)
+
+    def _report(self) -> dict:
+        """The JSON keys every orbit has (docs/commands.md)."""
+        return {
+            "period": self.period,
+            "frequency_hz": self.frequency_hz,
+            "multipliers": [[float(v.real), float(v.imag), fam] for v, fam in self.multipliers],
+            "multiplier_modulus": [float(abs(v)) for v, _ in self.multipliers],
+            "multiplier_trusted": self.trusted(),
+            "trivial": list(self.trivial),
+            "trivial_deviation": [float(abs(self.multipliers[i][0] - 1.0)) for i in self.trivial],
+            "stable": bool(self.stable),
+            "stability_settled": self.stability_settled,
+            "leading_nontrivial_modulus": self.leading()[0],
+            "error_estimate": self.errors.get("frequency_hz"),
+            "errors": {k: v for k, v in self.errors.items()
+                       if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},
+            "asymptotic": self.asymptotic,
+            "check_failure": self.errors.get(CHECK_FAILURE),
+            "converged": self.converged,
+            "rtol": self.rtol,
+            "shooting": {"residual": self.fine.shooting.residual,
+                         "newton_iterations": self.fine.shooting.newton_iterations,
+                         "krylov_iterations": self.fine.shooting.krylov_iterations},
+            "settle": self.settle,
+            "runtime_s": self.runtime_s,
+        }
+
+
 @dataclass(frozen=True)
-class PeriodicOrbit:
+class PeriodicOrbit(OrbitReport):
     """A beating cycle with its stability and error estimates (`periodic_orbit`).
 
     Attributes
@@ -111,89 +190,19 @@ class PeriodicOrbit:
     multiplier_nodes: int | None = None
 
     @property
-    def period(self) -> float:
-        return self.fine.period
-
-    @property
-    def frequency_hz(self) -> float:
-        return 1.0 / self.fine.period
-
-    @property
     def amplitude(self) -> float:
         return self.fine.amplitude
 
-    @property
-    def asymptotic(self) -> bool | None:
-        """Whether the error check's levels were seen in their asymptotic range (None: not
-        known, two levels only)."""
-        return self.errors.get(ASYMPTOTIC_KEY)
-
-    @property
-    def converged(self) -> bool:
-        err = self.errors.get("frequency_hz")
-        return (err is not None and err <= self.rtol * self.frequency_hz
-                and self.asymptotic is not False)
-
-    def trusted(self) -> list[bool]:
-        errs = self.errors.get("multipliers")
-        if errs is None:
-            return [False] * len(self.multipliers)
-        return [e <= MULTIPLIER_TRUST for e in errs]
-
-    def leading(self, family: str | None = None) -> tuple[float, float]:
-        """(modulus, its error) of the largest non-trivial multiplier, of one family or of
-        both."""
-        errs = self.errors.get("multipliers") or [float("nan")] * len(self.multipliers)
-        rest = [(abs(v), e) for i, ((v, f), e) in enumerate(zip(self.multipliers, errs))
-                if i not in self.trivial and family in (None, f)]
-        return max(rest) if rest else (0.0, 0.0)
-
-    @property
-    def stable(self) -> bool:
-        """Every non-trivial multiplier inside the unit circle."""
-        return self.leading()[0] < 1.0
-
-    @property
-    def stability_settled(self) -> bool:
-        """The largest non-trivial modulus is farther from 1 than its error estimate."""
-        mod, err = self.leading()
-        return bool(abs(mod - 1.0) > err)
-
     def to_dict(self) -> dict:
         """The `orbit` command's JSON (keys of docs/commands.md)."""
-        trusted = self.trusted()
-        return {
-            "period": self.period,
-            "frequency_hz": self.frequency_hz,
-            "amplitude": self.amplitude,
-            "multipliers": [[float(v.real), float(v.imag), fam] for v, fam in self.multipliers],
-            "multiplier_modulus": [float(abs(v)) for v, _ in self.multipliers],
-            "multiplier_trusted": trusted,
-            "trivial": list(self.trivial),
-            "trivial_deviation": [float(abs(self.multipliers[i][0] - 1.0)) for i in self.trivial],
-            "stable": bool(self.stable),
-            "stability_settled": self.stability_settled,
-            "leading_nontrivial_modulus": self.leading()[0],
-            "error_estimate": self.errors.get("frequency_hz"),
-            "errors": {k: v for k, v in self.errors.items()
-                       if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},
-            "asymptotic": self.asymptotic,
-            "check_failure": self.errors.get(CHECK_FAILURE),
-            "converged": bool(self.converged),
-            "rtol": self.rtol,
-            "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
-                         "dt": self.period / self.fine.steps,
-                         "coarse": None if self.coarse is None else
-                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
-                         "multipliers_nodes": self.multiplier_nodes,
-                         "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
-                                     "amplitude": a} for n, k, f, a in self.levels]},
-            "shooting": {"residual": self.fine.shooting.residual,
-                         "newton_iterations": self.fine.shooting.newton_iterations,
-                         "krylov_iterations": self.fine.shooting.krylov_iterations},
-            "settle": self.settle,
-            "runtime_s": self.runtime_s,
-        }
+        return {**self._report(), "amplitude": self.amplitude,
+                "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
+                             "dt": self.period / self.fine.steps,
+                             "coarse": None if self.coarse is None else
+                             {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
+                             "multipliers_nodes": self.multiplier_nodes,
+                             "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
+                                         "amplitude": a} for n, k, f, a in self.levels]}}
 
 
 def converge_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray, period0: float, *,

@@ -25,7 +25,7 @@ from ..model import end, load
 from ..scene import Scene
 from . import floquet
 from ..sim.discrete import K
-from .cycle import (ASYMPTOTIC_KEY, CHECK_FAILURE, MULTIPLIER_TRUST, NoCycle,
+from .cycle import (ASYMPTOTIC_KEY, CHECK_FAILURE, NoCycle, OrbitReport,
                     refinement_ladder, resample)
 from .period_map import ChordTurn, PeriodMap, require_orbit_scene, turned
 from .shooting import ShootingResult, return_time, shoot
@@ -92,7 +92,7 @@ class SpatialCycle:
 
 
 @dataclass(frozen=True)
-class SpatialOrbit:
+class SpatialOrbit(OrbitReport):
     """A non-planar cycle with its stability and error estimates (`spatial_orbit`).
 
     Attributes
@@ -101,8 +101,8 @@ class SpatialOrbit:
     fine, coarse : SpatialCycle
         The reported cycle and the one of the error estimate (None when not checked).
     errors : dict
-        Absolute estimates of ``period``, ``drift``, ``swing`` and of each multiplier
-        (``multipliers``, the fine cycle's order).
+        Absolute estimates of ``period``, ``frequency_hz``, ``drift``, ``swing`` and of each
+        multiplier (``multipliers``, the same order).
     settle : dict
         The run the cycle was found from.
     runtime_s : float
@@ -122,21 +122,6 @@ class SpatialOrbit:
     rtol: float = 1e-2
 
     @property
-    def period(self) -> float:
-        return self.fine.period
-
-    @property
-    def converged(self) -> bool:
-        """The frequency's estimate meets rtol in the ladder's asymptotic range."""
-        err = self.errors.get("frequency_hz")
-        return bool(err is not None and self.errors.get(ASYMPTOTIC_KEY) is True
-                    and err <= self.rtol * self.frequency_hz)
-
-    @property
-    def frequency_hz(self) -> float:
-        return 1.0 / self.fine.period
-
-    @property
     def drift(self) -> float:
         return self.fine.drift
 
@@ -147,64 +132,26 @@ class SpatialOrbit:
         return "swing" if abs(self.drift) <= max(3.0 * err, 1e-6) else "modulated swirl"
 
     @property
-    def multipliers(self) -> np.ndarray:
-        return self.fine.multipliers.values
+    def multipliers(self) -> list:
+        """(value, ``"spatial"``) pairs, largest modulus first."""
+        return [(v, "spatial") for v in self.fine.multipliers.values]
 
     @property
     def trivial(self) -> tuple:
         return self.fine.multipliers.trivial
 
-    def leading(self) -> tuple[float, float]:
-        """(modulus, its error) of the largest non-trivial multiplier."""
-        errs = self.errors.get("multipliers") or [float("nan")] * self.multipliers.size
-        rest = [(abs(v), e) for i, (v, e) in enumerate(zip(self.multipliers, errs))
-                if i not in self.trivial]
-        return max(rest) if rest else (0.0, 0.0)
-
-    @property
-    def stable(self) -> bool:
-        return self.leading()[0] < 1.0
-
-    @property
-    def stability_settled(self) -> bool:
-        mod, err = self.leading()
-        return bool(abs(mod - 1.0) > err)
-
     def to_dict(self) -> dict:
-        """Numbers of the cycle (the keys of the `orbit` command's JSON where they apply)."""
-        errs = self.errors.get("multipliers")
-        mults = self.multipliers
+        """The `orbit` command's JSON with ``--spatial`` (docs/commands.md)."""
         rmin, rmax = self.fine.radius
-        return {
-            "kind": self.kind, "period": self.period, "frequency_hz": self.frequency_hz,
-            "drift": self.drift, "swing": self.fine.swing,
-            "radius_min": rmin, "radius_max": rmax,
-            "multipliers": [[float(v.real), float(v.imag), "spatial"] for v in mults],
-            "multiplier_modulus": [float(abs(v)) for v in mults],
-            "multiplier_trusted": [e <= MULTIPLIER_TRUST for e in errs] if errs else
-                                  [False] * mults.size,
-            "trivial": list(self.trivial),
-            "trivial_deviation": [float(abs(mults[i] - 1.0)) for i in self.trivial],
-            "stable": bool(self.stable), "stability_settled": self.stability_settled,
-            "leading_nontrivial_modulus": self.leading()[0],
-            "error_estimate": self.errors.get("frequency_hz"),
-            "errors": {k: v for k, v in self.errors.items()
-                       if k not in (ASYMPTOTIC_KEY, CHECK_FAILURE)},
-            "asymptotic": self.errors.get(ASYMPTOTIC_KEY),
-            "check_failure": self.errors.get(CHECK_FAILURE),
-            "converged": self.converged, "rtol": self.rtol,
-            "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
-                         "dt": self.period / self.fine.steps,
-                         "coarse": None if self.coarse is None else
-                         {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
-                         "multipliers_nodes": self.fine.multiplier_nodes,
-                         "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
-                                     "drift": a} for n, k, f, a in self.levels]},
-            "shooting": {"residual": self.fine.shooting.residual,
-                         "newton_iterations": self.fine.shooting.newton_iterations,
-                         "krylov_iterations": self.fine.shooting.krylov_iterations},
-            "settle": self.settle, "runtime_s": self.runtime_s,
-        }
+        return {**self._report(), "kind": self.kind, "drift": self.drift,
+                "swing": self.fine.swing, "radius_min": rmin, "radius_max": rmax,
+                "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
+                             "dt": self.period / self.fine.steps,
+                             "coarse": None if self.coarse is None else
+                             {"nodes": self.coarse.nodes, "steps_per_period": self.coarse.steps},
+                             "multipliers_nodes": self.fine.multiplier_nodes,
+                             "levels": [{"nodes": n, "steps_per_period": k, "frequency_hz": f,
+                                         "drift": a} for n, k, f, a in self.levels]}}
 
 
 def require_turning_scene(scene: Scene) -> None:

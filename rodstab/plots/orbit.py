@@ -67,7 +67,7 @@ def plot_spatial_orbit(orbit, path: str | Path, title: str = "") -> Path:
     ax2.set_title(f"{orbit.kind}: T = {orbit.period:.5g} s, drift {orbit.drift:.3g} rad")
     phi = np.linspace(0, 2 * np.pi, 400)
     ax3.plot(np.cos(phi), np.sin(phi), color="0.5", lw=0.8)
-    for i, value in enumerate(orbit.multipliers):
+    for i, (value, _) in enumerate(orbit.multipliers):
         face = "none" if i in orbit.trivial else "C3"
         ax3.plot(value.real, value.imag, "s", mfc=face, mec="C3", ms=6)
     ax3.set_aspect("equal")
