@@ -170,3 +170,15 @@ def test_orbit_spatial_command_converges_the_swing(tmp_path, swing):
     assert abs(out["period"] - swing.period) < 1e-9 * swing.period
     assert max(out["trivial_deviation"]) < 1e-8
     assert all(p.endswith((".npz", ".png")) for p in out["outputs"])
+
+
+def test_orbit_spatial_says_when_the_run_stays_in_its_plane():
+    """The shipped scene is disturbed in its plane only: its 3D run stays planar, and the
+    command says so in one line instead of shooting a cycle that is not there."""
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit", "prestressed_stokes",
+                           "--spatial", "--nodes", "8", "--t-end", "2", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 3
+    assert "stays in its plane" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -320,6 +320,10 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
     half = traj.t.size // 2
     t = traj.t[half:]
     p = traj.records["positions"][half:, 0, :]
+    if np.max(np.abs(p[:, 1])) < 1e-9 * L:
+        raise NoCycle(f"the 3D run of {t_end:g} s stays in its plane: `orbit` without --spatial "
+                      "converges a planar cycle; to look for one out of the plane, disturb the "
+                      "rod out of it (perturbation.plane = \"both\")")
     az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
     rate, offset = np.polyfit(t, az, 1)
     freq = dominant_frequency(t, az - (rate * t + offset))

@@ -8,7 +8,25 @@ import numpy as np
 from ..model import load
 from .style import save, style as _plt
 
-FAMILY_MARKERS = {"in-plane": ("o", "C0"), "out-of-plane": ("s", "C3")}
+FAMILY_MARKERS = {"in-plane": ("o", "C0"), "out-of-plane": ("s", "C3"), "spatial": ("s", "C3")}
+
+
+def _multipliers_panel(ax, orbit) -> None:
+    """An orbit's multipliers with the unit circle, one marker per family, symmetry ones
+    open."""
+    phi = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(np.cos(phi), np.sin(phi), color="0.5", lw=0.8)
+    for i, (value, family) in enumerate(orbit.multipliers):
+        marker, color = FAMILY_MARKERS[family]
+        face = "none" if i in orbit.trivial else color
+        ax.plot(value.real, value.imag, marker, mfc=face, mec=color, ms=6,
+                label=family if i == min(j for j, (_, f) in enumerate(orbit.multipliers)
+                                         if f == family) else None)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Re $\\mu$")
+    ax.set_ylabel("Im $\\mu$")
+    ax.set_title("Floquet multipliers (open: symmetry)")
+    ax.legend(loc="lower left", fontsize=8)
 
 
 def plot_orbit(orbit, path: str | Path, title: str = "") -> Path:
@@ -24,19 +42,7 @@ def plot_orbit(orbit, path: str | Path, title: str = "") -> Path:
     ax1.set_xlabel("$R_3$ (m)")
     ax1.set_ylabel("$R_1$ (m)")
     ax1.set_title(f"one period, T = {orbit.period:.5g} s ({orbit.frequency_hz:.5g} Hz)")
-    phi = np.linspace(0, 2 * np.pi, 400)
-    ax2.plot(np.cos(phi), np.sin(phi), color="0.5", lw=0.8)
-    for i, (value, family) in enumerate(orbit.multipliers):
-        marker, color = FAMILY_MARKERS[family]
-        face = "none" if i in orbit.trivial else color
-        ax2.plot(value.real, value.imag, marker, mfc=face, mec=color, ms=6,
-                 label=family if i == min(j for j, (_, f) in enumerate(orbit.multipliers)
-                                          if f == family) else None)
-    ax2.set_aspect("equal")
-    ax2.set_xlabel("Re $\\mu$")
-    ax2.set_ylabel("Im $\\mu$")
-    ax2.set_title("Floquet multipliers (open: symmetry)")
-    ax2.legend(loc="lower left", fontsize=8)
+    _multipliers_panel(ax2, orbit)
     fig.suptitle(title)
     return save(fig, path)
 
@@ -65,15 +71,7 @@ def plot_spatial_orbit(orbit, path: str | Path, title: str = "") -> Path:
     ax2.set_xlabel("t (s)")
     ax2.set_ylabel("mid-span angle about the chord (rad)")
     ax2.set_title(f"{orbit.kind}: T = {orbit.period:.5g} s, drift {orbit.drift:.3g} rad")
-    phi = np.linspace(0, 2 * np.pi, 400)
-    ax3.plot(np.cos(phi), np.sin(phi), color="0.5", lw=0.8)
-    for i, (value, _) in enumerate(orbit.multipliers):
-        face = "none" if i in orbit.trivial else "C3"
-        ax3.plot(value.real, value.imag, "s", mfc=face, mec="C3", ms=6)
-    ax3.set_aspect("equal")
-    ax3.set_xlabel("Re $\\mu$")
-    ax3.set_ylabel("Im $\\mu$")
-    ax3.set_title("Floquet multipliers (open: symmetry)")
+    _multipliers_panel(ax3, orbit)
     fig.suptitle(title)
     return save(fig, path)
 
