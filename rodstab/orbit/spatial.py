@@ -240,7 +240,8 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
     Raises
     ------
     NoCycle
-        When the settling run ends at rest or in a steady swirl (no cycle in the turning frame).
+        When the settling run ends at rest or in a steady swirl (no cycle in the turning
+        frame), or stays in its plane.
     ConvergenceError
         When shooting fails (with the Newton residual history in the message).
     """
