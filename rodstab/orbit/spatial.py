@@ -338,7 +338,6 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
     return pmap, pmap.start(traj.state, period), period, rate * period, info
 
 
-
 @dataclass(frozen=True)
 class SpatialBranch:
     """Non-planar cycles along a load (`follow_spatial_cycle`).

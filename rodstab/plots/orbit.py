@@ -96,7 +96,7 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
         ax.set_xlabel(f"{down.param} (N/m)")
         for x in (loads[0], loads[-1]):
             ax.axvline(x, color="0.7", lw=0.8, ls=":")
-    ax1.set_title("followed until shooting loses the cycle (dotted)")
+    ax1.set_title(f"followed from {loads[0]:.4g} to {loads[-1]:.4g} N/m (dotted)")
     return save(fig, path)
 
 

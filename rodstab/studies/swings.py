@@ -127,10 +127,14 @@ def swing_claims(swing: dict | None) -> list:
     reach = ""
     if branch:
         vals = branch["down"].values[::-1] + [swing["F"]] + branch["up"].values
+        lost = branch["down"].crossings() + branch["up"].crossings()
         reach = (f"; followed from {min(vals):.4g} to {max(vals):.4g} N/m, period "
                  f"{branch['down'].cycles[-1].period if branch['down'].cycles else c.period:.4g}"
-                 f" s at the low end (down: {branch['down'].stopped[:80]}; up: "
-                 f"{branch['up'].stopped[:80]})")
+                 f" s at the low end, "
+                 + ("; ".join(f"a multiplier leaves the unit circle between {a:.4g} and "
+                              f"{b:.4g} N/m" for a, b, _, _ in lost) if lost else
+                    "no multiplier leaves the unit circle")
+                 + f" (down: {branch['down'].stopped[:80]}; up: {branch['up'].stopped[:80]})")
     return [Claim(
         f"{swing['rod']}, {swing['F']:g} N/m: {name}, reversing its turn every half period",
         paper,
