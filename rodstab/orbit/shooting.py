@@ -11,17 +11,17 @@ system
     [ M - I   dP/dT ] [dx]     [P(x, T) - x]
     [  c^T      0   ] [dT] = - [     0     ]
 
+by GMRES, with M v applied by the exact tangent of `PeriodMap` (N banded solves with the step's
+own factors; no extra period integration).  The beating cycles of a damped rod have few
+multipliers away from 0, so M - I has its eigenvalues clustered at -1 and GMRES needs about as
+many iterations as there are slow multipliers.
+
 A rod whose equations are unchanged by a turn R(a) about its chord (`ChordTurn`: both ends on
 the axis, an isotropic section) also has cycles that come back turned, P(x, T) = R(a) x, a
 relative periodic orbit, and every cycle comes with the family of its turned copies.  With
 ``turn`` given, the drift a per period is a third unknown, the equation is R(-a) P(x, T) - x = 0,
 and a second phase condition keeps the correction orthogonal to the turn's direction G x_k; a
 cycle that swings back and forth converges with a = 0 to the step map's error.
-
-by GMRES, with M v applied by the exact tangent of `PeriodMap` (N banded solves with the step's
-own factors; no extra period integration).  The beating cycles of a damped rod have few
-multipliers away from 0, so M - I has its eigenvalues clustered at -1 and GMRES needs about as
-many iterations as there are slow multipliers.
 """
 from __future__ import annotations
 
