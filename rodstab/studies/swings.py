@@ -16,8 +16,11 @@ import numpy as np
 from ..errors import ConvergenceError
 from .common import Claim, paper_scene
 
-#: the full study follows the swing in these load steps (N/m) down and up from the map's run
+#: the full study follows the swing in these load steps (N/m) down and up from the map's run;
+#: a load it cannot reach is approached in halved steps down to BRANCH_MIN_STEP (each failed
+#: shooting costs up to a dozen Newton corrections of the 3D cycle, so the halvings are bounded)
 BRANCH_STEP = 0.1
+BRANCH_MIN_STEP = BRANCH_STEP / 8
 BRANCH_REACH = (10.0, 18.0)
 
 
@@ -80,9 +83,11 @@ def _both_ways(scene, cycle, F: float) -> dict:
     from ..orbit.spatial import follow_spatial_cycle
     lo, hi = BRANCH_REACH
     down = follow_spatial_cycle(scene, cycle, "follower_density",
-                                np.arange(F - BRANCH_STEP, lo - 1e-9, -BRANCH_STEP))
+                                np.arange(F - BRANCH_STEP, lo - 1e-9, -BRANCH_STEP),
+                                min_step=BRANCH_MIN_STEP)
     up = follow_spatial_cycle(scene, cycle, "follower_density",
-                              np.arange(F + BRANCH_STEP, hi + 1e-9, BRANCH_STEP))
+                              np.arange(F + BRANCH_STEP, hi + 1e-9, BRANCH_STEP),
+                              min_step=BRANCH_MIN_STEP)
     return {"down": down, "up": up}
 
 
