@@ -182,3 +182,81 @@ def test_orbit_spatial_says_when_the_run_stays_in_its_plane():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 3
     assert "stays in its plane" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+@pytest.fixture(scope="module")
+def modulated():
+    """Past the swirl's loss of stability on 32 nodes (dt = 0.01 s): the swirl at 9 N/m (60 s
+    from a 3D disturbance), the load raised to 11.5 N/m, 200 s more, and the cycle the run
+    settles on shot with the turn from its last state; returns the run, the scene, the cycle."""
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    quiet = dict(shear_midspan=False, closure=False)
+    swirl = simulate(paper_scene(0.5, 9.0).with_values(**{"perturbation.plane": "both"}),
+                     nodes=32, dt=0.01, t_end=60.0, planar=False,
+                     record=RecordSpec(every=10 ** 6, **quiet))
+    sc = paper_scene(0.5, 11.5).with_values(**{"perturbation.plane": "both"})
+    L = sc.rod.length
+    run = simulate(sc, nodes=32, dt=0.01, t_end=200.0, planar=False, initial=swirl.state,
+                   record=RecordSpec(positions_at=(0.5 * L,), **quiet))
+    t, mid = _second_half(run)
+    period = _peak_period(t, np.hypot(mid[:, 0], mid[:, 1]))
+    rate = np.polyfit(t, _azimuth(mid), 1)[0]
+    steps = int(round(period / 0.01))
+    pmap = PeriodMap(sc, 32, steps, planar=False)
+    cycle = converge_spatial_cycle(sc, 32, steps, pmap.start(run.state, period), period,
+                                   rate * period)
+    return run, sc, cycle
+
+
+def _second_half(run):
+    half = run.t.size // 2
+    return run.t[half:], run.records["positions"][half:, 0]
+
+
+def _azimuth(p):
+    return np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+
+
+@pytest.mark.slow
+def test_the_modulated_swirl_is_a_relative_periodic_orbit_of_the_time_run(modulated):
+    """The run swirls at a rate and a distance from the chord that oscillate. Shot with the
+    drift as an unknown, that motion is a relative periodic orbit: it comes back turned by
+    3.8797 rad after 1.59841 s. Its period against the interval of the run's maxima of the
+    mid-span's distance from the chord (2.7e-5 measured), and its mean rate drift / T against
+    the run's mean turning rate (2.0e-5), each to 1e-4 over the run's second half; the phase
+    and the turn give two multipliers 1 to 1e-8 (3.5e-12)."""
+    run, sc, cycle = modulated
+    t, mid = _second_half(run)
+    assert cycle.shooting.residual < 1e-9
+    assert 1.0 < cycle.drift < 2 * np.pi - 1.0         # a net turn: not a swing
+    radius = np.hypot(mid[:, 0], mid[:, 1])
+    assert abs(_peak_period(t, radius) - cycle.period) < 1e-4 * cycle.period
+    run_rate = np.polyfit(t, _azimuth(mid), 1)[0]
+    assert abs(cycle.drift / cycle.period - run_rate) < 1e-4 * abs(run_rate)
+    m = cycle.multipliers
+    assert len(m.trivial) == 2
+    assert max(abs(m.values[i] - 1.0) for i in m.trivial) < 1e-8
+
+
+@pytest.mark.slow
+def test_modulated_swirl_multiplier_is_the_growth_of_a_perturbation(modulated):
+    """A small perturbation along the leading non-trivial Floquet vector of R(-a) M, integrated
+    by the nonlinear 3D map and turned back by the drift each period, shrinks by mu per
+    period (a real multiplier near 0.94: the modulated swirl is stable, as the run says)."""
+    _, sc, cycle = modulated
+    pmap = PeriodMap(sc, cycle.nodes, cycle.steps, planar=False)
+    turn = ChordTurn(pmap)
+    x_star, T, a = cycle.shooting.state, cycle.period, cycle.drift
+    mults = cycle.multipliers
+    k = next(j for j in range(mults.values.size) if j not in mults.trivial)
+    mu, w = mults.values[k], mults.vectors[:, k]
+    assert abs(mu) < 1.0
+    eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
+    periods = 2
+    x = x_star + eps * np.real(w)
+    ref = x_star
+    for _ in range(periods):
+        x = turn.apply(pmap.advance(x, T), -a)
+        ref = turn.apply(pmap.advance(ref, T), -a)
+    predicted = eps * np.real(mu ** periods * w)
+    assert np.linalg.norm((x - ref) - predicted) < 0.01 * np.linalg.norm(predicted)
