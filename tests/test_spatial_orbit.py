@@ -79,22 +79,29 @@ def test_swing_frequency_equals_the_time_run_at_the_same_numerics(scene, swing):
     assert abs(motion.frequencies["shape"] - swing.frequency_hz) < 1e-3 * swing.frequency_hz
 
 
-def test_leading_multiplier_is_the_growth_of_a_perturbation(scene, swing):
-    """A small perturbation along the leading non-trivial Floquet vector, integrated by the
-    nonlinear 3D map, shrinks by |mu| per period and turns by arg mu."""
-    fine = swing.fine
-    pmap = PeriodMap(scene, fine.nodes, fine.steps, planar=False)
-    x_star, T = fine.shooting.state, fine.period
-    mults = fine.multipliers
+def _growth_misfit(scene, cycle, periods: int = 2):
+    """(leading non-trivial multiplier mu, relative misfit): a small perturbation along its
+    Floquet vector of R(-a) M, integrated by the nonlinear 3D map and turned back by the drift
+    a each period, against eps mu^periods w."""
+    pmap = PeriodMap(scene, cycle.nodes, cycle.steps, planar=False)
+    turn = ChordTurn(pmap)
+    x_star, T, a = cycle.shooting.state, cycle.period, cycle.drift
+    mults = cycle.multipliers
     k = next(j for j in range(mults.values.size) if j not in mults.trivial)
     mu, w = mults.values[k], mults.vectors[:, k]
     eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
-    periods = 2
     x, ref = x_star + eps * np.real(w), x_star
     for _ in range(periods):
-        x, ref = pmap.advance(x, T), pmap.advance(ref, T)
+        x = turn.apply(pmap.advance(x, T), -a)
+        ref = turn.apply(pmap.advance(ref, T), -a)
     predicted = eps * np.real(mu ** periods * w)
-    assert np.linalg.norm((x - ref) - predicted) < 0.01 * np.linalg.norm(predicted)
+    return mu, np.linalg.norm((x - ref) - predicted) / np.linalg.norm(predicted)
+
+
+def test_leading_multiplier_is_the_growth_of_a_perturbation(scene, swing):
+    """A small perturbation along the leading non-trivial Floquet vector, integrated by the
+    nonlinear 3D map, shrinks by |mu| per period and turns by arg mu."""
+    assert _growth_misfit(scene, swing.fine)[1] < 0.01
 
 
 def test_spatial_orbit_refuses_rods_without_the_turn_before_any_work():
@@ -244,19 +251,5 @@ def test_modulated_swirl_multiplier_is_the_growth_of_a_perturbation(modulated):
     by the nonlinear 3D map and turned back by the drift each period, shrinks by mu per
     period (a real multiplier near 0.94: the modulated swirl is stable, as the run says)."""
     _, sc, cycle = modulated
-    pmap = PeriodMap(sc, cycle.nodes, cycle.steps, planar=False)
-    turn = ChordTurn(pmap)
-    x_star, T, a = cycle.shooting.state, cycle.period, cycle.drift
-    mults = cycle.multipliers
-    k = next(j for j in range(mults.values.size) if j not in mults.trivial)
-    mu, w = mults.values[k], mults.vectors[:, k]
-    assert abs(mu) < 1.0
-    eps = 1e-6 * np.max(np.abs(x_star)) / np.max(np.abs(w))
-    periods = 2
-    x = x_star + eps * np.real(w)
-    ref = x_star
-    for _ in range(periods):
-        x = turn.apply(pmap.advance(x, T), -a)
-        ref = turn.apply(pmap.advance(ref, T), -a)
-    predicted = eps * np.real(mu ** periods * w)
-    assert np.linalg.norm((x - ref) - predicted) < 0.01 * np.linalg.norm(predicted)
+    mu, misfit = _growth_misfit(sc, cycle)
+    assert abs(mu) < 1.0 and misfit < 0.01
