@@ -37,6 +37,10 @@ from .period_map import PeriodMap
 #: Newton stops when max |P(x) - x| is below this fraction of max |x| (the scaled state is O(1);
 #: the step solves are converged to 1e-10 in the same scaling, so 1e-9 is above their noise)
 SHOOTING_RTOL = 1e-9
+#: ...unless the residual has stalled within this many rtol: the step solves' noise, summed over
+#: a long period, can lie above rtol (3D, 76 nodes, 636 steps: about 3e-9), and there a Newton
+#: correction that does not halve the residual has reached the floor, not failed
+ROUNDOFF_FLOOR = 100.0
 MAX_NEWTON = 12
 DAMPING_HALVINGS = 4
 
@@ -112,6 +116,10 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
     `ChordTurn`) a cycle that may come back turned about the chord, from the drift guess
     ``drift0`` (rad per period).
 
+    Newton stops when the relative residual is below ``rtol``, or when a correction leaves a
+    residual already below ``ROUNDOFF_FLOOR * rtol`` no better than half of what it was (the
+    rounding floor of the period map; ``residual`` in the result says where it stopped).
+
     Raises
     ------
     ConvergenceError
@@ -128,7 +136,7 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
         if progress:
             turned = f", drift {a:.6g} rad" if turn is not None else ""
             progress(f"orbit: Newton {it}, residual {rel:.2e}, period {T:.8g} s{turned}")
-        if rel < rtol:
+        if rel < rtol or _stalled(history, ROUNDOFF_FLOOR * rtol):
             return ShootingResult(x, T, rel, it, krylov, periods, history,
                                   time.perf_counter() - t_wall, a)
         if it == max_newton:
@@ -155,6 +163,11 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
     raise ConvergenceError(f"shooting for a cycle did not converge in {max_newton} Newton "
                            f"corrections (period {T:.6g} s){_far(history)}", time=None,
                            iteration=max_newton, residual=history[-1])
+
+
+def _stalled(history: list, floor: float) -> bool:
+    """The last correction did not halve a residual that was already below ``floor``."""
+    return len(history) >= 2 and history[-2] < floor and history[-1] > 0.5 * history[-2]
 
 
 def _far(history: list) -> str:
