@@ -32,15 +32,12 @@ import numpy as np
 from scipy.sparse.linalg import LinearOperator, gmres
 
 from ..errors import ConvergenceError
+from ..sim.integrator import ROUNDOFF_FLOOR
 from .period_map import PeriodMap
 
 #: Newton stops when max |P(x) - x| is below this fraction of max |x| (the scaled state is O(1);
 #: the step solves are converged to 1e-10 in the same scaling, so 1e-9 is above their noise)
 SHOOTING_RTOL = 1e-9
-#: ...unless the residual has stalled within this many rtol: the step solves' noise, summed over
-#: a long period, can lie above rtol (3D, 76 nodes, 636 steps: about 3e-9), and there a Newton
-#: correction that does not halve the residual has reached the floor, not failed
-ROUNDOFF_FLOOR = 100.0
 MAX_NEWTON = 12
 DAMPING_HALVINGS = 4
 
@@ -166,7 +163,12 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
 
 
 def _stalled(history: list, floor: float) -> bool:
-    """The last correction did not halve a residual that was already below ``floor``."""
+    """The last correction did not halve a residual that was already below ``floor``.
+
+    As for the time step's own Newton (`rodstab.sim.integrator`), a stall within
+    ``ROUNDOFF_FLOOR`` tolerances is the rounding floor, not a failure: the step solves' noise,
+    summed over a long period, can lie above the shooting's rtol (3D, 76 nodes, 636 steps:
+    about 3e-9)."""
     return len(history) >= 2 and history[-2] < floor and history[-1] > 0.5 * history[-2]
 
 

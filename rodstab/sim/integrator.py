@@ -38,7 +38,7 @@ from .timecontrol import StepController
 CONTACT_EVERY = 5          # steps between self-contact checks
 REFACTOR_RATE = 0.25
 MIN_STEP_FRACTION = 1e-6   # smallest sub-step the step size control may take, in units of dt
-ROUNDOFF_FLOOR = 100.0
+ROUNDOFF_FLOOR = 100.0     # a Newton stalled within this many tolerances is at its rounding floor
 
 DIFFERENTIAL = np.array([0, 1, 2, 3, 4, 5, 9, 10, 11])  # v, w, k carry a time derivative
 
