@@ -37,6 +37,17 @@ def _peak_period(t: np.ndarray, signal: np.ndarray) -> float:
     return float(np.mean(np.diff(peaks)))
 
 
+def _second_half(run):
+    """Times and the first recorded position over the run's second half."""
+    half = run.t.size // 2
+    return run.t[half:], run.records["positions"][half:, 0]
+
+
+def _azimuth(p):
+    """Angle about the chord (e3) of positions p, continuous."""
+    return np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+
+
 def test_swing_comes_back_unturned_with_unit_symmetry_multipliers(swing):
     """A swing about the chord has no net turn per period, and the phase and the turn each give
     a multiplier 1 (the turn exactly; the phase to the step map's locking)."""
@@ -70,10 +81,8 @@ def test_swing_frequency_equals_the_time_run_at_the_same_numerics(scene, swing):
     rec = RecordSpec(positions_at=(0.5 * L, 0.25 * L, 0.75 * L))
     traj = simulate(scene, nodes=NODES, dt=fine.period / fine.steps, t_end=60.0, planar=False,
                     record=rec)
-    half = traj.t.size // 2
-    p = traj.records["positions"][half:, 0]
-    azimuth = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
-    assert abs(_peak_period(traj.t[half:], azimuth) - fine.period) < 1e-4 * fine.period
+    t, mid = _second_half(traj)
+    assert abs(_peak_period(t, _azimuth(mid)) - fine.period) < 1e-4 * fine.period
     motion = classify_motion(traj.t, traj.records["positions"], L)
     assert motion.label == "non-planar-periodic" and motion.settled
     assert abs(motion.frequencies["shape"] - swing.frequency_hz) < 1e-3 * swing.frequency_hz
@@ -213,15 +222,6 @@ def modulated():
     cycle = converge_spatial_cycle(sc, 32, steps, pmap.start(run.state, period), period,
                                    rate * period)
     return run, sc, cycle
-
-
-def _second_half(run):
-    half = run.t.size // 2
-    return run.t[half:], run.records["positions"][half:, 0]
-
-
-def _azimuth(p):
-    return np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
 
 
 @pytest.mark.slow
