@@ -143,6 +143,76 @@ def test_followed_swing_equals_a_fresh_shooting_at_its_load(scene, swing):
     assert abs(abs(branch.leading(1)) - abs(lead)) < 1e-6
 
 
+def test_swing_held_at_a_period_is_the_swing_at_the_load_it_finds(scene, swing):
+    """Held at a period 0.01 s longer, shooting finds a load; the plain shooting at that load
+    (period free, same steps per period) returns that period to 1e-8.  The period tangent's
+    dp/dT equals the central difference of two more held-period cycles (+- 2 ms) to 1e-4."""
+    from rodstab.orbit.period_branch import at_period
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    fine = swing.fine
+    T1 = fine.period + 0.01
+    held = at_period(scene, fine, "follower_density", T1, multipliers=False)
+    p1 = held.shooting.load
+    assert held.period == T1 and abs(p1 - 13.0) > 1e-3
+    at = scene.with_values(**{"loads.follower_density": p1})
+    free = converge_spatial_cycle(at, fine.nodes, fine.steps, held.shooting.state, T1 + 3e-3,
+                                  relax=0, multipliers=False)
+    assert abs(free.period - T1) < 1e-8 * T1
+    h = 2e-3
+    up, down = (at_period(scene, held, "follower_density", T1 + d, multipliers=False)
+                for d in (h, -h))
+    difference = (up.shooting.load - down.shooting.load) / (2 * h)
+    assert abs(held.load_slope - difference) < 1e-4 * abs(difference)
+
+
+def test_reflection_in_a_plane_through_the_chord_is_a_symmetry_of_the_3d_map(scene, swing):
+    """For a state that is not symmetric (the swing turned by 0.3 rad, its rates scaled by 1.1),
+    the map of the reflected state is the reflection of the map's end state, to 1e-9 of the
+    state: an exact symmetry of the discrete equations, as the turn is."""
+    from rodstab.orbit.period_map import ChordMirror
+    fine = swing.fine
+    pmap = PeriodMap(scene, fine.nodes, fine.steps, planar=False)
+    x = ChordTurn(pmap).apply(fine.shooting.state, 0.3)
+    x[pmap.nodes * pmap.nc:] *= 1.1
+    mirror = ChordMirror(pmap, 0.4)
+    a = pmap.advance(mirror.apply(x), fine.period)
+    b = mirror.apply(pmap.advance(x, fine.period))
+    assert np.max(np.abs(a - b)) < 1e-9 * np.max(np.abs(b))
+    assert np.max(np.abs(mirror.apply(x) - x)) > 1e-2 * np.max(np.abs(x))
+
+
+@pytest.fixture(scope="module")
+def even_swing(scene, swing):
+    """The fixture's swing on an even number of steps (its reflection is then on the grid)."""
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    fine = swing.fine
+    return converge_spatial_cycle(scene, fine.nodes, fine.steps + fine.steps % 2,
+                                  fine.shooting.state, fine.period, relax=0)
+
+
+def test_symmetric_swing_shot_on_half_its_period_is_the_swing(scene, even_swing):
+    """The swing is its own reflection half a period later (a mirror plane, found to 1e-6).
+    Shot on half the period in that form from a guess 1 % off, it is the cycle of the whole
+    period: period to 1e-9, the leading multiplier (of the whole period, every component) to
+    1e-6; held at a longer period, both forms find the same load to 1e-9."""
+    from rodstab.orbit.period_branch import at_period
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    c = even_swing
+    plane = c.mirror_plane
+    assert plane is not None
+    sym = converge_spatial_cycle(scene, c.nodes, c.steps, c.shooting.state, 1.01 * c.period,
+                                 relax=0, mirror=plane)
+    assert abs(sym.period - c.period) < 1e-9 * c.period
+    lead = lambda cy: max((v for i, v in enumerate(cy.multipliers.values)
+                           if i not in cy.multipliers.trivial), key=abs)
+    assert abs(lead(sym) - lead(c)) < 1e-6
+    T1 = c.period + 0.01
+    full = at_period(scene, c, "follower_density", T1, multipliers=False)
+    half = at_period(scene, c, "follower_density", T1, mirror=plane, multipliers=False)
+    assert abs(full.shooting.load - half.shooting.load) < 1e-9 * full.shooting.load
+    assert abs(full.load_slope - half.load_slope) < 1e-5 * abs(full.load_slope)
+
+
 SWING_TOML = """
 [prestress]
 end_to_end = 0.5
@@ -253,3 +323,46 @@ def test_modulated_swirl_multiplier_is_the_growth_of_a_perturbation(modulated):
     _, sc, cycle = modulated
     mu, misfit = _growth_misfit(sc, cycle)
     assert abs(mu) < 1.0 and misfit < 0.01
+
+
+def _periods_swinging(scene, cycle, load: float, period: float, steps: int, periods: int):
+    """Iterate the 3D map from a cycle's state at another load for up to ``periods`` periods;
+    the number of periods before the mid-span turns by more than pi about the chord in one
+    period (it has left the swing for a swirl), or ``periods``."""
+    from rodstab.orbit.spatial import _centrelines
+    pmap = PeriodMap(scene.with_values(**{"loads.follower_density": load}), cycle.nodes, steps,
+                     planar=False)
+    x = cycle.shooting.state
+    for k in range(periods):
+        x = pmap.advance(x, period, keep_path=True)
+        az = _azimuth(_centrelines(pmap, pmap.path)[:, cycle.nodes // 2])
+        if abs(az[-1] - az[0]) > np.pi:
+            return k
+    return periods
+
+
+@pytest.mark.slow
+def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, even_swing):
+    """Followed in its period from 13 N/m (24 nodes, twice the fixture's steps, held), the
+    swing's load turns at a fold of cycles, located by secant iterations on dp/dT to 1e-8.
+    There a multiplier of the whole period is 1 (Arnoldi, independent of the slope) to 1e-2:
+    with the steps held, dt = T / N moves with T, and the branch's fold is the map's own up to
+    O(dt^2) (|mu - 1| falls 4.2 times when dt is halved, docs/orbits.md).  The time-domain
+    bracket: from the branch's last cycle with |mu| < 0.9, the 3D map at the fold's step
+    leaves the swing within 40 periods 0.005 N/m below the fold and keeps swinging for 40
+    periods 0.005 N/m above it."""
+    from rodstab.orbit.period_branch import folds, follow_period, locate_period_fold
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    c = even_swing
+    start = converge_spatial_cycle(scene, c.nodes, 2 * c.steps, c.shooting.state, c.period,
+                                   relax=0, mirror=c.mirror_plane, multipliers=False)
+    branch = follow_period(scene, start, "follower_density", 8.0, first_step=0.02)
+    assert branch.stopped == "fold"
+    fold = locate_period_fold(scene, branch, folds(branch)[-1])
+    assert fold.located and fold.residual < 1e-8
+    assert abs(fold.critical_multiplier - 1.0) < 1e-2
+    stable = [k for k in range(len(branch.cycles)) if abs(branch.leading(k)) < 0.9]
+    begin = branch.cycles[stable[-1]]
+    steps, T = fold.cycle.steps, fold.period
+    assert _periods_swinging(scene, begin, fold.value - 5e-3, T, steps, 40) < 40
+    assert _periods_swinging(scene, begin, fold.value + 5e-3, T, steps, 40) == 40

@@ -99,6 +99,49 @@ class ChordTurn:
         return self.pmap.pack(_generator(y), _generator(yd))
 
 
+#: the polar triples (velocity, internal force) and the axial ones (angular velocity,
+#: curvature) of a nodal state: a reflection flips them differently
+POLAR, AXIAL = (0, 6), (3, 9)
+
+
+def mirrored(a: np.ndarray, azimuth: float) -> np.ndarray:
+    """Nodal unknowns or rates (..., 12) of the rod reflected in the plane through the chord at
+    ``azimuth`` (rad; the centreline's azimuth a goes to 2 azimuth - a).
+
+    In the plane at azimuth 0 (e2 -> -e2), with the frame (d1, -d2, d3) of the reflected
+    sections kept right-handed, a polar vector's body components go to (u1, -u2, u3) and an axial
+    vector's to (-u1, u2, -u3); the clamps' frames (d1 = e1, d2 = e2) stay still.  Another plane
+    is that one turned (`turned`).
+    """
+    out = turned(np.array(a, float), -azimuth)
+    for j in POLAR:
+        out[..., j + 1] *= -1.0
+    for j in AXIAL:
+        out[..., j] *= -1.0
+        out[..., j + 2] *= -1.0
+    return turned(out, azimuth)
+
+
+class ChordMirror:
+    """The reflection in a plane through the chord as it acts on a 3D `PeriodMap`'s state.
+
+    Like the turn (`ChordTurn`), it maps the rod's motions to motions when both ends lie on the
+    chord and the section is isotropic.  A swing about the chord is its own reflection half a
+    period later, M P(x, T/2) = x: shot on half the period in that form
+    (`shooting.shoot` with ``symmetry``), it loses the turned copies and the drift, and the
+    modes that break the reflection (near a symmetry-breaking bifurcation of the swing) leave
+    the Newton matrix.
+    """
+
+    def __init__(self, pmap: "PeriodMap", azimuth: float):
+        ChordTurn(pmap)            # the same conditions, checked once
+        self.pmap, self.azimuth = pmap, float(azimuth)
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        y, yd = self.pmap.unpack(x)
+        return self.pmap.pack(mirrored(y, self.azimuth), mirrored(yd, self.azimuth))
+
+
 def _generator(a: np.ndarray) -> np.ndarray:
     out = np.zeros_like(a)
     for j in TRIPLES:

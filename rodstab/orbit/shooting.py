@@ -61,6 +61,8 @@ class ShootingResult:
     runtime_s : float
     drift : float
         The turn about the chord over one period (rad; 0 unless shot with a `ChordTurn`).
+    load : float or None
+        The load solved for with the period held (``free_load``), else None.
     """
 
     state: np.ndarray
@@ -72,6 +74,7 @@ class ShootingResult:
     history: list
     runtime_s: float
     drift: float = 0.0
+    load: float | None = None
 
 
 def flow_direction(pmap: PeriodMap, x: np.ndarray) -> np.ndarray:
@@ -108,10 +111,13 @@ def return_time(pmap: PeriodMap, x0: np.ndarray, period0: float, *, reach: float
 
 def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOOTING_RTOL,
           max_newton: int = MAX_NEWTON, progress=None, turn=None,
-          drift0: float = 0.0) -> ShootingResult:
+          drift0: float = 0.0, free_load: bool = False, symmetry=None) -> ShootingResult:
     """Converge a periodic orbit from a guess (x0, period0) near it; with ``turn`` (a
     `ChordTurn`) a cycle that may come back turned about the chord, from the drift guess
-    ``drift0`` (rad per period).
+    ``drift0`` (rad per period); with ``free_load`` the cycle of period ``period0``, its load
+    the unknown (from the one `pmap.set_param` gave); with ``symmetry`` (a linear map S of the
+    state, e.g. `ChordMirror.apply`) a solution of S P(x, T) = x, the map's period then a
+    fraction of the cycle's.
 
     Newton stops when the relative residual is below ``rtol``, or when a correction leaves a
     residual already below ``ROUNDOFF_FLOOR * rtol`` no better than half of what it was (the
@@ -124,27 +130,33 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
         at which correction and with which residual.
     """
     t_wall = time.perf_counter()
-    x, T, a = np.array(x0, float), float(period0), float(drift0)
+    free = _Free(pmap, period0, free_load)
+    x, a = np.array(x0, float), float(drift0)
+    s = free.value
     history, krylov, periods = [], 0, 0
-    r, rel = _residual(pmap, x, T, turn, a)
+    r, rel = free.residual(x, s, turn, a, symmetry)
     for it in range(max_newton + 1):
         periods += 1
         history.append(rel)
         if progress:
             turned = f", drift {a:.6g} rad" if turn is not None else ""
-            progress(f"orbit: Newton {it}, residual {rel:.2e}, period {T:.8g} s{turned}")
+            progress(f"orbit: Newton {it}, residual {rel:.2e}, {free.describe(s)}{turned}")
         if rel < rtol or _stalled(history, ROUNDOFF_FLOOR * rtol):
-            return ShootingResult(x, T, rel, it, krylov, periods, history,
-                                  time.perf_counter() - t_wall, a)
+            free.set(s)
+            return ShootingResult(x, free.period(s), rel, it, krylov, periods, history,
+                                  time.perf_counter() - t_wall, a, free.load(s))
         if it == max_newton:
             break
-        dx, dT, da, k_it = _correction(pmap, x, T, r, turn, a)
+        dx, ds, da, k_it = _correction(pmap, x, free.column(s), r, turn, a,
+                                       symmetry=symmetry)
+        ds *= free.scale(s)
         krylov += k_it
         # damped Newton: halve the correction while the map fails on it or the residual grows
         for damping in range(DAMPING_HALVINGS + 1):
             lam = 0.5 ** damping
             try:
-                r_new, rel_new = _residual(pmap, x + lam * dx, T + lam * dT, turn, a + lam * da)
+                r_new, rel_new = free.residual(x + lam * dx, s + lam * ds, turn, a + lam * da,
+                                               symmetry)
             except ConvergenceError:
                 periods += 1
                 continue
@@ -156,10 +168,50 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
                                    f"correction {it + 1} leaves the period map unsolvable"
                                    f"{_far(history)}", time=None, iteration=it + 1,
                                    residual=rel)
-        x, T, a, r, rel = x + lam * dx, T + lam * dT, a + lam * da, r_new, rel_new
+        x, s, a, r, rel = x + lam * dx, s + lam * ds, a + lam * da, r_new, rel_new
     raise ConvergenceError(f"shooting for a cycle did not converge in {max_newton} Newton "
-                           f"corrections (period {T:.6g} s){_far(history)}", time=None,
+                           f"corrections ({free.describe(s)}){_far(history)}", time=None,
                            iteration=max_newton, residual=history[-1])
+
+
+class _Free:
+    """The shooting's scalar unknown besides the state: the period, or the load at a held
+    period.  Its Newton column is dP/ds times the unknown's scale (an O(1) column)."""
+
+    def __init__(self, pmap: PeriodMap, period: float, free_load: bool):
+        if free_load and pmap.param is None:
+            raise RuntimeError("shooting in the load needs set_param first")
+        self.pmap, self.T, self.free_load = pmap, float(period), free_load
+        self.value = float(pmap.value) if free_load else self.T
+
+    def period(self, s: float) -> float:
+        return self.T if self.free_load else s
+
+    def load(self, s: float):
+        return s if self.free_load else None
+
+    def set(self, s: float) -> None:
+        if self.free_load:
+            self.pmap.set_param(self.pmap.param, s)
+
+    def scale(self, s: float) -> float:
+        return max(abs(s), 1.0) if self.free_load else s
+
+    def residual(self, x, s, turn, a, symmetry=None):
+        self.set(s)
+        return _residual(self.pmap, x, self.period(s), turn, a, symmetry)
+
+    def column(self, s: float) -> np.ndarray:
+        """dP/ds times the scale, along the map's last linearisation (at s)."""
+        zero = np.zeros(self.pmap.size)
+        if self.free_load:
+            return self.pmap.tangent(zero, None, np.array([self.scale(s)]))
+        return self.pmap.tangent(zero, np.array([s]))
+
+    def describe(self, s: float) -> str:
+        if self.free_load:
+            return f"{self.pmap.param} {s:.8g} at period {self.T:.8g} s"
+        return f"period {s:.8g} s"
 
 
 def _stalled(history: list, floor: float) -> bool:
@@ -181,12 +233,15 @@ def _far(history: list) -> str:
     return ""
 
 
-def _residual(pmap: PeriodMap, x: np.ndarray, T: float, turn=None, drift: float = 0.0):
-    """P(x, T) - x, or R(-drift) P(x, T) - x with a turn (the map is left linearised at x), and
-    its size relative to x."""
+def _residual(pmap: PeriodMap, x: np.ndarray, T: float, turn=None, drift: float = 0.0,
+              symmetry=None):
+    """P(x, T) - x, R(-drift) P(x, T) - x with a turn or S P(x, T) - x with a symmetry (the map
+    is left linearised at x), and its size relative to x."""
     end = pmap.advance(x, T, linearise=True)
     if turn is not None:
         end = turn.apply(end, -drift)
+    if symmetry is not None:
+        end = symmetry(end)
     r = end - x
     return r, float(np.max(np.abs(r)) / max(np.max(np.abs(x)), 1e-300))
 
@@ -222,23 +277,46 @@ def bordered_solve(pmap: PeriodMap, columns: list, rows: list, rhs: np.ndarray,
     return sol, count[0]
 
 
-def _correction(pmap: PeriodMap, x: np.ndarray, T: float, r: np.ndarray, turn=None,
-                drift: float = 0.0):
-    """One bordered Newton correction (dx, dT, d drift) by GMRES; the period unknown is scaled
-    by T.  With a turn, M is R(-drift) M, the drift's column -G R(-drift) P (the turn's
-    generator at the period's end) and its row the turn's direction at x."""
+def period_tangent(pmap: PeriodMap, result: ShootingResult, turn=None, symmetry=None):
+    """(dx/dT, dp/dT, d drift/dT) along the branch of cycles of held period, at a cycle
+    converged with ``free_load`` (the map linearised along it, at its load).  A fold of cycles
+    in the load is where dp/dT vanishes.  The tangent solves the Newton system with dP/dT in
+    place of the residual; the phase rows fix its gauge (and leave dp/dT alone)."""
+    free = _Free(pmap, result.period, True)
+    b_T = pmap.tangent(np.zeros(pmap.size), np.array([result.period]))     # dP/dT times T
+    if turn is not None:
+        b_T = turn.apply(b_T, -result.drift)
+    if symmetry is not None:
+        b_T = symmetry(b_T)
+    on_cycle = np.zeros(pmap.size)   # R(-drift) P(x) = x to the shooting's tolerance
+    dx, q, da, _ = _correction(pmap, result.state, free.column(result.load), on_cycle, turn,
+                               result.drift, rhs=-b_T, symmetry=symmetry)
+    T = result.period
+    return dx / T, float(q * free.scale(result.load) / T), float(da / T)
+
+
+def _correction(pmap: PeriodMap, x: np.ndarray, b: np.ndarray, r: np.ndarray, turn=None,
+                drift: float = 0.0, rhs: np.ndarray | None = None, symmetry=None):
+    """One bordered Newton correction (dx, ds, d drift) by GMRES, with b the scaled column of
+    the scalar unknown s (the period, or the load; `_Free`) and ds in its scale; ``rhs``
+    replaces -r in the state rows.  With a turn, M is R(-drift) M, the drift's column
+    -G R(-drift) P (the turn's generator at the period's end, r + x) and its row the turn's
+    direction at x.  With a symmetry S (and no turn), M is S M and the column S b."""
     n = x.size
-    b = pmap.tangent(np.zeros(n), np.array([T]))        # dP/dT times T
+    rhs = -r if rhs is None else rhs
     if turn is None:
         phase_row = np.concatenate([flow_direction(pmap, x), [0.0]])
-        sol, products = bordered_solve(pmap, [b], [phase_row], np.concatenate([-r, [0.0]]),
-                                       1e-10)
-        return sol[:n], T * sol[n], 0.0, products
+        tangent = None
+        if symmetry is not None:
+            b, tangent = symmetry(b), (lambda z: symmetry(pmap.tangent(z)))
+        sol, products = bordered_solve(pmap, [b], [phase_row], np.concatenate([rhs, [0.0]]),
+                                       1e-10, tangent=tangent)
+        return sol[:n], sol[n], 0.0, products
     back = lambda v: turn.apply(v, -drift)
     g = turn.generator(x)
     rows = [np.concatenate([flow_direction(pmap, x), [0.0, 0.0]]),
             np.concatenate([g / max(np.linalg.norm(g), 1e-300), [0.0, 0.0]])]
     columns = [back(b), -turn.generator(r + x)]
-    sol, products = bordered_solve(pmap, columns, rows, np.concatenate([-r, [0.0, 0.0]]), 1e-10,
-                                   tangent=lambda z: back(pmap.tangent(z)))
-    return sol[:n], T * sol[n], sol[n + 1], products
+    sol, products = bordered_solve(pmap, columns, rows, np.concatenate([rhs, [0.0, 0.0]]),
+                                   1e-10, tangent=lambda z: back(pmap.tangent(z)))
+    return sol[:n], sol[n], sol[n + 1], products

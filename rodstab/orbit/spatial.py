@@ -27,12 +27,15 @@ from . import floquet
 from ..sim.discrete import K
 from .cycle import (ASYMPTOTIC_KEY, CHECK_FAILURE, NoCycle, OrbitReport,
                     refinement_ladder, resample)
-from .period_map import ChordTurn, PeriodMap, require_orbit_scene, turned
-from .shooting import ShootingResult, return_time, shoot
+from .period_map import ChordMirror, ChordTurn, PeriodMap, require_orbit_scene, turned
+from .shooting import MAX_NEWTON, ShootingResult, period_tangent, return_time, shoot
 
 #: a drift guess below this (rad per period) starts the shooting as a plain cycle (with the
 #: first return refining the period): a swing's drift is zero
 SWING_DRIFT = 0.05
+#: a cycle whose reflection half a period later matches it to this (rad, and relative in its
+#: distance from the chord) is a symmetric swing (`SpatialCycle.mirror_plane`)
+MIRROR_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,11 @@ class SpatialCycle:
         Of R(-drift) M on every component (family ``"spatial"``).
     multiplier_nodes : int, optional
         The grid the multipliers were computed on, when not this cycle's own.
+    load_slope : float, optional
+        dp/dT along the branch of held period (shot with ``free_load``; its load is
+        ``shooting.load``); zero at a fold of cycles in the load.
+    period_tangent : (ndarray, float, float), optional
+        (dx/dT, dp/dT, d drift/dT) there (`shooting.period_tangent`).
     """
 
     nodes: int
@@ -59,6 +67,8 @@ class SpatialCycle:
     shapes: np.ndarray = field(repr=False)
     multipliers: floquet.Multipliers | None = field(repr=False, default=None)
     multiplier_nodes: int | None = None
+    load_slope: float | None = None
+    period_tangent: tuple | None = field(repr=False, default=None)
 
     @property
     def period(self) -> float:
@@ -83,6 +93,22 @@ class SpatialCycle:
         az = self.azimuth()
         trend = self.drift * np.linspace(0.0, 1.0, az.size)
         return float(np.ptp(az - trend))
+
+    @property
+    def mirror_plane(self) -> float | None:
+        """The azimuth of the plane through the chord in which the cycle, half a period later,
+        is its own reflection (the mid-span's azimuth about it changes sign, its distance from
+        the chord repeats, to `MIRROR_TOL`), or None: a swing has one, a modulated swirl not."""
+        if self.steps % 2 or abs(self.drift) > MIRROR_TOL:
+            return None
+        az, half = self.azimuth(), self.steps // 2
+        plane = 0.5 * (az.max() + az.min())
+        r = np.hypot(*self.mid_span()[:, :2].T)
+        r_scale = max(float(np.max(r)), 1e-300)
+        if (np.max(np.abs(az[half:] + az[:half + 1] - 2 * plane)) > MIRROR_TOL
+                or np.max(np.abs(r[half:] - r[:half + 1])) > MIRROR_TOL * r_scale):
+            return None
+        return float(plane)
 
     @property
     def radius(self) -> tuple[float, float]:
@@ -169,23 +195,61 @@ def require_turning_scene(scene: Scene) -> None:
 
 def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
                            period0: float, drift0: float = 0.0, *, multipliers: bool = True,
-                           relax: int = 2, progress=None) -> SpatialCycle:
+                           relax: int = 2, free_load: str | None = None,
+                           mirror: float | None = None, max_newton: int = MAX_NEWTON,
+                           progress=None) -> SpatialCycle:
     """Shoot a non-planar cycle from a guess (scaled state of a 3D `PeriodMap` with these
     nodes and steps) and, with ``multipliers``, its leading Floquet multipliers; ``relax``
     periods first pull the guess onto the cycle (the rates a self-starting step gives a run's
-    last state are off by O(1) of theirs)."""
+    last state are off by O(1) of theirs).  With ``free_load`` (a load's name) the period is
+    held at period0 and that load is solved for, from the scene's value.  With ``mirror`` (an
+    azimuth, rad; even ``steps``) the cycle is a swing symmetric in the plane through the chord
+    there (`SpatialCycle.mirror_plane`), shot on half its period (`ChordMirror`); its
+    multipliers are still those of the whole period on every component."""
     pmap = PeriodMap(scene, nodes, steps, planar=False)
     turn = ChordTurn(pmap)
     x = np.asarray(x0, float)
     for _ in range(relax):
         x = pmap.advance(x, period0)
-    if abs(drift0) < SWING_DRIFT:
+    if abs(drift0) < SWING_DRIFT and free_load is None:
         period0 = return_time(pmap, x, period0) or period0
-    result = shoot(pmap, x, period0, turn=turn, drift0=drift0, progress=progress)
+    if mirror is None:
+        if free_load is not None:
+            pmap.set_param(free_load, float(getattr(scene.loads, free_load)))
+        result = shoot(pmap, x, period0, turn=turn, drift0=drift0,
+                       free_load=free_load is not None, max_newton=max_newton,
+                       progress=progress)
+        tangent = None if free_load is None else period_tangent(pmap, result, turn)
+    else:
+        result, tangent = _shoot_symmetric(scene, nodes, steps, x, period0, mirror, free_load,
+                                           max_newton, progress)
+        if free_load is not None:
+            pmap.set_param(free_load, result.load)
     pmap.advance(result.state, result.period, linearise=True, keep_path=True)
     shapes = _centrelines(pmap, pmap.path)
     mults = _multipliers(pmap, turn, result) if multipliers else None
-    return SpatialCycle(nodes, steps, result, shapes, mults)
+    return SpatialCycle(nodes, steps, result, shapes, mults,
+                        load_slope=None if tangent is None else tangent[1],
+                        period_tangent=tangent)
+
+
+def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period: float,
+                     azimuth: float, free_load: str | None, max_newton: int, progress):
+    """Shoot M P(x, T/2) = x on the half-period map; the result and period tangent stated for
+    the whole period (T twice the half map's, dp/dT half its)."""
+    if steps % 2:
+        raise ValueError(f"a symmetric swing needs an even number of steps, not {steps}")
+    half = PeriodMap(scene, nodes, steps // 2, planar=False)
+    mirror = ChordMirror(half, azimuth)
+    if free_load is not None:
+        half.set_param(free_load, float(getattr(scene.loads, free_load)))
+    result = shoot(half, x, 0.5 * period, free_load=free_load is not None,
+                   symmetry=mirror.apply, max_newton=max_newton, progress=progress)
+    tangent = None
+    if free_load is not None:
+        dx, dp, _ = period_tangent(half, result, symmetry=mirror.apply)
+        tangent = (0.5 * dx, 0.5 * dp, 0.0)
+    return replace(result, period=2.0 * result.period), tangent
 
 
 def _multipliers(pmap: PeriodMap, turn: ChordTurn, result: ShootingResult):
