@@ -213,6 +213,24 @@ def test_symmetric_swing_shot_on_half_its_period_is_the_swing(scene, even_swing)
     assert abs(full.load_slope - half.load_slope) < 1e-5 * abs(full.load_slope)
 
 
+def test_swing_followed_with_its_reflection_equals_the_full_shooting(scene, even_swing):
+    """From a symmetric swing, `follow_spatial_cycle` shoots on half the period; its cycle at
+    13.3 N/m is the one the whole-period shooting finds there on the same steps (period to
+    1e-8, the leading multiplier to 1e-6)."""
+    from rodstab.orbit.spatial import converge_spatial_cycle, follow_spatial_cycle
+    c = even_swing
+    branch = follow_spatial_cycle(scene, c, "follower_density", [13.3])
+    last = branch.cycles[-1]
+    assert branch.stopped == "reached" and last.steps % 2 == 0 and last.mirror_plane is not None
+    at = scene.with_values(**{"loads.follower_density": 13.3})
+    fresh = converge_spatial_cycle(at, c.nodes, last.steps, last.shooting.state,
+                                   1.01 * last.period, relax=0)
+    assert abs(last.period - fresh.period) < 1e-8 * fresh.period
+    lead = lambda cy: max((v for i, v in enumerate(cy.multipliers.values)
+                           if i not in cy.multipliers.trivial), key=abs)
+    assert abs(lead(last) - lead(fresh)) < 1e-6
+
+
 SWING_TOML = """
 [prestress]
 end_to_end = 0.5

@@ -117,7 +117,8 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         The rod at ``start``'s load.
     start : SpatialCycle
         A converged cycle (`spatial_orbit`, `follow_spatial_cycle`); its steps per period are
-        held along the branch.
+        held along the branch.  When it is a symmetric swing (``start.mirror_plane``), every
+        cycle is shot on half its period with its reflection.
     param : {"follower_density", "tip_follower"}
     to_period : float
         The branch stops once the period passes it (s).

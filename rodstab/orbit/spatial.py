@@ -460,7 +460,9 @@ def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, 
     Natural continuation with a secant predictor: the guess at the next load is the line
     through the last two cycles (state, period, drift); a load where shooting fails is
     approached again in halved steps down to ``min_step``.  The step dt is kept (the steps per
-    period follow the period), so the branch is one discretisation.
+    period follow the period), so the branch is one discretisation.  A symmetric swing
+    (``start.mirror_plane``) is shot on half its period with its reflection, on an even number
+    of steps.
 
     Parameters
     ----------
@@ -483,6 +485,7 @@ def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, 
     t_wall = time.perf_counter()
     load(param)
     dt = dt or start.period / start.steps
+    mirror = start.mirror_plane
     values = [float(v) for v in values]
     p_prev = float(getattr(scene.loads, param))
     min_step = min_step or 1e-3 * abs(values[0] - p_prev)
@@ -494,9 +497,11 @@ def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, 
         p_last, last = history[-1]
         guess = _secant_guess(history, target)
         at = scene.with_values(**{f"loads.{param}": target})
+        steps = max(1, int(round(guess[1] / dt)))
+        if mirror is not None:
+            steps = 2 * max(1, int(round(guess[1] / (2 * dt))))
         try:
-            c = converge_spatial_cycle(at, last.nodes, max(1, int(round(guess[1] / dt))),
-                                       *guess, relax=0)
+            c = converge_spatial_cycle(at, last.nodes, steps, *guess, relax=0, mirror=mirror)
         except ConvergenceError as exc:
             step = target - p_last
             if abs(step) / 2 < min_step:

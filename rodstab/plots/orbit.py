@@ -78,8 +78,10 @@ def plot_spatial_orbit(orbit, path: str | Path, title: str = "") -> Path:
 
 def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path) -> Path:
     """A non-planar cycle followed down and up a load (``branch``: {"down", "up"}
-    `rodstab.orbit.spatial.SpatialBranch`; ``start`` the cycle at ``start_load``): its period
-    and its largest non-trivial multiplier's modulus against the load."""
+    `rodstab.orbit.spatial.SpatialBranch`, and ``"low_branch"``, ``"low_fold"`` its branch in
+    the period and the `PeriodFold` there, or None; ``start`` the cycle at ``start_load``): its
+    period and its largest non-trivial multiplier's modulus against the load, the fold
+    starred."""
     plt = _plt()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
     down, up = branch["down"], branch["up"]
@@ -92,6 +94,19 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
     ax2.plot(loads, lead, "s-", color="C3", ms=3)
     ax2.axhline(1.0, color="0.5", lw=0.8)
     ax2.set_ylabel("largest non-trivial |multiplier|")
+    low = branch.get("low_branch")
+    if low is not None:
+        ax1.plot(low.values, [c.period for c in low.cycles], "--", color="C2", lw=1.2,
+                 label="followed in its period")
+        ax2.plot(low.values, [abs(low.leading(k)) for k in range(len(low.cycles))], "--",
+                 color="C2", lw=1.2)
+    fold = branch.get("low_fold")
+    if fold is not None:
+        label = f"fold of cycles, {fold.value:.6g} N/m"
+        ax1.plot([fold.value], [fold.period], "*", color="k", ms=10, label=label)
+        ax2.plot([fold.value], [abs(fold.critical_multiplier)], "*", color="k", ms=10)
+    if low is not None or fold is not None:
+        ax1.legend(fontsize=8)
     for ax in (ax1, ax2):
         ax.set_xlabel(f"{down.param} (N/m)")
         for x in (loads[0], loads[-1]):

@@ -5,7 +5,8 @@ move out of the plane periodically without a net turn.  This module converges th
 cycle of the full 3D rod (`rodstab.orbit.spatial`: shooting with the turn about the chord, the
 drift per period an unknown), with its multipliers on every component and an error estimate
 from the same cycle at 3/4 of the nodes and 4/3 of the step; the full study also follows it
-along the load (`follow_spatial_cycle`) until shooting loses it.
+along the load (`follow_spatial_cycle`) until shooting loses it, and from there in its period
+(`rodstab.orbit.period_branch`) to the fold of cycles where it ends.
 """
 from __future__ import annotations
 
@@ -22,6 +23,10 @@ from .common import Claim, paper_scene
 BRANCH_STEP = 0.1
 BRANCH_MIN_STEP = BRANCH_STEP / 8
 BRANCH_REACH = (10.0, 18.0)
+#: past the branch's last cycle down the load, the swing is followed in its period, from a first
+#: step of this fraction of it, for up to this multiple of it, to the fold where it ends
+FOLD_FIRST_STEP = 5e-3
+FOLD_PERIOD_REACH = 2.0
 
 
 def swing_case(cases: list, rows: dict) -> dict | None:
@@ -79,7 +84,9 @@ def swing_of_case(case: dict, num: dict, follow: bool = False) -> dict:
 
 
 def _both_ways(scene, cycle, F: float) -> dict:
-    """The swing followed down and up the follower density from F in `BRANCH_STEP` steps."""
+    """The swing followed down and up the follower density from F in `BRANCH_STEP` steps, and
+    from the last cycle down in its period (the load solved for, ``low_branch``) to the fold
+    where it ends (``low_fold``, None when the period branch finds none)."""
     from ..orbit.spatial import follow_spatial_cycle
     lo, hi = BRANCH_REACH
     down = follow_spatial_cycle(scene, cycle, "follower_density",
@@ -88,7 +95,27 @@ def _both_ways(scene, cycle, F: float) -> dict:
     up = follow_spatial_cycle(scene, cycle, "follower_density",
                               np.arange(F + BRANCH_STEP, hi + 1e-9, BRANCH_STEP),
                               min_step=BRANCH_MIN_STEP)
-    return {"down": down, "up": up}
+    low_branch, low_fold = _low_fold(scene, down)
+    return {"down": down, "up": up, "low_branch": low_branch, "low_fold": low_fold}
+
+
+def _low_fold(scene, down):
+    """The swing past the last cycle of the branch down the load, followed in its period
+    (`rodstab.orbit.period_branch`), and the fold of cycles where it ends: (branch, fold), the
+    fold None when there is none within `FOLD_PERIOD_REACH` times the period, both None when
+    the period branch fails."""
+    from ..orbit.period_branch import folds, follow_period, locate_period_fold
+    if not down.cycles:
+        return None, None
+    last = down.cycles[-1]
+    at = scene.with_values(**{"loads.follower_density": down.values[-1]})
+    try:
+        branch = follow_period(at, last, "follower_density", FOLD_PERIOD_REACH * last.period,
+                               first_step=FOLD_FIRST_STEP * last.period)
+        found = folds(branch)
+        return branch, (locate_period_fold(at, branch, found[-1]) if found else None)
+    except ConvergenceError:
+        return None, None
 
 
 def swing_rows(swing: dict | None) -> tuple[list[str], list[list]]:
@@ -107,6 +134,10 @@ def swing_rows(swing: dict | None) -> tuple[list[str], list[list]]:
         b = swing.get("branch", {}).get(part)
         if b is not None:
             rows += [r + [c.nodes, c.steps] for r, c in zip(b.table()[1], b.cycles)]
+    fold = swing.get("branch", {}).get("low_fold")
+    if fold is not None:
+        b = SpatialBranch("follower_density", [fold.value], [fold.cycle], "fold", 0.0)
+        rows.append(b.table()[1][0] + [fold.cycle.nodes, fold.cycle.steps])
     return cols, rows
 
 
@@ -139,7 +170,8 @@ def swing_claims(swing: dict | None) -> list:
                  + ("; ".join(f"a multiplier leaves the unit circle between {a:.4g} and "
                               f"{b:.4g} N/m" for a, b, _, _ in lost) if lost else
                     "no multiplier leaves the unit circle")
-                 + f" (down: {branch['down'].stopped[:80]}; up: {branch['up'].stopped[:80]})")
+                 + f" (down: {branch['down'].stopped[:80]}; up: {branch['up'].stopped[:80]})"
+                 + _fold_text(branch.get("low_fold")))
     return [Claim(
         f"{swing['rod']}, {swing['F']:g} N/m: {name}, reversing its turn every half period",
         paper,
@@ -157,3 +189,13 @@ def swing_claims(swing: dict | None) -> list:
         "form: the rod turns back before half a turn, with no net turn per period (not a "
         "swirl with flips after full turns); the error from the same cycle at 3/4 of the "
         "nodes and 4/3 of the step")]
+
+
+def _fold_text(fold) -> str:
+    """The located fold at the swing's low end, for the claim."""
+    if fold is None:
+        return "; no fold located past the branch's low end"
+    mu = fold.critical_multiplier
+    return (f"; it ends at a fold of cycles at {fold.value:.6g} N/m (period {fold.period:.5g} s, "
+            f"{fold.cycle.steps} steps; |dp/dT| T / p = {fold.residual:.1e}, multiplier there "
+            f"{mu.real:.4f}), located by Newton on dp/dT along the swing followed in its period")
