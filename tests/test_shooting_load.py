@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from rodstab.orbit.shooting import period_tangent, shoot
+from test_shooting_floor import _NoisyNormalForm
 
 
 def _flow(x, t, mu):
@@ -23,15 +24,9 @@ def _field(x, mu):
     return np.array([x[0] * (mu - q) - x[1] * (1 + q), x[1] * (mu - q) + x[0] * (1 + q)])
 
 
-class _NormalForm:
-    """What `shoot` asks of a period map with a load, for one node with two unknowns."""
-
-    nodes, nc, size = 1, 2, 2
-    comps = np.arange(2)
-    y_scale = np.ones(2)
-
-    class stepper:
-        T = 1.0
+class _NormalForm(_NoisyNormalForm):
+    """What `shoot` asks of a period map with a load, for one node with two unknowns (the
+    noisy normal form's layout, without noise)."""
 
     def __init__(self):
         self.param, self.value = None, None
