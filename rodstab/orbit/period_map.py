@@ -127,10 +127,10 @@ class ChordMirror:
 
     Like the turn (`ChordTurn`), it maps the rod's motions to motions when both ends lie on the
     chord and the section is isotropic.  A swing about the chord is its own reflection half a
-    period later, M P(x, T/2) = x: shot on half the period in that form
-    (`shooting.shoot` with ``symmetry``), it loses the turned copies and the drift, and the
-    modes that break the reflection (near a symmetry-breaking bifurcation of the swing) leave
-    the Newton matrix.
+    period later, S P(x, T/2) = x (S the reflection): shot on half the period in that form
+    (`shooting.shoot` with ``symmetry``), it loses the turned copies and the drift (the turn's
+    multiplier is -1 for the half-period map), and a mode that breaks the reflection, whose
+    multiplier nears +1 at a symmetry-breaking bifurcation, nears -1 there instead.
     """
 
     def __init__(self, pmap: "PeriodMap", azimuth: float):

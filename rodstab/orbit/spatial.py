@@ -235,8 +235,8 @@ def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
 
 def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period: float,
                      azimuth: float, free_load: str | None, max_newton: int, progress):
-    """Shoot M P(x, T/2) = x on the half-period map; the result and period tangent stated for
-    the whole period (T twice the half map's, dp/dT half its)."""
+    """Shoot S P(x, T/2) = x (S the reflection) on the half-period map; the result and the
+    period tangent are stated for the whole period (T twice the half map's, dp/dT half its)."""
     if steps % 2:
         raise ValueError(f"a symmetric swing needs an even number of steps, not {steps}")
     half = PeriodMap(scene, nodes, steps // 2, planar=False)
