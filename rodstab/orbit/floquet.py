@@ -45,6 +45,12 @@ class Multipliers:
     family: str
     trivial: int | tuple | None = None
 
+    def nontrivial(self) -> list:
+        """The values that are not symmetry multipliers, in order."""
+        t = self.trivial
+        marked = () if t is None else (t,) if isinstance(t, (int, np.integer)) else tuple(t)
+        return [v for i, v in enumerate(self.values) if i not in marked]
+
 
 def leading_multipliers(apply, size: int, family: str, k: int = LEADING,
                         symmetry: np.ndarray | None = None) -> Multipliers:

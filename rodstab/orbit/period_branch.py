@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
+from .continuation import LOCATE_ITERATIONS
 from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle
 
 #: Newton corrections per cycle on the branch before the period step is halved.  Near the
@@ -30,7 +31,6 @@ from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle
 #: wanders for 5-7 corrections before it converges quadratically (the same iterates with
 #: dense exact solves as with GMRES: the basin is narrow, the solves are not the limit)
 BRANCH_NEWTON = 12
-LOCATE_ITERATIONS = 8
 #: a fold is located when |dp/dT| T / |p| is below this
 LOCATE_TOL = 1e-8
 
@@ -71,9 +71,7 @@ class PeriodFold:
     @property
     def critical_multiplier(self) -> complex:
         """The non-trivial multiplier nearest +1 (it is +1 at an exact fold)."""
-        m = self.cycle.multipliers
-        return min((v for i, v in enumerate(m.values) if i not in m.trivial),
-                   key=lambda v: abs(v - 1.0))
+        return min(self.cycle.multipliers.nontrivial(), key=lambda v: abs(v - 1.0))
 
     def to_dict(self) -> dict:
         mu = self.critical_multiplier

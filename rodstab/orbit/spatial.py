@@ -426,8 +426,7 @@ class SpatialBranch:
 
     def leading(self, k: int) -> complex:
         """The largest non-trivial multiplier of cycle k."""
-        m = self.cycles[k].multipliers
-        return max((v for i, v in enumerate(m.values) if i not in m.trivial), key=abs)
+        return max(self.cycles[k].multipliers.nontrivial(), key=abs)
 
     def crossings(self) -> list[tuple[float, float, complex, complex]]:
         """(load before, load after, multiplier before, after) wherever the largest

@@ -87,8 +87,7 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
     down, up = branch["down"], branch["up"]
     loads = down.values[::-1] + [start_load] + up.values
     cycles = down.cycles[::-1] + [start] + up.cycles
-    lead = [max(abs(v) for i, v in enumerate(c.multipliers.values)
-                if i not in c.multipliers.trivial) for c in cycles]
+    lead = [max(abs(v) for v in c.multipliers.nontrivial()) for c in cycles]
     ax1.plot(loads, [c.period for c in cycles], "o-", color="C0", ms=3)
     ax1.set_ylabel("period (s)")
     ax2.plot(loads, lead, "s-", color="C3", ms=3)
