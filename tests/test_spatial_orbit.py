@@ -231,6 +231,26 @@ def test_swing_followed_with_its_reflection_equals_the_full_shooting(scene, even
     assert abs(lead(last) - lead(fresh)) < 1e-6
 
 
+def test_continued_swing_is_the_swing_whole_period_shooting_finds_at_its_load(scene, even_swing):
+    """`continue_spatial_cycle` follows the swing in its period up the load past 13.3 N/m (on
+    half its period with its reflection, the load solved for at each period).  Its last cycle
+    is the one whole-period shooting at the load it reached finds on the same steps, from a
+    period 1 % off: period to 1e-8, the leading multiplier to 1e-6; the branch is stable
+    throughout and reports no bifurcation."""
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    from rodstab.orbit.spatial_continuation import continue_spatial_cycle
+    res = continue_spatial_cycle(scene, even_swing, "follower_density", 13.3, check=False)
+    last, p = res.branch.cycles[-1], res.branch.values[-1]
+    assert res.stopped == "reached" and p >= 13.3 and res.bifurcations == []
+    at = scene.with_values(**{"loads.follower_density": p})
+    fresh = converge_spatial_cycle(at, last.nodes, last.steps, last.shooting.state,
+                                   1.01 * last.period, relax=0)
+    assert abs(last.period - fresh.period) < 1e-8 * fresh.period
+    lead = lambda cy: max(cy.multipliers.nontrivial(), key=abs)
+    assert abs(lead(last) - lead(fresh)) < 1e-6
+    assert all(abs(res.branch.leading(k)) < 1.0 for k in range(len(res.branch.cycles)))
+
+
 SWING_TOML = """
 [prestress]
 end_to_end = 0.5
@@ -274,6 +294,31 @@ def test_orbit_spatial_command_converges_the_swing(tmp_path, swing):
     assert abs(out["period"] - swing.period) < 1e-9 * swing.period
     assert max(out["trivial_deviation"]) < 1e-8
     assert all(p.endswith((".npz", ".png")) for p in out["outputs"])
+
+
+@pytest.mark.slow
+def test_orbits_spatial_command_follows_the_swing_from_its_own_cycle(tmp_path, even_swing):
+    """`rodstab orbits --spatial` on a scene file: its first point is the fixture's swing on
+    even steps (same numerics: the command shoots an odd-step swing on one step more), in the
+    half-period form; its branch goes up the load past --to, with the CSV and figure."""
+    import json
+    import subprocess
+    import sys
+    scene = tmp_path / "swing.toml"
+    scene.write_text(SWING_TOML)
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbits", str(scene), "--spatial",
+                           "--to", "13.2", "--nodes", str(NODES), "--dt", str(0.4 / 30),
+                           "--t-end", "60", "--no-check", "--json", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert {"param", "points", "bifurcations", "runtime_s"} <= set(out)
+    first, last = out["points"][0], out["points"][-1]
+    assert out["numerics"]["form"] == "half period, reflection"
+    assert abs(first["period"] - even_swing.period) < 1e-8 * even_swing.period
+    assert abs(first["value"] - 13.0) < 1e-8 and last["value"] >= 13.2
+    assert out["stopped"] == "reached" and out["bifurcations"] == []
+    assert sorted(p[-4:] for p in out["outputs"]) == [".csv", ".png"]
 
 
 def test_orbit_spatial_says_when_the_run_stays_in_its_plane():
@@ -361,26 +406,44 @@ def _periods_swinging(scene, cycle, load: float, period: float, steps: int, peri
 
 @pytest.mark.slow
 def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, even_swing):
-    """Followed in its period from 13 N/m (24 nodes, twice the fixture's steps, held), the
-    swing's load turns at a fold of cycles, located by secant iterations on dp/dT to 1e-8.
-    There a multiplier of the whole period is 1 (Arnoldi, independent of the slope) to 1e-2:
-    with the steps held, dt = T / N moves with T, and the branch's fold is the map's own up to
-    O(dt^2) (|mu - 1| falls 4.2 times when dt is halved, docs/orbits.md).  The time-domain
-    bracket: from the branch's last cycle with |mu| < 0.9, the 3D map at the fold's step
-    leaves the swing within 40 periods 0.005 N/m below the fold and keeps swinging for 40
-    periods 0.005 N/m above it."""
-    from rodstab.orbit.period_branch import folds, follow_period, locate_period_fold
+    """`continue_spatial_cycle` follows the swing in its period from 13 N/m down (24 nodes,
+    twice the fixture's steps, held) to the fold of cycles where its load turns, located by
+    secant iterations on dp/dT to 1e-8.  There a multiplier of the whole period is 1 (Arnoldi,
+    independent of the slope) to 1e-2: with the steps held, dt = T / N moves with T, and the
+    branch's fold is the map's own up to O(dt^2) (|mu - 1| falls 4.2 times when dt is halved,
+    docs/orbits.md).  The time-domain bracket: from the branch's last cycle with |mu| < 0.9,
+    the 3D map at the fold's step leaves the swing within 40 periods 0.005 N/m below the fold
+    and keeps swinging for 40 periods 0.005 N/m above it.  The fold's error estimate (the
+    branch again on 18 nodes) is within a factor 3 of its actual error, measured against the
+    Richardson extrapolation of the 24- and the 32-node folds (second order in the grid)."""
+    from rodstab.accuracy import REFINE
+    from rodstab.orbit.cycle import resample
     from rodstab.orbit.spatial import converge_spatial_cycle
+    from rodstab.orbit.spatial_continuation import continue_spatial_cycle
     c = even_swing
     start = converge_spatial_cycle(scene, c.nodes, 2 * c.steps, c.shooting.state, c.period,
                                    relax=0, mirror=c.mirror_plane, multipliers=False)
-    branch = follow_period(scene, start, "follower_density", 8.0, first_step=0.02)
-    assert branch.stopped == "fold"
-    fold = locate_period_fold(scene, branch, folds(branch)[-1])
+    res = continue_spatial_cycle(scene, start, "follower_density", 8.0, first_step=0.05)
+    assert res.stopped == "fold" and [b.kind for b in res.bifurcations] == ["fold"]
+    fold = res.bifurcations[0]
     assert fold.located and fold.residual < 1e-8
-    assert abs(fold.critical_multiplier - 1.0) < 1e-2
+    assert abs(fold.multiplier - 1.0) < 1e-2
+    branch = res.branch
     stable = [k for k in range(len(branch.cycles)) if abs(branch.leading(k)) < 0.9]
     begin = branch.cycles[stable[-1]]
     steps, T = fold.cycle.steps, fold.period
     assert _periods_swinging(scene, begin, fold.value - 5e-3, T, steps, 40) < 40
     assert _periods_swinging(scene, begin, fold.value + 5e-3, T, steps, 40) == 40
+    n, k = int(round(REFINE * start.nodes)), int(round(REFINE * start.steps))
+    k += k % 2
+    x = resample(PeriodMap(scene, start.nodes, start.steps, planar=False),
+                 start.shooting.state, PeriodMap(scene, n, k, planar=False))
+    finer = continue_spatial_cycle(
+        scene, converge_spatial_cycle(scene, n, k, x, start.period, mirror=start.mirror_plane,
+                                      multipliers=False),
+        "follower_density", 8.0, first_step=0.05, check=False)
+    assert [b.kind for b in finer.bifurcations] == ["fold"]
+    f32 = finer.bifurcations[0].value
+    converged = f32 + (f32 - fold.value) / (REFINE ** 2 - 1.0)
+    actual = abs(fold.value - converged)
+    assert actual / 3 <= fold.error_estimate <= 3 * actual

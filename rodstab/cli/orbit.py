@@ -60,9 +60,10 @@ def _orbit_files(args, orbit, suffix: str, plot, **arrays) -> list[str]:
 
 def cmd_orbits(args) -> dict:
     from ..orbit.continuation import continue_cycle
+    if args.spatial:
+        return _spatial_orbits(args)
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, t_end=args.t_end)
-    param = args.param or ("tip_follower" if scene.loads.tip_follower and
-                           not scene.loads.follower_density else "follower_density")
+    param = _param(args, scene)
     branch = continue_cycle(scene, param, args.to, first_step=args.step,
                             max_points=args.max_points, check=not args.no_check,
                             progress=_progress(args))
@@ -81,11 +82,45 @@ def cmd_orbits(args) -> dict:
     return result
 
 
+def _spatial_orbits(args) -> dict:
+    """``orbits --spatial``: the non-planar cycle the scene's 3D run settles on, followed in its
+    period towards the load ``--to`` (`rodstab.orbit.spatial_continuation`)."""
+    from ..orbit.spatial import spatial_orbit
+    from ..orbit.spatial_continuation import continue_spatial_cycle
+    scene = with_numerics(load_scene(args.scene), t_end=args.t_end)
+    param = _param(args, scene)
+    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    progress = _progress(args)
+    orbit = spatial_orbit(scene, check=False, progress=progress, **options)
+    result = continue_spatial_cycle(scene, orbit.fine, param, args.to, first_step=args.step,
+                                    max_points=args.max_points, check=not args.no_check,
+                                    progress=progress)
+    out = result.to_dict()
+    out["runtime_s"] += orbit.runtime_s
+    if args.out:
+        from ..plots.orbit import plot_spatial_continuation
+        folder = Path(args.out)
+        folder.mkdir(parents=True, exist_ok=True)
+        name = Path(args.scene).stem
+        cols, rows = result.table()
+        csv = folder / f"{name}_spatial_orbits.csv"
+        np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=",".join(cols),
+                   comments="")
+        png = plot_spatial_continuation(result, folder / f"{name}_spatial_orbits.png",
+                                        title=name)
+        out["outputs"] = [str(csv), str(png)]
+    return out
+
+
+def _param(args, scene) -> str:
+    return args.param or ("tip_follower" if scene.loads.tip_follower and
+                          not scene.loads.follower_density else "follower_density")
+
+
 def cmd_window(args) -> dict:
     from ..orbit.window import window_end
     scene = load_scene(args.scene)
-    param = args.param or ("tip_follower" if scene.loads.tip_follower and
-                           not scene.loads.follower_density else "follower_density")
+    param = _param(args, scene)
     w = window_end(scene, param, nodes=args.nodes, dt=args.dt, stage=args.stage,
                    stage_time=args.stage_time, check=not args.no_check,
                    run_checks=not args.no_runs, max_points=args.max_points,
@@ -151,6 +186,10 @@ def register(subparsers, common) -> None:
     p.add_argument("--nodes", type=int)
     p.add_argument("--dt", type=float)
     p.add_argument("--t-end", type=float, dest="t_end", help="length of the settling run (s)")
+    p.add_argument("--spatial", action="store_true",
+                   help="the non-planar cycle of the full 3D rod (as orbit --spatial), followed "
+                        "in its period with the load solved for, through folds in the load, "
+                        "to the first fold; 32 nodes and dt 0.01 s unless given")
     p.add_argument("--out", help="folder for the CSV and the branch diagram")
     p.set_defaults(func=cmd_orbits)
 

@@ -29,6 +29,7 @@ from ..model import load
 from ..scene import Scene
 from . import floquet
 from .period_map import PeriodMap, mid_span_amplitude
+from .secant import secant_zero
 from .shooting import bordered_solve, flow_direction
 
 MAX_CORRECTOR = 8
@@ -446,17 +447,18 @@ def _multiplier_crossings(a: BranchPoint, b: BranchPoint):
             ma = min(va, key=lambda v: abs(v - mb))
             if (abs(ma) - 1.0) * (abs(mb) - 1.0) >= 0:
                 continue
-            mu = 0.5 * (ma + mb)
-            if fam == "out-of-plane":
-                kind = "out-of-plane"
-            elif abs(np.imag(mu)) > 1e-6 * abs(mu):
-                kind = "torus"
-            elif np.real(mu) < 0:
-                kind = "period-doubling"
-            else:
-                kind = "branch-point"     # real +1 without a turn in the load
+            kind = "out-of-plane" if fam == "out-of-plane" else crossing_kind(0.5 * (ma + mb))
             out.append((kind, fam, ma, mb))
     return out
+
+
+def crossing_kind(mu: complex) -> str:
+    """What a multiplier leaving the unit circle at mu makes of the cycle: ``torus`` (a
+    complex pair), ``period-doubling`` (-1) or ``branch-point`` (+1 without a turn in the
+    load; at a turn it is the fold's, which the callers locate from the load's slope)."""
+    if abs(np.imag(mu)) > 1e-6 * abs(mu):
+        return "torus"
+    return "period-doubling" if np.real(mu) < 0 else "branch-point"
 
 
 def _detect(cont: _Continuer, points: list, progress) -> list:
@@ -512,25 +514,18 @@ def _locate(cont: _Continuer, a: BranchPoint, b: BranchPoint, kind: str, fam,
         pb, g1 = evaluate(b.state, 0, s_b)
     else:
         pa, g0, pb, g1 = a, abs(ends[0]) - 1.0, b, abs(ends[1]) - 1.0
-    s0, s1 = 0.0, s_b
-    best, g_best, s_best = (pa, g0, 0.0) if abs(g0) < abs(g1) else (pb, g1, s_b)
-    for _ in range(LOCATE_ITERATIONS):
-        s = s1 - g1 * (s1 - s0) / (g1 - g0) if g1 != g0 else 0.5 * (s0 + s1)
-        if not -0.25 * s_b <= s <= 1.25 * s_b:
-            s = 0.5 * (s0 + s1)
-        try:
-            u, its = cont.correct(a.state + s * direction, direction)
-        except ConvergenceError:
-            break
+
+    def on_chord(s):
+        u, its = cont.correct(a.state + s * direction, direction)
         pt, gs = evaluate(u, its, s)
-        if abs(gs) < abs(g_best):
-            best, g_best, s_best = pt, gs, s
-        if abs(gs) < LOCATE_TOL:
-            break
-        s0, g0, s1, g1 = s1, g1, s, gs
-    mu = None if fam is None else followed(best, s_best)
-    return Bifurcation(kind, best.value, 1.0 / best.period, mu, abs(g_best),
-                       abs(g_best) < LOCATE_TOL, (a, b))
+        return gs, pt
+
+    found = secant_zero(on_chord, (0.0, g0, pa), (s_b, g1, pb), tol=LOCATE_TOL,
+                        iterations=LOCATE_ITERATIONS)
+    best = found.point
+    mu = None if fam is None else followed(best, found.s)
+    return Bifurcation(kind, best.value, 1.0 / best.period, mu, abs(found.g), found.located,
+                       (a, b))
 
 
 def _fold_point(cont: _Continuer, u, t, its) -> BranchPoint:

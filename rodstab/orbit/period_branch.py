@@ -24,6 +24,7 @@ from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
 from .continuation import LOCATE_ITERATIONS
+from .secant import secant_zero
 from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle
 
 #: Newton corrections per cycle on the branch before the period step is halved.  Near the
@@ -66,7 +67,7 @@ class PeriodFold:
     @property
     def residual(self) -> float:
         """|dp/dT| T / |p| at the located point."""
-        return abs(self.cycle.load_slope) * self.period / max(abs(self.value), 1e-300)
+        return abs(_scaled_slope(self.cycle))
 
     @property
     def critical_multiplier(self) -> complex:
@@ -106,7 +107,7 @@ def at_period(scene: Scene, cycle: SpatialCycle, param: str, period: float, *,
 def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: float, *,
                   first_step: float | None = None, min_step: float | None = None,
                   max_points: int = 60, until_fold: bool = True,
-                  progress=None) -> SpatialBranch:
+                  until_load: float | None = None, progress=None) -> SpatialBranch:
     """Follow a non-planar cycle in its period, the load solved for at each period.
 
     Parameters
@@ -128,6 +129,8 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
     max_points : int
     until_fold : bool
         Stop one cycle past the first fold (dp/dT changes sign), so that it can be located.
+    until_load : float, optional
+        Stop (``"reached"``) once the load passes this value, moving away from the start's.
 
     Returns
     -------
@@ -163,7 +166,7 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         if progress:
             progress(f"orbit: period {c.period:.6g} s, {param} = {c.shooting.load:.8g}, "
                      f"dp/dT {c.load_slope:.4g}")
-        if (c.period - to_period) * direction >= 0:
+        if (c.period - to_period) * direction >= 0 or _passed(until_load, first, c):
             stopped = "reached"
             break
         if until_fold and last.load_slope * c.load_slope < 0:
@@ -173,6 +176,13 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         step = min(step * 1.5, max_step) if its <= 3 else (step * 0.7 if its >= 5 else step)
     return SpatialBranch(param, [c.shooting.load for c in cycles], cycles, stopped,
                          time.perf_counter() - t_wall)
+
+
+def _passed(load: float | None, first: SpatialCycle, c: SpatialCycle) -> bool:
+    """Whether c's load is past ``load`` on the far side from ``first``'s."""
+    if load is None:
+        return False
+    return (c.shooting.load - load) * (first.shooting.load - load) <= 0
 
 
 def folds(branch: SpatialBranch) -> list[int]:
@@ -197,29 +207,28 @@ def locate_period_fold(scene: Scene, branch: SpatialBranch, k: int, *,
     if a.load_slope * b.load_slope >= 0:
         raise SceneError("k", f"= {k}: dp/dT does not change sign between cycles {k} and "
                               f"{k + 1} of the branch; allowed: {folds(branch)}")
-    (T0, g0, c0), (T1, g1, c1) = (a.period, a.load_slope, a), (b.period, b.load_slope, b)
-    best = min((c0, c1), key=lambda c: abs(c.load_slope))
-    iterations = 0
-    for iterations in range(1, LOCATE_ITERATIONS + 1):
-        T = T1 - g1 * (T1 - T0) / (g1 - g0)
-        lo, hi = sorted((a.period, b.period))
-        if not lo - 0.25 * (hi - lo) <= T <= hi + 0.25 * (hi - lo):
-            T = 0.5 * (T0 + T1)
-        near = min((c0, c1), key=lambda c: abs(c.period - T))
-        try:
-            c = at_period(scene, near, param, T, mirror=mirror, multipliers=False,
-                          progress=progress)
-        except ConvergenceError:
-            break
+    found = [a, b]
+
+    def slope_at(T):
+        near = min(found, key=lambda c: abs(c.period - T))
+        c = at_period(scene, near, param, T, mirror=mirror, multipliers=False,
+                      progress=progress)
+        found.append(c)
         if progress:
             progress(f"orbit: fold search, period {T:.8g} s, {param} = {c.shooting.load:.10g}, "
                      f"dp/dT {c.load_slope:.3g}")
-        if abs(c.load_slope) < abs(best.load_slope):
-            best = c
-        if abs(c.load_slope) * T / abs(c.shooting.load) < LOCATE_TOL:
-            break
-        (T0, g0, c0), (T1, g1, c1) = (T1, g1, c1), (T, c.load_slope, c)
+        return _scaled_slope(c), c
+
+    search = secant_zero(slope_at, (a.period, _scaled_slope(a), a),
+                         (b.period, _scaled_slope(b), b), tol=LOCATE_TOL,
+                         iterations=LOCATE_ITERATIONS)
+    best = search.point
     final = at_period(scene, best, param, best.period, mirror=mirror, progress=progress)
-    located = abs(final.load_slope) * final.period / abs(final.shooting.load) < LOCATE_TOL
-    return PeriodFold(param, final.shooting.load, final.period, final, located,
-                      (a.period, b.period), iterations)
+    return PeriodFold(param, final.shooting.load, final.period, final,
+                      abs(_scaled_slope(final)) < LOCATE_TOL, (a.period, b.period),
+                      search.iterations)
+
+
+def _scaled_slope(c: SpatialCycle) -> float:
+    """dp/dT T / |p|: the fold's defining function, free of the load's and the period's units."""
+    return c.load_slope * c.period / abs(c.shooting.load)

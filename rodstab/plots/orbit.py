@@ -114,6 +114,45 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
     return save(fig, path)
 
 
+BIFURCATION_MARKERS = {"fold": "v", "period-doubling": "D", "torus": "*",
+                       "out-of-plane": "s", "branch-point": "^"}
+
+
+def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path:
+    """A non-planar cycle branch followed in its period (a
+    `rodstab.orbit.spatial_continuation.SpatialContinuation`): its frequency and its largest
+    non-trivial multiplier's modulus against the load (filled: stable, open: unstable), the
+    located bifurcations marked."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    b = result.branch
+    p = np.array(b.values)
+    freq = np.array([1.0 / c.period for c in b.cycles])
+    lead = np.array([abs(b.leading(k)) for k in range(len(b.cycles))])
+    stable = lead < 1.0
+    for ax, y in ((ax1, freq), (ax2, lead)):
+        ax.plot(p, y, "-", color="C0", lw=1.0)
+        ax.plot(p[stable], y[stable], "o", color="C0", ms=3, label="stable cycle")
+        ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
+                label="unstable cycle")
+    ax2.axhline(1.0, color="0.5", lw=0.8)
+    for f in result.bifurcations:
+        label = f"{f.kind}, {f.value:.6g}"
+        ax1.plot(f.value, 1.0 / f.period, BIFURCATION_MARKERS[f.kind], color="C3", ms=8,
+                 label=label)
+        ax2.plot(f.value, abs(f.multiplier), BIFURCATION_MARKERS[f.kind], color="C3", ms=8)
+    unit = load(result.param).units
+    for ax, lab in ((ax1, "frequency (Hz)"), (ax2, "largest non-trivial |multiplier|")):
+        ax.set_xlabel(f"{result.param} ({unit})")
+        ax.set_ylabel(lab)
+    ax1.legend(fontsize=7)
+    first = b.cycles[0]
+    ax1.set_title(f"followed in its period: {first.nodes} nodes, {first.steps} steps")
+    ax2.set_title(f"stopped: {result.stopped[:50]}")
+    fig.suptitle(title)
+    return save(fig, path)
+
+
 def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -> Path:
     """Frequency and amplitude of the cycle against the load (solid: stable, dotted: unstable),
     the rest state (amplitude 0) with its first loss of stability, and the located bifurcations
@@ -132,8 +171,7 @@ def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -
         ax.plot(p[stable], y[stable], "o", color="C0", ms=3, label="stable cycle")
         ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
                 label="unstable cycle")
-    markers = {"fold": "v", "period-doubling": "D", "torus": "*", "out-of-plane": "s",
-               "branch-point": "^"}
+    markers = BIFURCATION_MARKERS
     for b in branch.bifurcations:
         k = int(np.argmin(np.abs(p - b.value)))
         ax1.plot(b.value, b.frequency_hz, markers[b.kind], color="C3", ms=8, label=b.kind)

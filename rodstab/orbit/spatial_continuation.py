@@ -1,0 +1,359 @@
+"""Non-planar cycles continued in a load, with their stability and bifurcations
+(``rodstab orbits --spatial``).
+
+The cycle is followed in its period with the load the unknown (`period_branch.follow_period`).
+That form passes a fold in the load as a regular point, where natural continuation in the load
+stalls for minutes before it (the swing of the paper's rod: 27 minutes to get within 0.01 N/m of
+its fold, against 2 minutes in the period).  The period must be monotone along the branch for
+this to work; where it turns, the branch stops and says so.
+
+Between consecutive cycles, every non-trivial multiplier that crosses the unit circle is matched
+to its nearest at the previous cycle and classified by where it crosses: near +1 at a turn of the
+load, a fold (`period_branch.locate_period_fold`, on dp/dT); -1, period doubling; a complex pair,
+a torus (Neimark-Sacker); +1 without a turn, a branch point (for a symmetric swing, where it
+loses its reflection symmetry).  Each crossing is located by secant iterations in the period on
+|mu| - 1, the multiplier followed by continuity, each evaluation a cycle converged at its period
+with its Arnoldi multipliers: Newton on the defining condition, as on the planar branch
+(`continuation`).  With ``check``, the branch is followed again at 3/4 of the nodes, and apart
+from that at 3/4 of the steps (4/3 of dt), from its first cycle, its bifurcations located, and
+each one's error estimate is the two changes over (4/3)^2 - 1, added: the located fold is
+second order in the grid (docs/orbits.md), and refined together the two parts can cancel.  The coarse branch starts where the fine one does, not at the bifurcation:
+the fine fold's cycle resampled is no start on the coarser grid, whose fold lies elsewhere in
+the load (0.2 N/m higher on 24 nodes than on 32), so that near it there may be no cycle.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import ConvergenceError, SceneError
+from ..model import load
+from ..scene import Scene
+from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing_kind
+from .cycle import resample
+from .period_branch import at_period, folds, follow_period, locate_period_fold
+from .period_map import PeriodMap
+from .secant import secant_zero
+from .spatial import SWING_DRIFT, SpatialBranch, SpatialCycle, converge_spatial_cycle
+
+#: the period branch runs over at most this factor of the start's period, either way
+PERIOD_REACH = 4.0
+#: bounds of the first period step, as fractions of the period (its default is the period
+#: change that moves the load by 2 % of the distance to the target, along dp/dT)
+FIRST_STEP_BOUNDS = (1e-3, 2e-2)
+
+
+@dataclass(frozen=True)
+class SpatialBifurcation:
+    """A located bifurcation of a non-planar cycle branch.
+
+    Attributes
+    ----------
+    kind : str
+        ``fold``, ``period-doubling``, ``torus`` or ``branch-point`` (a multiplier through +1
+        where the load does not turn).
+    param : str
+    value : float
+        The load there (N/m or N).
+    period : float
+        s.
+    multiplier : complex
+        The critical multiplier (for a fold, the non-trivial one nearest +1).
+    located : bool
+        The secant iterations met `LOCATE_TOL` on the defining function.
+    residual : float
+        Its |value| at the located point (|mu| - 1, or dp/dT T / p for a fold).
+    bracket : (float, float)
+        The loads of the two branch cycles it was found between.
+    cycle : SpatialCycle
+        The cycle at the located point.
+    symmetric : bool
+        The cycle is a swing with a mirror plane (a branch point then breaks its reflection).
+    error_estimate : float or None
+        (|value - coarse_value| + |value - coarse_step_value|) / ((4/3)^2 - 1); None when not
+        checked or not found again.
+    coarse_value, coarse_step_value : float or None
+        The same bifurcation located at 3/4 of the nodes, and at 3/4 of the steps (4/3 of dt).
+    check : str or None
+        Why there is no estimate, when there is none.
+    """
+
+    kind: str
+    param: str
+    value: float
+    period: float
+    multiplier: complex
+    located: bool
+    residual: float
+    bracket: tuple
+    cycle: SpatialCycle = field(repr=False)
+    symmetric: bool = False
+    error_estimate: float | None = None
+    coarse_value: float | None = None
+    coarse_step_value: float | None = None
+    check: str | None = None
+
+    def to_dict(self) -> dict:
+        m = self.multiplier
+        return {"kind": self.kind, "param": self.param, "value": self.value,
+                "period": self.period, "frequency_hz": 1.0 / self.period,
+                "drift": self.cycle.drift, "multiplier": [float(m.real), float(m.imag)],
+                "located": bool(self.located), "residual": float(self.residual),
+                "between": list(self.bracket), "symmetric": self.symmetric,
+                "error_estimate": self.error_estimate, "coarse_value": self.coarse_value,
+                "coarse_step_value": self.coarse_step_value, "check": self.check}
+
+
+@dataclass(frozen=True)
+class SpatialContinuation:
+    """A non-planar cycle branch followed in its period (`continue_spatial_cycle`).
+
+    Attributes
+    ----------
+    param : str
+    branch : SpatialBranch
+        The cycles, each with its load (``values``), ``load_slope`` dp/dT and multipliers;
+        ``branch.stopped`` says why it ended.
+    bifurcations : list of SpatialBifurcation
+        In the order met along the branch.
+    runtime_s : float
+    """
+
+    param: str
+    branch: SpatialBranch
+    bifurcations: list
+    runtime_s: float
+
+    @property
+    def stopped(self) -> str:
+        return self.branch.stopped
+
+    def to_dict(self) -> dict:
+        b = self.branch
+        first = b.cycles[0]
+        points = []
+        for k, (v, c) in enumerate(zip(b.values, b.cycles)):
+            lead = b.leading(k)
+            points.append({"value": v, "period": c.period, "frequency_hz": 1.0 / c.period,
+                           "drift": c.drift, "swing": c.swing, "stable": bool(abs(lead) < 1.0),
+                           "leading": [float(lead.real), float(lead.imag)],
+                           "load_slope": c.load_slope})
+        return {"param": self.param, "points": points,
+                "bifurcations": [f.to_dict() for f in self.bifurcations],
+                "numerics": {"nodes": first.nodes, "steps_per_period": first.steps,
+                             "form": "half period, reflection" if first.mirror_plane is not None
+                             else "whole period"},
+                "stopped": self.stopped, "runtime_s": self.runtime_s}
+
+    def table(self) -> tuple[list[str], list[list]]:
+        """Columns and rows of the branch's CSV: `SpatialBranch.table` and dp/dT."""
+        cols, rows = self.branch.table()
+        return cols + ["load_slope"], [r + [c.load_slope]
+                                       for r, c in zip(rows, self.branch.cycles)]
+
+
+def symmetric_form(scene: Scene, cycle: SpatialCycle) -> SpatialCycle:
+    """A swing on an odd number of steps shot again on one more (its reflection half a period
+    later is then on the grid, `SpatialCycle.mirror_plane`); any other cycle as it is."""
+    if cycle.mirror_plane is not None or abs(cycle.drift) > SWING_DRIFT or cycle.steps % 2 == 0:
+        return cycle
+    even = converge_spatial_cycle(scene, cycle.nodes, cycle.steps + 1, cycle.shooting.state,
+                                  cycle.period, relax=0)
+    return even if even.mirror_plane is not None else cycle
+
+
+def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: float, *,
+                           first_step: float | None = None, max_points: int = 40,
+                           check: bool = True, progress=None) -> SpatialContinuation:
+    """Continue a non-planar cycle in a load towards ``to``, with its multipliers, locating its
+    folds, period doublings, tori and branch points.
+
+    Parameters
+    ----------
+    scene : Scene
+        The rod at ``start``'s load.
+    start : SpatialCycle
+        A converged cycle with its multipliers (`spatial_orbit`); its steps per period are held
+        along the branch (dt = T / N follows the period).  A swing is shot on half its period
+        with its reflection (on one step more when its steps are odd).
+    param : {"follower_density", "tip_follower"}
+    to : float
+        The branch stops once its load passes this value, at the first fold of cycles (one
+        cycle past it), or after ``max_points`` cycles.
+    first_step : float, optional
+        First load step (default 2 % of the distance to ``to``), turned into a period step by
+        the start's dp/dT.
+    check : bool
+        Follow the branch again at 3/4 of the nodes, and at 3/4 of the steps, and locate its
+        bifurcations on both, for each one's ``error_estimate``.
+    progress : callable, optional
+        Receives one line per cycle.
+
+    Raises
+    ------
+    SceneError
+        When ``to`` is the start's load.
+    ConvergenceError
+        When the start cannot be held at its own period (with Newton's residuals).
+    """
+    t_wall = time.perf_counter()
+    load(param)
+    p0 = float(getattr(scene.loads, param))
+    if to == p0:
+        raise SceneError("to", f"= {to:g} is the scene's own {param}; give another value")
+    start = symmetric_form(scene, start)
+    held = at_period(scene, start, param, start.period, mirror=start.mirror_plane,
+                     progress=progress)
+    slope = held.load_slope
+    towards = np.sign((to - p0) * slope)
+    step = abs((first_step or 0.02 * abs(to - p0)) / slope)
+    lo, hi = FIRST_STEP_BOUNDS
+    step = float(np.clip(step, lo * held.period, hi * held.period))
+    to_period = held.period * PERIOD_REACH ** towards
+    branch = follow_period(scene, held, param, to_period, first_step=step,
+                           max_points=max_points, until_load=to, progress=progress)
+    result = SpatialContinuation(param, branch, _located(scene, branch, progress), 0.0)
+    if check and result.bifurcations:
+        result = replace(result, bifurcations=_checked(scene, result, step, progress))
+    return replace(result, runtime_s=time.perf_counter() - t_wall)
+
+
+def crossings(branch: SpatialBranch) -> list[tuple[int, str, complex, complex]]:
+    """(k, kind, mu_k, mu_k+1) for each non-trivial multiplier (one of each conjugate pair)
+    that crosses the unit circle between cycles k and k + 1, matched to its nearest at k.  The
+    fold's own multiplier through +1, at a turn of the load, is left to `folds`."""
+    turns = {j for k in folds(branch) for j in (k, k + 1)}
+    out = []
+    for k in range(len(branch.cycles) - 1):
+        ma_all = _upper(branch.cycles[k])
+        for mb in _upper(branch.cycles[k + 1]):
+            if not ma_all:
+                break
+            ma = min(ma_all, key=lambda v: abs(v - mb))
+            if (abs(ma) - 1.0) * (abs(mb) - 1.0) >= 0:
+                continue
+            mu = 0.5 * (ma + mb)
+            if abs(np.angle(mu)) < FOLD_ARGUMENT and {k, k + 1} & turns:
+                continue
+            out.append((k, crossing_kind(mu), ma, mb))
+    return out
+
+
+def _upper(c: SpatialCycle) -> list:
+    return [complex(v) for v in c.multipliers.nontrivial() if np.imag(v) >= -1e-12]
+
+
+def _located(scene: Scene, branch: SpatialBranch, progress) -> list:
+    """Every fold and multiplier crossing of the branch, located, in the branch's order."""
+    found = []
+    for k in folds(branch):
+        fold = locate_period_fold(scene, branch, k, progress=progress)
+        c = fold.cycle
+        found.append((k, SpatialBifurcation(
+            "fold", branch.param, fold.value, fold.period, fold.critical_multiplier,
+            fold.located, fold.residual, (branch.values[k], branch.values[k + 1]), c,
+            c.mirror_plane is not None)))
+    for k, kind, ma, mb in crossings(branch):
+        found.append((k, _locate_crossing(scene, branch, k, kind, ma, mb, progress)))
+    for _, b in found:
+        if progress:
+            progress(f"orbits: {b.kind} at {branch.param} = {b.value:.8g}, period "
+                     f"{b.period:.6g} s")
+    return [b for _, b in sorted(found, key=lambda e: e[0])]
+
+
+def _locate_crossing(scene: Scene, branch: SpatialBranch, k: int, kind: str, ma: complex,
+                     mb: complex, progress) -> SpatialBifurcation:
+    """Secant iterations in the period on |mu| - 1 between cycles k and k + 1, the multiplier
+    at a trial period the one nearest the interpolation of ma and mb there."""
+    a, b = branch.cycles[k], branch.cycles[k + 1]
+    param, mirror = branch.param, a.mirror_plane
+    evaluated = [a, b]
+
+    def guess(T):
+        return ma + (mb - ma) * (T - a.period) / (b.period - a.period)
+
+    def modulus_at(T):
+        near = min(evaluated, key=lambda c: abs(c.period - T))
+        c = at_period(scene, near, param, T, mirror=mirror, progress=progress)
+        evaluated.append(c)
+        return abs(_nearest(c, guess(T))) - 1.0, c
+
+    found = secant_zero(modulus_at, (a.period, abs(ma) - 1.0, a), (b.period, abs(mb) - 1.0, b),
+                        tol=LOCATE_TOL, iterations=LOCATE_ITERATIONS)
+    c = found.point
+    return SpatialBifurcation(kind, param, c.shooting.load, c.period, _nearest(c, guess(found.s)),
+                              found.located, abs(found.g), (branch.values[k],
+                                                            branch.values[k + 1]),
+                              c, mirror is not None)
+
+
+def _nearest(c: SpatialCycle, mu: complex) -> complex:
+    return min(_upper(c), key=lambda v: abs(v - mu))
+
+
+def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
+             progress) -> list:
+    """The bifurcations of ``fine`` with their error estimates: the branch followed again at
+    3/4 of the nodes, and apart from that at 3/4 of the steps, from its first cycle (the same
+    period steps, to the fine branch's last load or its first fold), its bifurcations located,
+    each fine one matched to the coarse one of its kind nearest in load, and the two changes
+    over (4/3)^2 - 1 added (refined together, a space and a time error of opposite signs
+    cancel: docs/orbits.md, "Limits")."""
+    from ..accuracy import REFINE
+    parts = {}
+    for key, factors in (("coarse_value", (1.0 / REFINE, 1.0)),
+                         ("coarse_step_value", (1.0, 1.0 / REFINE))):
+        if progress:
+            progress(f"orbits: the branch again at {factors[0]:.3g} of the nodes and "
+                     f"{factors[1]:.3g} of the steps, for the error estimates")
+        try:
+            coarse = _coarse_branch(scene, fine, first_step, *factors, progress)
+            parts[key] = (coarse, _located(scene, coarse, progress))
+        except ConvergenceError as exc:
+            parts[key] = (None, f"the branch at {factors[0]:.3g} of the nodes and "
+                                f"{factors[1]:.3g} of the steps failed ({exc})")
+    return [_with_parts(b, parts, REFINE ** 2 - 1.0) for b in fine.bifurcations]
+
+
+def _with_parts(b: SpatialBifurcation, parts: dict, gain: float) -> SpatialBifurcation:
+    """``b`` with the coarse values of each part and their sum over ``gain``, or why not."""
+    values, why = {}, []
+    for key, (coarse, found) in parts.items():
+        if coarse is None:
+            why.append(found)
+            continue
+        same = [c for c in found if c.kind == b.kind and c.located]
+        if not same:
+            why.append(f"no {b.kind} located on the branch for {key} ({coarse.stopped})")
+            continue
+        values[key] = min(same, key=lambda c: abs(c.value - b.value)).value
+    if why:
+        return replace(b, check="; ".join(why), **values)
+    return replace(b, error_estimate=sum(abs(b.value - v) for v in values.values()) / gain,
+                   **values)
+
+
+def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
+                   node_factor: float, step_factor: float, progress) -> SpatialBranch:
+    """``fine``'s branch on nodes and steps scaled by these factors, from its first cycle
+    resampled and relaxed for two periods at its load, to its last load, or to its own first
+    fold when the fine one ended at one (the coarse fold may lie either side of the fine)."""
+    c = fine.branch.cycles[0]
+    mirror = c.mirror_plane
+    nodes = int(round(c.nodes * node_factor))
+    steps = int(round(c.steps * step_factor))
+    steps += steps % 2 if mirror is not None else 0
+    here = scene.with_values(**{f"loads.{fine.param}": c.shooting.load})
+    x = resample(PeriodMap(here, c.nodes, c.steps, planar=False), c.shooting.state,
+                 PeriodMap(here, nodes, steps, planar=False))
+    start = converge_spatial_cycle(here, nodes, steps, x, c.period, c.drift, mirror=mirror,
+                                   multipliers=False, progress=progress)
+    last = fine.branch.cycles[-1]
+    towards = np.sign(last.period - c.period)
+    return follow_period(here, start, fine.param, c.period * PERIOD_REACH ** towards,
+                         first_step=first_step, max_points=2 * len(fine.branch.cycles),
+                         until_load=None if fine.stopped == "fold" else fine.branch.values[-1],
+                         progress=progress)
