@@ -65,21 +65,29 @@ def cmd_orbits(args) -> dict:
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, t_end=args.t_end)
     param = _param(args, scene)
     branch = continue_cycle(scene, param, args.to, first_step=args.step,
-                            max_points=args.max_points, check=not args.no_check,
+                            max_points=args.max_points or 40, check=not args.no_check,
                             progress=_progress(args))
     result = branch.to_dict()
     if args.out:
         from ..plots.orbit import plot_branch
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        name = Path(args.scene).stem
-        cols, rows = branch.table()
-        csv = out / f"{name}_orbits.csv"
-        np.savetxt(csv, rows, delimiter=",", header=",".join(cols), comments="")
-        png = plot_branch(branch, out / f"{name}_orbits.png", title=name,
-                          rest_critical=_rest_critical(scene, param))
-        result["outputs"] = [str(csv), str(png)]
+        result["outputs"] = _branch_files(
+            args, "orbits", branch.table(),
+            lambda png, title: plot_branch(branch, png, title=title,
+                                           rest_critical=_rest_critical(scene, param)))
     return result
+
+
+def _branch_files(args, suffix: str, table: tuple, draw) -> list[str]:
+    """A branch's CSV (``table``: columns and rows) and its figure (``draw(path, title)``) in
+    ``args.out``, named after the scene."""
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = Path(args.scene).stem
+    cols, rows = table
+    csv = out / f"{name}_{suffix}.csv"
+    np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=",".join(cols),
+               comments="")
+    return [str(csv), str(draw(out / f"{name}_{suffix}.png", name))]
 
 
 def _spatial_orbits(args) -> dict:
@@ -93,22 +101,15 @@ def _spatial_orbits(args) -> dict:
     progress = _progress(args)
     orbit = spatial_orbit(scene, check=False, progress=progress, **options)
     result = continue_spatial_cycle(scene, orbit.fine, param, args.to, first_step=args.step,
-                                    max_points=args.max_points, check=not args.no_check,
+                                    max_points=args.max_points or 60, check=not args.no_check,
                                     progress=progress)
     out = result.to_dict()
     out["runtime_s"] += orbit.runtime_s
     if args.out:
         from ..plots.orbit import plot_spatial_continuation
-        folder = Path(args.out)
-        folder.mkdir(parents=True, exist_ok=True)
-        name = Path(args.scene).stem
-        cols, rows = result.table()
-        csv = folder / f"{name}_spatial_orbits.csv"
-        np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=",".join(cols),
-                   comments="")
-        png = plot_spatial_continuation(result, folder / f"{name}_spatial_orbits.png",
-                                        title=name)
-        out["outputs"] = [str(csv), str(png)]
+        out["outputs"] = _branch_files(
+            args, "spatial_orbits", result.table(),
+            lambda png, title: plot_spatial_continuation(result, png, title=title))
     return out
 
 
@@ -180,7 +181,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--param", choices=["follower_density", "tip_follower"])
     p.add_argument("--to", type=float, required=True, help="continue until the load passes this")
     p.add_argument("--step", type=float, help="first load step (default 2 %% of the range)")
-    p.add_argument("--max-points", type=int, default=40, dest="max_points")
+    p.add_argument("--max-points", type=int, dest="max_points",
+                   help="cycles on the branch (default 40; with --spatial 60)")
     p.add_argument("--no-check", action="store_true", dest="no_check",
                    help="skip locating each bifurcation again on the coarser discretisation")
     p.add_argument("--nodes", type=int)

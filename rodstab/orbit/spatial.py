@@ -233,6 +233,17 @@ def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
                         period_tangent=tangent)
 
 
+def symmetric_form(scene: Scene, cycle: SpatialCycle, multipliers: bool = True) -> SpatialCycle:
+    """A swing on an odd number of steps shot again on one more: its reflection half a period
+    later is then on the grid (`SpatialCycle.mirror_plane`), and the cycles started from it
+    are shot on half the period with it.  Any other cycle as it is."""
+    if cycle.mirror_plane is not None or abs(cycle.drift) > SWING_DRIFT or cycle.steps % 2 == 0:
+        return cycle
+    even = converge_spatial_cycle(scene, cycle.nodes, cycle.steps + 1, cycle.shooting.state,
+                                  cycle.period, relax=0, multipliers=multipliers)
+    return even if even.mirror_plane is not None else cycle
+
+
 def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period: float,
                      azimuth: float, free_load: str | None, max_newton: int, progress):
     """Shoot S P(x, T/2) = x (S the reflection) on the half-period map; the result and the
@@ -315,8 +326,10 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
     rtol = rtol or scene.numerics.rtol or SIM_RTOL
     pmap, x0, period0, drift0, settle = _settle(scene, nodes, dt,
                                                 settle_time or scene.numerics.t_end, progress)
-    first = converge_spatial_cycle(scene, nodes, pmap.steps, x0, period0, drift0,
-                                   multipliers=not check, progress=progress)
+    first = symmetric_form(scene, converge_spatial_cycle(scene, nodes, pmap.steps, x0, period0,
+                                                         drift0, multipliers=not check,
+                                                         progress=progress),
+                           multipliers=not check)
     if not check:
         return SpatialOrbit(scene, first, None, {}, settle, time.perf_counter() - t_wall,
                             rtol=rtol)
@@ -340,18 +353,21 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
 
 def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
              progress) -> SpatialCycle:
-    """The same cycle with nodes and steps scaled by ``factor``, started from it."""
+    """The same cycle with nodes and steps scaled by ``factor``, started from it; a symmetric
+    swing on an even number of steps, shot on half its period."""
+    mirror = cycle.mirror_plane
     n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
+    k += k % 2 if mirror is not None else 0
     if factor == 1.0:
         return converge_spatial_cycle(scene, n, k, cycle.shooting.state, cycle.period,
                                       cycle.drift, multipliers=multipliers, relax=0,
-                                      progress=progress)
+                                      mirror=mirror, progress=progress)
     if progress:
         progress(f"orbit: {n} nodes, {k} steps per period")
     x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), cycle.shooting.state,
                  PeriodMap(scene, n, k, planar=False))
     return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift,
-                                  multipliers=multipliers, progress=progress)
+                                  multipliers=multipliers, mirror=mirror, progress=progress)
 
 
 def _errors(fine: SpatialCycle, coarse: SpatialCycle, tail: float, mult_fine: SpatialCycle,

@@ -36,7 +36,7 @@ from .cycle import resample
 from .period_branch import at_period, folds, follow_period, locate_period_fold
 from .period_map import PeriodMap
 from .secant import secant_zero
-from .spatial import SWING_DRIFT, SpatialBranch, SpatialCycle, converge_spatial_cycle
+from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle, symmetric_form
 
 #: the period branch runs over at most this factor of the start's period, either way
 PERIOD_REACH = 4.0
@@ -154,18 +154,8 @@ class SpatialContinuation:
                                        for r, c in zip(rows, self.branch.cycles)]
 
 
-def symmetric_form(scene: Scene, cycle: SpatialCycle) -> SpatialCycle:
-    """A swing on an odd number of steps shot again on one more (its reflection half a period
-    later is then on the grid, `SpatialCycle.mirror_plane`); any other cycle as it is."""
-    if cycle.mirror_plane is not None or abs(cycle.drift) > SWING_DRIFT or cycle.steps % 2 == 0:
-        return cycle
-    even = converge_spatial_cycle(scene, cycle.nodes, cycle.steps + 1, cycle.shooting.state,
-                                  cycle.period, relax=0)
-    return even if even.mirror_plane is not None else cycle
-
-
 def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: float, *,
-                           first_step: float | None = None, max_points: int = 40,
+                           first_step: float | None = None, max_points: int = 60,
                            check: bool = True, progress=None) -> SpatialContinuation:
     """Continue a non-planar cycle in a load towards ``to``, with its multipliers, locating its
     folds, period doublings, tori and branch points.
@@ -207,6 +197,10 @@ def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: fl
     held = at_period(scene, start, param, start.period, mirror=start.mirror_plane,
                      progress=progress)
     slope = held.load_slope
+    if not np.isfinite(slope) or slope == 0.0:
+        raise ConvergenceError(f"the cycle at {param} = {p0:g} has dp/dT = {slope:g}: its period "
+                               "does not tell the loads apart there (a fold in the load); "
+                               "start from another load")
     towards = np.sign((to - p0) * slope)
     step = abs((first_step or 0.02 * abs(to - p0)) / slope)
     lo, hi = FIRST_STEP_BOUNDS

@@ -137,7 +137,8 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
                 label="unstable cycle")
     ax2.axhline(1.0, color="0.5", lw=0.8)
     for f in result.bifurcations:
-        label = f"{f.kind}, {f.value:.6g}"
+        label = f"{f.kind}, {f.value:.6g}" + ("" if f.error_estimate is None
+                                              else f" +- {f.error_estimate:.2g}")
         ax1.plot(f.value, 1.0 / f.period, BIFURCATION_MARKERS[f.kind], color="C3", ms=8,
                  label=label)
         ax2.plot(f.value, abs(f.multiplier), BIFURCATION_MARKERS[f.kind], color="C3", ms=8)
