@@ -414,8 +414,9 @@ def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, e
     docs/orbits.md).  The time-domain bracket: from the branch's last cycle with |mu| < 0.9,
     the 3D map at the fold's step leaves the swing within 40 periods 0.005 N/m below the fold
     and keeps swinging for 40 periods 0.005 N/m above it.  The fold's error estimate (the
-    branch again on 18 nodes) is within a factor 3 of its actual error, measured against the
-    Richardson extrapolation of the 24- and the 32-node folds (second order in the grid)."""
+    branch again on 18 nodes, and on 3/4 of the steps) is within a factor 3 of its actual
+    error, measured against the Richardson extrapolation of the 24-node fold and the 32-node
+    one (4/3 of the steps too; second order in both)."""
     from rodstab.accuracy import REFINE
     from rodstab.orbit.cycle import resample
     from rodstab.orbit.spatial import converge_spatial_cycle
@@ -434,15 +435,20 @@ def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, e
     steps, T = fold.cycle.steps, fold.period
     assert _periods_swinging(scene, begin, fold.value - 5e-3, T, steps, 40) < 40
     assert _periods_swinging(scene, begin, fold.value + 5e-3, T, steps, 40) == 40
-    n, k = int(round(REFINE * start.nodes)), int(round(REFINE * start.steps))
+    # the 32-node branch starts from the 24-node cycle near 11.5 N/m, resampled: nearer the
+    # fold a resampled cycle is no start on the finer grid (docs/orbits.md)
+    near = min(range(len(branch.cycles)), key=lambda j: abs(branch.values[j] - 11.5))
+    c24 = branch.cycles[near]
+    at = scene.with_values(**{"loads.follower_density": branch.values[near]})
+    n, k = int(round(REFINE * c24.nodes)), int(round(REFINE * c24.steps))
     k += k % 2
-    x = resample(PeriodMap(scene, start.nodes, start.steps, planar=False),
-                 start.shooting.state, PeriodMap(scene, n, k, planar=False))
-    finer = continue_spatial_cycle(
-        scene, converge_spatial_cycle(scene, n, k, x, start.period, mirror=start.mirror_plane,
-                                      multipliers=False),
-        "follower_density", 8.0, first_step=0.05, check=False)
-    assert [b.kind for b in finer.bifurcations] == ["fold"]
+    x = resample(PeriodMap(at, c24.nodes, c24.steps, planar=False), c24.shooting.state,
+                 PeriodMap(at, n, k, planar=False))
+    c32 = converge_spatial_cycle(at, n, k, x, c24.period, mirror=c24.mirror_plane,
+                                 multipliers=False)
+    finer = continue_spatial_cycle(at, c32, "follower_density", 8.0, first_step=0.05,
+                                   check=False)
+    assert [b.kind for b in finer.bifurcations] == ["fold"], finer.stopped
     f32 = finer.bifurcations[0].value
     converged = f32 + (f32 - fold.value) / (REFINE ** 2 - 1.0)
     actual = abs(fold.value - converged)

@@ -352,13 +352,15 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
 
 
 def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
-             progress) -> SpatialCycle:
-    """The same cycle with nodes and steps scaled by ``factor``, started from it; a symmetric
-    swing on an even number of steps, shot on half its period."""
+             progress, step_factor: float | None = None) -> SpatialCycle:
+    """The same cycle with nodes scaled by ``factor`` and steps by ``step_factor`` (default
+    the same), started from it; a symmetric swing on an even number of steps, shot on half its
+    period."""
     mirror = cycle.mirror_plane
-    n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
+    step_factor = factor if step_factor is None else step_factor
+    n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * step_factor))
     k += k % 2 if mirror is not None else 0
-    if factor == 1.0:
+    if n == cycle.nodes:
         return converge_spatial_cycle(scene, n, k, cycle.shooting.state, cycle.period,
                                       cycle.drift, multipliers=multipliers, relax=0,
                                       mirror=mirror, progress=progress)

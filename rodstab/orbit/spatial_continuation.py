@@ -32,11 +32,9 @@ from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
 from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing_kind
-from .cycle import resample
 from .period_branch import at_period, folds, follow_period, locate_period_fold
-from .period_map import PeriodMap
 from .secant import secant_zero
-from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle, symmetric_form
+from .spatial import SpatialBranch, SpatialCycle, _refined, symmetric_form
 
 #: the period branch runs over at most this factor of the start's period, either way
 PERIOD_REACH = 4.0
@@ -333,18 +331,11 @@ def _with_parts(b: SpatialBifurcation, parts: dict, gain: float) -> SpatialBifur
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
                    node_factor: float, step_factor: float, progress) -> SpatialBranch:
     """``fine``'s branch on nodes and steps scaled by these factors, from its first cycle
-    resampled and relaxed for two periods at its load, to its last load, or to its own first
-    fold when the fine one ended at one (the coarse fold may lie either side of the fine)."""
+    carried over to them (`spatial._refined`), to its last load, or to its own first fold when
+    the fine one ended at one (the coarse fold may lie either side of the fine)."""
     c = fine.branch.cycles[0]
-    mirror = c.mirror_plane
-    nodes = int(round(c.nodes * node_factor))
-    steps = int(round(c.steps * step_factor))
-    steps += steps % 2 if mirror is not None else 0
     here = scene.with_values(**{f"loads.{fine.param}": c.shooting.load})
-    x = resample(PeriodMap(here, c.nodes, c.steps, planar=False), c.shooting.state,
-                 PeriodMap(here, nodes, steps, planar=False))
-    start = converge_spatial_cycle(here, nodes, steps, x, c.period, c.drift, mirror=mirror,
-                                   multipliers=False, progress=progress)
+    start = _refined(here, c, node_factor, False, progress, step_factor=step_factor)
     last = fine.branch.cycles[-1]
     towards = np.sign(last.period - c.period)
     return follow_period(here, start, fine.param, c.period * PERIOD_REACH ** towards,
