@@ -14,12 +14,15 @@ a torus (Neimark-Sacker); +1 without a turn, a branch point (for a symmetric swi
 loses its reflection symmetry).  Each crossing is located by secant iterations in the period on
 |mu| - 1, the multiplier followed by continuity, each evaluation a cycle converged at its period
 with its Arnoldi multipliers: Newton on the defining condition, as on the planar branch
-(`continuation`).  With ``check``, the branch is followed again at 3/4 of the nodes, and apart
-from that at 3/4 of the steps (4/3 of dt), from its first cycle, its bifurcations located, and
-each one's error estimate is the two changes over (4/3)^2 - 1, added: the located fold is
-second order in the grid (docs/orbits.md), and refined together the two parts can cancel.  The coarse branch starts where the fine one does, not at the bifurcation:
-the fine fold's cycle resampled is no start on the coarser grid, whose fold lies elsewhere in
-the load (0.2 N/m higher on 24 nodes than on 32), so that near it there may be no cycle.
+(`continuation`).
+
+With ``check``, the branch is followed again at 3/4 of the nodes, and apart from that at 3/4
+of the steps (4/3 of dt), from its first cycle, and its bifurcations are located there; each
+one's error estimate is the two changes over (4/3)^2 - 1, added (the located fold is second
+order in the grid, docs/orbits.md; refined together, the two parts can cancel).  The coarse
+branches start where the fine one does, not at the bifurcation: the fine fold's cycle
+resampled is no start on another grid, whose fold lies elsewhere in the load (0.2 N/m higher
+on 24 nodes than on 32), so that near it there may be no cycle at all.
 """
 from __future__ import annotations
 
