@@ -417,6 +417,23 @@ AUTO_NODES = 128
 #: errors are second order, so the fine run's error is |fine - coarse| / (REFINE**2 - 1)
 REFINE = 4.0 / 3.0
 
+
+
+def refinement_parts(value: float, coarse_values) -> tuple:
+    """Each |value - coarse| over REFINE**2 - 1: the fine value's error from each coarser
+    discretisation (one coarser in space, one in time), None where that one gave no value."""
+    return tuple(None if v is None else abs(value - v) / (REFINE ** 2 - 1.0)
+                 for v in coarse_values)
+
+
+def refinement_estimate(value: float, coarse_values) -> float | None:
+    """The parts of `refinement_parts` added, or None when one is missing.  They are added,
+    not refined together, because a space and a time error of opposite signs cancel in a
+    joint refinement (docs/orbits.md, "Limits")."""
+    parts = refinement_parts(value, coarse_values)
+    return None if None in parts else float(sum(parts))
+
+
 #: relative difference of frequency (or amplitude) beyond which two resolutions are taken to end
 #: on different attractors (another cycle, rest against motion) rather than the same one
 ATTRACTOR_GAP = 0.05

@@ -13,7 +13,7 @@ from rodstab.errors import ConvergenceError
 from rodstab.orbit.floquet import Multipliers
 from rodstab.orbit.secant import secant_zero
 from rodstab.orbit.spatial import SpatialBranch
-from rodstab.orbit.spatial_continuation import crossings
+from rodstab.orbit.spatial_continuation import SpatialBifurcation, _with_parts, crossings
 
 
 def _end(g, s):
@@ -68,3 +68,33 @@ def test_crossings_are_classified_by_where_the_multiplier_leaves_the_circle(path
     """-1: period doubling; a complex pair: one torus; +1 where the load does not turn: a
     branch point; +1 at a turn of the load: the fold's, not reported twice; none inside."""
     assert [kind for _, kind, _, _ in crossings(_branch(path, slopes))] == kinds
+
+
+def _bifurcation(value, kind="fold", **kw):
+    return SpatialBifurcation(kind, "follower_density", value, 4.5, 1.0 + 0j, True, 0.0,
+                              (value - 0.1, value + 0.1), None, **kw)
+
+
+def _coarse_part(*values, kind="fold"):
+    return (SimpleNamespace(stopped="fold"), [_bifurcation(v, kind) for v in values])
+
+
+def test_error_estimate_adds_the_space_and_time_changes_each_over_the_refinement_gain():
+    """Second order in both: each change over (4/3)^2 - 1 = 7/9, added; the coarse match is
+    the same kind nearest in load, and an earlier ``check`` text is cleared."""
+    fine = _bifurcation(10.8, check="stale")
+    parts = {"coarse_value": _coarse_part(11.0, 13.0),
+             "coarse_step_value": _coarse_part(10.79, kind="fold")}
+    out = _with_parts(fine, parts)
+    assert out.coarse_value == 11.0 and out.coarse_step_value == 10.79
+    assert out.error_estimate == pytest.approx((0.2 + 0.01) * 9.0 / 7.0, rel=1e-12)
+    assert out.check is None
+
+
+def test_error_estimate_is_withheld_with_the_reason_when_a_part_has_no_such_bifurcation():
+    fine = _bifurcation(10.8, error_estimate=1.0)
+    parts = {"coarse_value": _coarse_part(11.0),
+             "coarse_step_value": _coarse_part(10.79, kind="torus")}
+    out = _with_parts(fine, parts)
+    assert out.error_estimate is None and out.coarse_value == 11.0
+    assert "no fold located on the branch for coarse_step_value" in out.check

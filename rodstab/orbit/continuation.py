@@ -136,9 +136,8 @@ class Bifurcation:
     def error_parts(self) -> tuple:
         """(space, time): |value - coarse_value| and |value - coarse_step_value|, each over
         (4/3)^2 - 1 (None where not located again)."""
-        from ..accuracy import REFINE
-        return tuple(None if v is None else abs(self.value - v) / (REFINE ** 2 - 1)
-                     for v in (self.coarse_value, self.coarse_step_value))
+        from ..accuracy import refinement_parts
+        return refinement_parts(self.value, (self.coarse_value, self.coarse_step_value))
 
     def to_dict(self) -> dict:
         m = self.multiplier
@@ -371,16 +370,15 @@ def with_error_estimate(scene: Scene, param: str, bif: "Bifurcation", *, nodes: 
     so does the estimate."""
     from dataclasses import replace
 
-    from ..accuracy import REFINE
+    from ..accuracy import REFINE, refinement_estimate
     again = []
     for n, k in ((int(round(nodes / REFINE)), steps), (nodes, int(round(steps / REFINE)))):
         c = relocate(scene, param, bif, from_nodes=nodes, from_steps=start_steps or steps,
                      nodes=n, steps=k, start=start, families=families, p_ref=p_ref,
                      progress=progress)
         again.append(None if c is None else c.value)
-    located = replace(bif, coarse_value=again[0], coarse_step_value=again[1])
-    parts = located.error_parts
-    return replace(located, error_estimate=None if None in parts else sum(parts))
+    return replace(bif, coarse_value=again[0], coarse_step_value=again[1],
+                   error_estimate=refinement_estimate(bif.value, again))
 
 
 def relocate(scene: Scene, param: str, bif: "Bifurcation", *, from_nodes: int, from_steps: int,

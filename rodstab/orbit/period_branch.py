@@ -104,6 +104,19 @@ def at_period(scene: Scene, cycle: SpatialCycle, param: str, period: float, *,
                                   max_newton=max_newton or BRANCH_NEWTON, progress=progress)
 
 
+def nearest_at_period(scene: Scene, evaluated: list, param: str, period: float, *,
+                      mirror: float | None, multipliers: bool = True,
+                      progress=None) -> SpatialCycle:
+    """The cycle at ``period`` (`at_period`), started from the cycle of ``evaluated`` nearest it
+    in period, and added to ``evaluated``: one evaluation of a search in the period (a fold's
+    dp/dT, a crossing's |mu| - 1), each trial started from the closest cycle found so far."""
+    near = min(evaluated, key=lambda c: abs(c.period - period))
+    c = at_period(scene, near, param, period, mirror=mirror, multipliers=multipliers,
+                  progress=progress)
+    evaluated.append(c)
+    return c
+
+
 def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: float, *,
                   first_step: float | None = None, min_step: float | None = None,
                   max_points: int = 60, until_fold: bool = True,
@@ -210,10 +223,8 @@ def locate_period_fold(scene: Scene, branch: SpatialBranch, k: int, *,
     found = [a, b]
 
     def slope_at(T):
-        near = min(found, key=lambda c: abs(c.period - T))
-        c = at_period(scene, near, param, T, mirror=mirror, multipliers=False,
-                      progress=progress)
-        found.append(c)
+        c = nearest_at_period(scene, found, param, T, mirror=mirror, multipliers=False,
+                              progress=progress)
         if progress:
             progress(f"orbit: fold search, period {T:.8g} s, {param} = {c.shooting.load:.10g}, "
                      f"dp/dT {c.load_slope:.3g}")

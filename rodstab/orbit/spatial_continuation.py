@@ -35,7 +35,8 @@ from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
 from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing_kind
-from .period_branch import at_period, folds, follow_period, locate_period_fold
+from .period_branch import (at_period, folds, follow_period, locate_period_fold,
+                            nearest_at_period)
 from .secant import secant_zero
 from .spatial import SpatialBranch, SpatialCycle, _refined, symmetric_form
 
@@ -271,9 +272,7 @@ def _locate_crossing(scene: Scene, branch: SpatialBranch, k: int, kind: str, ma:
         return ma + (mb - ma) * (T - a.period) / (b.period - a.period)
 
     def modulus_at(T):
-        near = min(evaluated, key=lambda c: abs(c.period - T))
-        c = at_period(scene, near, param, T, mirror=mirror, progress=progress)
-        evaluated.append(c)
+        c = nearest_at_period(scene, evaluated, param, T, mirror=mirror, progress=progress)
         return abs(_nearest(c, guess(T))) - 1.0, c
 
     found = secant_zero(modulus_at, (a.period, abs(ma) - 1.0, a), (b.period, abs(mb) - 1.0, b),
@@ -310,11 +309,12 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
         except ConvergenceError as exc:
             parts[key] = (None, f"the branch at {factors[0]:.3g} of the nodes and "
                                 f"{factors[1]:.3g} of the steps failed ({exc})")
-    return [_with_parts(b, parts, REFINE ** 2 - 1.0) for b in fine.bifurcations]
+    return [_with_parts(b, parts) for b in fine.bifurcations]
 
 
-def _with_parts(b: SpatialBifurcation, parts: dict, gain: float) -> SpatialBifurcation:
-    """``b`` with the coarse values of each part and their sum over ``gain``, or why not."""
+def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
+    """``b`` with the coarse values of each part and its `refinement_estimate`, or why not."""
+    from ..accuracy import refinement_estimate
     values, why = {}, []
     for key, (coarse, found) in parts.items():
         if coarse is None:
@@ -326,9 +326,9 @@ def _with_parts(b: SpatialBifurcation, parts: dict, gain: float) -> SpatialBifur
             continue
         values[key] = min(same, key=lambda c: abs(c.value - b.value)).value
     if why:
-        return replace(b, check="; ".join(why), **values)
-    return replace(b, error_estimate=sum(abs(b.value - v) for v in values.values()) / gain,
-                   **values)
+        return replace(b, check="; ".join(why), error_estimate=None, **values)
+    return replace(b, error_estimate=refinement_estimate(
+        b.value, (values["coarse_value"], values["coarse_step_value"])), check=None, **values)
 
 
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
