@@ -426,6 +426,12 @@ def refinement_parts(value: float, coarse_values) -> tuple:
                  for v in coarse_values)
 
 
+def refinement_part_from_finer(value: float, finer: float | None) -> float | None:
+    """The error of ``value`` from a discretisation REFINE times finer: |value - finer| over
+    1 - REFINE**-2 (second order), None without one."""
+    return None if finer is None else abs(value - finer) / (1.0 - REFINE ** -2)
+
+
 def refinement_estimate(value: float, coarse_values) -> float | None:
     """The parts of `refinement_parts` added, or None when one is missing.  They are added,
     not refined together, because a space and a time error of opposite signs cancel in a

@@ -98,3 +98,16 @@ def test_error_estimate_is_withheld_with_the_reason_when_a_part_has_no_such_bifu
     out = _with_parts(fine, parts)
     assert out.error_estimate is None and out.coarse_value == 11.0
     assert "no fold located on the branch for coarse_step_value" in out.check
+
+
+def test_space_part_comes_from_the_finer_grid_where_the_coarser_cannot_start_the_branch():
+    """Second order: a value h and one at 3h/4 differ by 7/16 of the first's error, so the
+    part is |value - finer| * 16/7; the coarse grid's failure stays in ``check``."""
+    fine = _bifurcation(10.8)
+    parts = {"coarse_value": (None, "the branch at 0.75 of the nodes failed (no cycle)"),
+             "coarse_step_value": _coarse_part(10.79),
+             "finer_value": _coarse_part(10.7, 10.0)}
+    out = _with_parts(fine, parts)
+    assert out.finer_value == 10.7 and out.coarse_value is None
+    assert out.error_estimate == pytest.approx(0.1 * 16.0 / 7.0 + 0.01 * 9.0 / 7.0, rel=1e-12)
+    assert "0.75 of the nodes failed" in out.check

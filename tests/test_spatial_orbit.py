@@ -453,3 +453,34 @@ def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, e
     converged = f32 + (f32 - fold.value) / (REFINE ** 2 - 1.0)
     actual = abs(fold.value - converged)
     assert actual / 3 <= fold.error_estimate <= 3 * actual
+
+
+@pytest.mark.slow
+def test_modulated_swirl_high_end_fold_error_estimate_bounds_its_refined_error(modulated):
+    """`continue_spatial_cycle` follows the modulated swirl (a relative periodic orbit: it
+    comes back turned by its drift) in its period on 43 nodes, from the fixture's 32-node
+    cycle carried to 11.4 N/m and resampled, up to the fold where it ends.  The fold is
+    located on dp/dT, its Arnoldi multiplier is 1 to 1e-2, and its error estimate (the branch
+    again on 32 nodes and on 3/4 of the steps) is within a factor 3 of its actual error,
+    measured against the Richardson extrapolation of the 43-node fold and the 57-node one (node
+    spacing 3/4 of 43's, 4/3 of the steps: second order in both)."""
+    from rodstab.accuracy import REFINE
+    from rodstab.orbit.spatial import _refined, follow_spatial_cycle
+    from rodstab.orbit.spatial_continuation import continue_spatial_cycle
+    _, sc, c32 = modulated
+    down = follow_spatial_cycle(sc, c32, "follower_density", [11.45, 11.4])
+    assert down.stopped == "reached"
+    at = sc.with_values(**{"loads.follower_density": 11.4})
+    c43 = _refined(at, down.cycles[-1], 43 / 32, False, None)
+    res = continue_spatial_cycle(at, c43, "follower_density", 12.5)
+    assert res.stopped == "fold" and [b.kind for b in res.bifurcations] == ["fold"]
+    fold = res.bifurcations[0]
+    assert fold.located and abs(fold.multiplier - 1.0) < 1e-2
+    assert abs(fold.cycle.drift) > 1.0                  # it turns: not a swing
+    c57 = _refined(at, c43, 57 / 43, False, None, step_factor=REFINE)
+    finer = continue_spatial_cycle(at, c57, "follower_density", 12.5, check=False)
+    assert [b.kind for b in finer.bifurcations] == ["fold"], finer.stopped
+    f57 = finer.bifurcations[0].value
+    converged = f57 + (f57 - fold.value) / (REFINE ** 2 - 1.0)
+    actual = abs(fold.value - converged)
+    assert actual / 3 <= fold.error_estimate <= 3 * actual

@@ -78,8 +78,13 @@ class SpatialBifurcation:
         checked or not found again.
     coarse_value, coarse_step_value : float or None
         The same bifurcation located at 3/4 of the nodes, and at 3/4 of the steps (4/3 of dt).
+    finer_value : float or None
+        Located at 4/3 of the nodes instead, where the branch at 3/4 of them could not be
+        started (a branch that the coarser grid does not carry at that load); its part of the
+        estimate is |value - finer_value| / (1 - (3/4)^2).
     check : str or None
-        Why there is no estimate, when there is none.
+        What failed among the other discretisations: why there is no estimate, or why its
+        space part comes from ``finer_value``.
     """
 
     kind: str
@@ -95,6 +100,7 @@ class SpatialBifurcation:
     error_estimate: float | None = None
     coarse_value: float | None = None
     coarse_step_value: float | None = None
+    finer_value: float | None = None
     check: str | None = None
 
     def to_dict(self) -> dict:
@@ -105,7 +111,8 @@ class SpatialBifurcation:
                 "located": bool(self.located), "residual": float(self.residual),
                 "between": list(self.bracket), "symmetric": self.symmetric,
                 "error_estimate": self.error_estimate, "coarse_value": self.coarse_value,
-                "coarse_step_value": self.coarse_step_value, "check": self.check}
+                "coarse_step_value": self.coarse_step_value, "finer_value": self.finer_value,
+                "check": self.check}
 
 
 @dataclass(frozen=True)
@@ -295,11 +302,16 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
     period steps, to the fine branch's last load or its first fold), its bifurcations located,
     each fine one matched to the coarse one of its kind nearest in load, and the two changes
     over (4/3)^2 - 1 added (refined together, a space and a time error of opposite signs
-    cancel: docs/orbits.md, "Limits")."""
+    cancel: docs/orbits.md, "Limits").  Where the branch cannot be started at 3/4 of the nodes
+    (the modulated swirl at 11.7 N/m, 32 nodes: 24 nodes carry no such cycle there), the
+    space part comes from 4/3 of the nodes instead."""
     from ..accuracy import REFINE
     parts = {}
     for key, factors in (("coarse_value", (1.0 / REFINE, 1.0)),
-                         ("coarse_step_value", (1.0, 1.0 / REFINE))):
+                         ("coarse_step_value", (1.0, 1.0 / REFINE)),
+                         ("finer_value", (REFINE, 1.0))):
+        if key == "finer_value" and parts["coarse_value"][0] is not None:
+            break
         if progress:
             progress(f"orbits: the branch again at {factors[0]:.3g} of the nodes and "
                      f"{factors[1]:.3g} of the steps, for the error estimates")
@@ -313,8 +325,9 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
 
 
 def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
-    """``b`` with the coarse values of each part and its `refinement_estimate`, or why not."""
-    from ..accuracy import refinement_estimate
+    """``b`` with the other discretisations' values and its error estimate (the space part
+    from 3/4 of the nodes, or else from 4/3 of them, plus the time part), or why not."""
+    from ..accuracy import refinement_part_from_finer, refinement_parts
     values, why = {}, []
     for key, (coarse, found) in parts.items():
         if coarse is None:
@@ -325,10 +338,13 @@ def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
             why.append(f"no {b.kind} located on the branch for {key} ({coarse.stopped})")
             continue
         values[key] = min(same, key=lambda c: abs(c.value - b.value)).value
-    if why:
+    space, step = refinement_parts(b.value, (values.get("coarse_value"),
+                                             values.get("coarse_step_value")))
+    if space is None:
+        space = refinement_part_from_finer(b.value, values.get("finer_value"))
+    if space is None or step is None:
         return replace(b, check="; ".join(why), error_estimate=None, **values)
-    return replace(b, error_estimate=refinement_estimate(
-        b.value, (values["coarse_value"], values["coarse_step_value"])), check=None, **values)
+    return replace(b, error_estimate=space + step, check="; ".join(why) or None, **values)
 
 
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
