@@ -20,9 +20,11 @@ With ``check``, the branch is followed again at 3/4 of the nodes, and apart from
 of the steps (4/3 of dt), from its first cycle, and its bifurcations are located there; each
 one's error estimate is the two changes over (4/3)^2 - 1, added (the located fold is second
 order in the grid, docs/orbits.md; refined together, the two parts can cancel).  The coarse
-branches start where the fine one does, not at the bifurcation: the fine fold's cycle
-resampled is no start on another grid, whose fold lies elsewhere in the load (0.2 N/m higher
-on 24 nodes than on 32), so that near it there may be no cycle at all.
+branches start from the fine one's first cycle, resampled and held at its period with the load
+the unknown (`period_branch.carried_to_grid`): another grid moves the branch along the load by
+as much as its width, so that at the same load a resampled cycle may be far from the coarse
+one, or have none near it (past the coarse grid's fold), while at the same period it sits at
+the same place on the branch.
 """
 from __future__ import annotations
 
@@ -35,10 +37,10 @@ from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
 from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing_kind
-from .period_branch import (at_period, folds, follow_period, locate_period_fold,
-                            nearest_at_period)
+from .period_branch import (at_period, carried_to_grid, folds, follow_period,
+                            locate_period_fold, nearest_at_period)
 from .secant import secant_zero
-from .spatial import SpatialBranch, SpatialCycle, _refined, symmetric_form
+from .spatial import SpatialBranch, SpatialCycle, symmetric_form
 
 #: the period branch runs over at most this factor of the start's period, either way
 PERIOD_REACH = 4.0
@@ -80,8 +82,7 @@ class SpatialBifurcation:
         The same bifurcation located at 3/4 of the nodes, and at 3/4 of the steps (4/3 of dt).
     finer_value : float or None
         Located at 4/3 of the nodes instead, where the branch at 3/4 of them could not be
-        started (a branch that the coarser grid does not carry at that load); its part of the
-        estimate is |value - finer_value| / (1 - (3/4)^2).
+        started; its part of the estimate is |value - finer_value| / (1 - (3/4)^2).
     check : str or None
         What failed among the other discretisations: why there is no estimate, or why its
         space part comes from ``finer_value``.
@@ -302,9 +303,8 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
     period steps, to the fine branch's last load or its first fold), its bifurcations located,
     each fine one matched to the coarse one of its kind nearest in load, and the two changes
     over (4/3)^2 - 1 added (refined together, a space and a time error of opposite signs
-    cancel: docs/orbits.md, "Limits").  Where the branch cannot be started at 3/4 of the nodes
-    (the modulated swirl at 11.7 N/m, 32 nodes: 24 nodes carry no such cycle there), the
-    space part comes from 4/3 of the nodes instead."""
+    cancel: docs/orbits.md, "Limits").  Where the branch cannot be started at 3/4 of the
+    nodes, the space part comes from 4/3 of the nodes instead."""
     from ..accuracy import REFINE
     parts = {}
     for key, factors in (("coarse_value", (1.0 / REFINE, 1.0)),
@@ -350,11 +350,12 @@ def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
                    node_factor: float, step_factor: float, progress) -> SpatialBranch:
     """``fine``'s branch on nodes and steps scaled by these factors, from its first cycle
-    carried over to them (`spatial._refined`), to its last load, or to its own first fold when
-    the fine one ended at one (the coarse fold may lie either side of the fine)."""
+    carried over to them at its period (`period_branch.carried_to_grid`), to its last load, or
+    to its own first fold when the fine one ended at one (the coarse fold may lie either side
+    of the fine)."""
     c = fine.branch.cycles[0]
     here = scene.with_values(**{f"loads.{fine.param}": c.shooting.load})
-    start = _refined(here, c, node_factor, False, progress, step_factor=step_factor)
+    start = carried_to_grid(here, c, fine.param, node_factor, step_factor, progress=progress)
     last = fine.branch.cycles[-1]
     towards = np.sign(last.period - c.period)
     return follow_period(here, start, fine.param, c.period * PERIOD_REACH ** towards,
