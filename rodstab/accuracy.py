@@ -418,7 +418,6 @@ AUTO_NODES = 128
 REFINE = 4.0 / 3.0
 
 
-
 def refinement_parts(value: float, coarse_values) -> tuple:
     """Each |value - coarse| over REFINE**2 - 1: the fine value's error from each coarser
     discretisation (one coarser in space, one in time), None where that one gave no value."""

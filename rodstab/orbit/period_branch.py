@@ -25,8 +25,6 @@ from ..model import load
 from ..scene import Scene
 from .continuation import LOCATE_ITERATIONS
 from .secant import secant_zero
-from .cycle import resample
-from .period_map import PeriodMap
 from .spatial import SpatialBranch, SpatialCycle, converge_spatial_cycle
 
 #: Newton corrections per cycle on the branch before the period step is halved.  Near the
@@ -104,33 +102,6 @@ def at_period(scene: Scene, cycle: SpatialCycle, param: str, period: float, *,
     return converge_spatial_cycle(at, cycle.nodes, steps, x, period, a, relax=0,
                                   free_load=param, mirror=mirror, multipliers=multipliers,
                                   max_newton=max_newton or BRANCH_NEWTON, progress=progress)
-
-
-def carried_to_grid(scene: Scene, cycle: SpatialCycle, param: str, node_factor: float,
-                    step_factor: float, *, progress=None) -> SpatialCycle:
-    """``cycle`` on nodes and steps scaled by these factors, at its own period with the load
-    the unknown (without multipliers).
-
-    Held at its load instead, a resampled cycle is often no start: another grid moves a branch
-    along the load by as much as its width.  The modulated swirl at 11.7 N/m on 32 nodes,
-    resampled to 24 nodes, is still 0.59 of the state from closing after 30 periods at that
-    load; held at its period it converges in 6 corrections, at 11.937 N/m.  From 32 to 57
-    nodes at 11.35 N/m: no convergence at the load, 5 corrections at the period."""
-    mirror = cycle.mirror_plane
-    n, k = int(round(cycle.nodes * node_factor)), int(round(cycle.steps * step_factor))
-    k += k % 2 if mirror is not None else 0
-    p = cycle.shooting.load if cycle.shooting.load is not None \
-        else float(getattr(scene.loads, param))
-    here = scene.with_values(**{f"loads.{param}": p})
-    x = cycle.shooting.state
-    if n != cycle.nodes:
-        if progress:
-            progress(f"orbit: {n} nodes, {k} steps per period, at period {cycle.period:.6g} s")
-        x = resample(PeriodMap(here, cycle.nodes, cycle.steps, planar=False), x,
-                     PeriodMap(here, n, k, planar=False))
-    return converge_spatial_cycle(here, n, k, x, cycle.period, cycle.drift, relax=0,
-                                  free_load=param, mirror=mirror, multipliers=False,
-                                  max_newton=BRANCH_NEWTON, progress=progress)
 
 
 def nearest_at_period(scene: Scene, evaluated: list, param: str, period: float, *,

@@ -352,24 +352,34 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
 
 
 def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
-             progress, step_factor: float | None = None) -> SpatialCycle:
+             progress, step_factor: float | None = None,
+             free_load: str | None = None) -> SpatialCycle:
     """The same cycle with nodes scaled by ``factor`` and steps by ``step_factor`` (default
-    the same), started from it; a symmetric swing on an even number of steps, shot on half its
-    period."""
+    the same), started from it (the scene at its load); a symmetric swing on an even number of
+    steps, shot on half its period.
+
+    With ``free_load`` (a load's name) the cycle is held at its period, that load the unknown.
+    Held at its load, a resampled cycle is often no start: another grid moves a branch along
+    the load by as much as its width.  The modulated swirl at 11.7 N/m on 32 nodes, resampled
+    to 24 nodes, is still 0.59 of the state from closing after 30 periods at that load; held
+    at its period it converges in 6 corrections, at 11.937 N/m.  From 32 to 57 nodes at
+    11.35 N/m: no convergence at the load, 5 corrections at the period."""
     mirror = cycle.mirror_plane
     step_factor = factor if step_factor is None else step_factor
     n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * step_factor))
     k += k % 2 if mirror is not None else 0
-    if n == cycle.nodes:
-        return converge_spatial_cycle(scene, n, k, cycle.shooting.state, cycle.period,
-                                      cycle.drift, multipliers=multipliers, relax=0,
-                                      mirror=mirror, progress=progress)
-    if progress:
-        progress(f"orbit: {n} nodes, {k} steps per period")
-    x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), cycle.shooting.state,
-                 PeriodMap(scene, n, k, planar=False))
-    return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift,
-                                  multipliers=multipliers, mirror=mirror, progress=progress)
+    x, relax = cycle.shooting.state, 0
+    if n != cycle.nodes:
+        if progress:
+            progress(f"orbit: {n} nodes, {k} steps per period")
+        x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), x,
+                     PeriodMap(scene, n, k, planar=False))
+        # relaxing periods at a held load pull the guess onto the cycle; at a held period
+        # they would run at the wrong load for this grid
+        relax = 2 if free_load is None else 0
+    return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift, relax=relax,
+                                  multipliers=multipliers, mirror=mirror, free_load=free_load,
+                                  progress=progress)
 
 
 def _errors(fine: SpatialCycle, coarse: SpatialCycle, tail: float, mult_fine: SpatialCycle,

@@ -21,7 +21,7 @@ of the steps (4/3 of dt), from its first cycle, and its bifurcations are located
 one's error estimate is the two changes over (4/3)^2 - 1, added (the located fold is second
 order in the grid, docs/orbits.md; refined together, the two parts can cancel).  The coarse
 branches start from the fine one's first cycle, resampled and held at its period with the load
-the unknown (`period_branch.carried_to_grid`): another grid moves the branch along the load by
+the unknown (`spatial._refined` with ``free_load``): another grid moves the branch along the load by
 as much as its width, so that at the same load a resampled cycle may be far from the coarse
 one, or have none near it (past the coarse grid's fold), while at the same period it sits at
 the same place on the branch.
@@ -37,10 +37,10 @@ from ..errors import ConvergenceError, SceneError
 from ..model import load
 from ..scene import Scene
 from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing_kind
-from .period_branch import (at_period, carried_to_grid, folds, follow_period,
-                            locate_period_fold, nearest_at_period)
+from .period_branch import (at_period, folds, follow_period, locate_period_fold,
+                            nearest_at_period)
 from .secant import secant_zero
-from .spatial import SpatialBranch, SpatialCycle, symmetric_form
+from .spatial import SpatialBranch, SpatialCycle, _refined, symmetric_form
 
 #: the period branch runs over at most this factor of the start's period, either way
 PERIOD_REACH = 4.0
@@ -306,21 +306,24 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
     cancel: docs/orbits.md, "Limits").  Where the branch cannot be started at 3/4 of the
     nodes, the space part comes from 4/3 of the nodes instead."""
     from ..accuracy import REFINE
-    parts = {}
-    for key, factors in (("coarse_value", (1.0 / REFINE, 1.0)),
-                         ("coarse_step_value", (1.0, 1.0 / REFINE)),
-                         ("finer_value", (REFINE, 1.0))):
-        if key == "finer_value" and parts["coarse_value"][0] is not None:
-            break
+
+    def part(node_factor, step_factor):
+        """(branch, its located bifurcations), or (None, why it failed)."""
         if progress:
-            progress(f"orbits: the branch again at {factors[0]:.3g} of the nodes and "
-                     f"{factors[1]:.3g} of the steps, for the error estimates")
+            progress(f"orbits: the branch again at {node_factor:.3g} of the nodes and "
+                     f"{step_factor:.3g} of the steps, for the error estimates")
         try:
-            coarse = _coarse_branch(scene, fine, first_step, *factors, progress)
-            parts[key] = (coarse, _located(scene, coarse, progress))
+            coarse = _coarse_branch(scene, fine, first_step, node_factor, step_factor,
+                                    progress)
+            return coarse, _located(scene, coarse, progress)
         except ConvergenceError as exc:
-            parts[key] = (None, f"the branch at {factors[0]:.3g} of the nodes and "
-                                f"{factors[1]:.3g} of the steps failed ({exc})")
+            return None, (f"the branch at {node_factor:.3g} of the nodes and "
+                          f"{step_factor:.3g} of the steps failed ({exc})")
+
+    parts = {"coarse_value": part(1.0 / REFINE, 1.0),
+             "coarse_step_value": part(1.0, 1.0 / REFINE)}
+    if parts["coarse_value"][0] is None:
+        parts["finer_value"] = part(REFINE, 1.0)
     return [_with_parts(b, parts) for b in fine.bifurcations]
 
 
@@ -350,12 +353,13 @@ def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
                    node_factor: float, step_factor: float, progress) -> SpatialBranch:
     """``fine``'s branch on nodes and steps scaled by these factors, from its first cycle
-    carried over to them at its period (`period_branch.carried_to_grid`), to its last load, or
-    to its own first fold when the fine one ended at one (the coarse fold may lie either side
-    of the fine)."""
+    carried over to them and held at its period (`spatial._refined` with ``free_load``), to
+    its last load, or to its own first fold when the fine one ended at one (the coarse fold may
+    lie either side of the fine)."""
     c = fine.branch.cycles[0]
     here = scene.with_values(**{f"loads.{fine.param}": c.shooting.load})
-    start = carried_to_grid(here, c, fine.param, node_factor, step_factor, progress=progress)
+    start = _refined(here, c, node_factor, False, progress, step_factor=step_factor,
+                     free_load=fine.param)
     last = fine.branch.cycles[-1]
     towards = np.sign(last.period - c.period)
     return follow_period(here, start, fine.param, c.period * PERIOD_REACH ** towards,
