@@ -67,3 +67,15 @@ def test_shooting_still_fails_above_the_floor():
     """Noise of 1e-6, above ROUNDOFF_FLOOR rtol: not converged, and it says so."""
     with pytest.raises(ConvergenceError, match="did not converge"):
         shoot(_NoisyNormalForm(1e-6), np.array([1.2, 0.1]), 6.0)
+
+
+@pytest.mark.parametrize("from_run", [True, False])
+def test_failure_from_far_speaks_of_the_time_run_only_when_the_guess_came_from_one(from_run):
+    """A guess far from closing (r = 0.3 grows to about 1 in a period) that Newton is not
+    allowed to correct: the message gives the distance, and the advice to run longer only
+    when the guess is a time run's state (a resampled or predicted cycle has no run to
+    lengthen)."""
+    with pytest.raises(ConvergenceError, match="away from closing") as failure:
+        shoot(_NoisyNormalForm(0.0), np.array([0.3, 0.0]), 6.0, max_newton=0,
+              from_run=from_run)
+    assert ("raise numerics.t_end" in str(failure.value)) == from_run

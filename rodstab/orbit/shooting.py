@@ -111,13 +111,15 @@ def return_time(pmap: PeriodMap, x0: np.ndarray, period0: float, *, reach: float
 
 def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOOTING_RTOL,
           max_newton: int = MAX_NEWTON, progress=None, turn=None,
-          drift0: float = 0.0, free_load: bool = False, symmetry=None) -> ShootingResult:
+          drift0: float = 0.0, free_load: bool = False, symmetry=None,
+          from_run: bool = True) -> ShootingResult:
     """Converge a periodic orbit from a guess (x0, period0) near it; with ``turn`` (a
     `ChordTurn`) a cycle that may come back turned about the chord, from the drift guess
     ``drift0`` (rad per period); with ``free_load`` the cycle of period ``period0``, its load
     the unknown (from the one `pmap.set_param` gave); with ``symmetry`` (a linear map S of the
     state, e.g. `ChordMirror.apply`) a solution of S P(x, T) = x, the map's period then a
-    fraction of the cycle's.
+    fraction of the cycle's.  ``from_run`` says the guess is a time run's state, so that a
+    failure from far away can say what that run may have reached.
 
     Newton stops when the relative residual is below ``rtol``, or when a correction leaves a
     residual already below ``ROUNDOFF_FLOOR * rtol`` no better than half of what it was (the
@@ -166,11 +168,11 @@ def shoot(pmap: PeriodMap, x0: np.ndarray, period0: float, *, rtol: float = SHOO
         else:
             raise ConvergenceError(f"shooting for a cycle failed: every damped Newton "
                                    f"correction {it + 1} leaves the period map unsolvable"
-                                   f"{_far(history)}", time=None, iteration=it + 1,
+                                   f"{_far(history, from_run)}", time=None, iteration=it + 1,
                                    residual=rel)
         x, s, a, r, rel = x + lam * dx, s + lam * ds, a + lam * da, r_new, rel_new
     raise ConvergenceError(f"shooting for a cycle did not converge in {max_newton} Newton "
-                           f"corrections ({free.describe(s)}){_far(history)}", time=None,
+                           f"corrections ({free.describe(s)}){_far(history, from_run)}", time=None,
                            iteration=max_newton, residual=history[-1])
 
 
@@ -224,13 +226,16 @@ def _stalled(history: list, floor: float) -> bool:
     return len(history) >= 2 and history[-2] < floor and history[-1] > 0.5 * history[-2]
 
 
-def _far(history: list) -> str:
-    """What a failure from far away says about the motion it started from."""
-    if history and history[0] > 0.1:
-        return (f"; the start was {history[0]:.2g} of the state away from closing after one "
-                "period: the motion the time run reached may be quasi-periodic or irregular "
-                "rather than a cycle, or still settling (raise numerics.t_end)")
-    return ""
+def _far(history: list, from_run: bool = True) -> str:
+    """What a failure from far away says about the guess it started from (about the motion,
+    when the guess is a time run's state)."""
+    if not history or history[0] <= 0.1:
+        return ""
+    far = f"; the start was {history[0]:.2g} of the state away from closing after one period"
+    if not from_run:
+        return far
+    return (far + ": the motion the time run reached may be quasi-periodic or irregular "
+            "rather than a cycle, or still settling (raise numerics.t_end)")
 
 
 def _residual(pmap: PeriodMap, x: np.ndarray, T: float, turn=None, drift: float = 0.0,

@@ -197,7 +197,7 @@ def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
                            period0: float, drift0: float = 0.0, *, multipliers: bool = True,
                            relax: int = 2, free_load: str | None = None,
                            mirror: float | None = None, max_newton: int = MAX_NEWTON,
-                           progress=None) -> SpatialCycle:
+                           from_run: bool = False, progress=None) -> SpatialCycle:
     """Shoot a non-planar cycle from a guess (scaled state of a 3D `PeriodMap` with these
     nodes and steps) and, with ``multipliers``, its leading Floquet multipliers; ``relax``
     periods first pull the guess onto the cycle (the rates a self-starting step gives a run's
@@ -205,7 +205,8 @@ def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
     held at period0 and that load is solved for, from the scene's value.  With ``mirror`` (an
     azimuth, rad; even ``steps``) the cycle is a swing symmetric in the plane through the chord
     there (`SpatialCycle.mirror_plane`), shot on half its period (`ChordMirror`); its
-    multipliers are still those of the whole period on every component."""
+    multipliers are still those of the whole period on every component.  ``from_run`` says
+    x0 is a time run's state (a failure then says what the run may have reached)."""
     pmap = PeriodMap(scene, nodes, steps, planar=False)
     turn = ChordTurn(pmap)
     x = np.asarray(x0, float)
@@ -218,11 +219,11 @@ def converge_spatial_cycle(scene: Scene, nodes: int, steps: int, x0: np.ndarray,
             pmap.set_param(free_load, float(getattr(scene.loads, free_load)))
         result = shoot(pmap, x, period0, turn=turn, drift0=drift0,
                        free_load=free_load is not None, max_newton=max_newton,
-                       progress=progress)
+                       from_run=from_run, progress=progress)
         tangent = None if free_load is None else period_tangent(pmap, result, turn)
     else:
         result, tangent = _shoot_symmetric(scene, nodes, steps, x, period0, mirror, free_load,
-                                           max_newton, progress)
+                                           max_newton, from_run, progress)
         if free_load is not None:
             pmap.set_param(free_load, result.load)
     pmap.advance(result.state, result.period, linearise=True, keep_path=True)
@@ -245,7 +246,8 @@ def symmetric_form(scene: Scene, cycle: SpatialCycle, multipliers: bool = True) 
 
 
 def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period: float,
-                     azimuth: float, free_load: str | None, max_newton: int, progress):
+                     azimuth: float, free_load: str | None, max_newton: int, from_run: bool,
+                     progress):
     """Shoot S P(x, T/2) = x (S the reflection) on the half-period map; the result and the
     period tangent are stated for the whole period (T twice the half map's, dp/dT half its)."""
     if steps % 2:
@@ -255,7 +257,8 @@ def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period
     if free_load is not None:
         half.set_param(free_load, float(getattr(scene.loads, free_load)))
     result = shoot(half, x, 0.5 * period, free_load=free_load is not None,
-                   symmetry=mirror.apply, max_newton=max_newton, progress=progress)
+                   symmetry=mirror.apply, max_newton=max_newton, from_run=from_run,
+                   progress=progress)
     tangent = None
     if free_load is not None:
         dx, dp, _ = period_tangent(half, result, symmetry=mirror.apply)
@@ -328,7 +331,7 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
                                                 settle_time or scene.numerics.t_end, progress)
     first = symmetric_form(scene, converge_spatial_cycle(scene, nodes, pmap.steps, x0, period0,
                                                          drift0, multipliers=not check,
-                                                         progress=progress),
+                                                         from_run=True, progress=progress),
                            multipliers=not check)
     if not check:
         return SpatialOrbit(scene, first, None, {}, settle, time.perf_counter() - t_wall,

@@ -21,10 +21,10 @@ of the steps (4/3 of dt), from its first cycle, and its bifurcations are located
 one's error estimate is the two changes over (4/3)^2 - 1, added (the located fold is second
 order in the grid, docs/orbits.md; refined together, the two parts can cancel).  The coarse
 branches start from the fine one's first cycle, resampled and held at its period with the load
-the unknown (`spatial._refined` with ``free_load``): another grid moves the branch along the load by
-as much as its width, so that at the same load a resampled cycle may be far from the coarse
-one, or have none near it (past the coarse grid's fold), while at the same period it sits at
-the same place on the branch.
+the unknown (`spatial._refined` with ``free_load``): another grid moves the branch along the
+load by as much as its width, so that at the same load a resampled cycle may be far from the
+coarse one, or have none near it (past the coarse grid's fold), while at the same period it
+sits at the same place on the branch.
 """
 from __future__ import annotations
 

@@ -66,7 +66,7 @@ def swing_of_case(case: dict, num: dict, follow: bool = False) -> dict:
         x0 = run_map.start(case["_state"], period0)
         if nodes != num["nodes"]:
             x0 = resample(run_map, x0, PeriodMap(sc, nodes, steps, planar=False))
-        fine = converge_spatial_cycle(sc, nodes, steps, x0, period0)
+        fine = converge_spatial_cycle(sc, nodes, steps, x0, period0, from_run=True)
         coarse = _refined(sc, fine, 1.0 / REFINE, True, None)
     except ConvergenceError as exc:
         out.update(failure=f"shooting from the map's run failed: {exc}",
