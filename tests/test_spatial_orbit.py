@@ -190,6 +190,33 @@ def even_swing(scene, swing):
                                   fine.shooting.state, fine.period, relax=0)
 
 
+def test_reflection_parity_squares_to_the_multiplier_and_is_exact_on_the_symmetries(
+        scene, even_swing):
+    """The swing's monodromy is (S dP(T/2))^2, so each Floquet vector's nu (the Rayleigh
+    quotient of S dP(T/2)) squares to its multiplier; the phase's trivial vector keeps the
+    half-period symmetry (nu = +1) and the turn's reverses it (nu = -1: a turn reflected is
+    the opposite turn).  The references are the symmetries themselves, not the shooting."""
+    from rodstab.orbit.period_map import ChordMirror
+    from rodstab.orbit.spatial import reflection_parity
+    c = even_swing
+    m = c.multipliers
+    lead = max((j for j in range(m.values.size) if j not in m.trivial),
+               key=lambda j: abs(m.values[j]))
+    assert abs(reflection_parity(scene, c, m.vectors[:, lead]) ** 2 - m.values[lead]) < 1e-6
+    # the turn's direction exactly (the map commutes with the turn); the phase's only within
+    # the trivial pair's plane, where Arnoldi's two vectors mix the double multiplier 1: the
+    # half-period operator restricted to that plane has +1 and -1
+    half = PeriodMap(scene, c.nodes, c.steps // 2, planar=False)
+    generator = ChordTurn(half).generator(c.shooting.state)
+    assert reflection_parity(scene, c, generator) == pytest.approx(-1.0, abs=1e-6)
+    half.advance(c.shooting.state, 0.5 * c.period, linearise=True)
+    V = np.real(m.vectors[:, list(m.trivial)])
+    image = np.column_stack([ChordMirror(half, c.mirror_plane).apply(half.tangent(v))
+                             for v in V.T])
+    restricted = np.linalg.lstsq(V, image, rcond=None)[0]
+    assert np.sort(np.linalg.eigvals(restricted).real) == pytest.approx([-1.0, 1.0], abs=1e-5)
+
+
 def test_symmetric_swing_shot_on_half_its_period_is_the_swing(scene, even_swing):
     """The swing is its own reflection half a period later (a mirror plane, found to 1e-6).
     Shot on half the period in that form from a guess 1 % off, it is the cycle of the whole
@@ -404,6 +431,49 @@ def _periods_swinging(scene, cycle, load: float, period: float, steps: int, peri
     return periods
 
 
+def _from_turned_rest(shape: np.ndarray, rest) -> float:
+    """Largest node distance of a centreline from the planar rest state (`static_state`, in
+    the (e1, e3) plane) turned about the chord (e3) to the azimuth that fits it best."""
+    phi = np.arctan2(rest.x @ shape[:, 1], rest.x @ shape[:, 0])
+    turned = np.column_stack([rest.x * np.cos(phi), rest.x * np.sin(phi), rest.z])
+    return float(np.max(np.linalg.norm(shape - turned, axis=1)))
+
+
+@pytest.mark.slow
+def test_swing_branch_past_its_fold_snakes_towards_a_pause_at_the_planar_rest_state(
+        scene, even_swing):
+    """Through its folds, the swing's branch (24 nodes, twice the fixture's steps, 60 cycles)
+    turns at a minimum of the load, then at a maximum, then at a minimum again, each located
+    to 1e-8, while its period grows and its cycles linger ever longer: the pause (slowest over
+    fastest node speed) falls from fold to fold and to the branch's end, by more than 3 times
+    in all (3.7 when written).  The reference is independent of the shooting: at its slowest
+    instant the last cycle is the planar rest state of the statics solver at its load, turned
+    about the chord, to 2 % of that state's deflection (0.93 %), less than half as far as the
+    first fold's cycle at its slowest (3.8 %), against more than 10 % at its fastest (16 %)."""
+    from rodstab.orbit.spatial import converge_spatial_cycle
+    from rodstab.orbit.spatial_continuation import continue_spatial_cycle
+    from rodstab.sim.static import static_state
+    c = even_swing
+    start = converge_spatial_cycle(scene, c.nodes, 2 * c.steps, c.shooting.state, c.period,
+                                   relax=0, mirror=c.mirror_plane, multipliers=False)
+    res = continue_spatial_cycle(scene, start, "follower_density", 8.0, first_step=0.05,
+                                 check=False)
+    found = [b for b in res.bifurcations if b.kind == "fold"]
+    assert [b.load_turn for b in found][:3] == ["minimum", "maximum", "minimum"], res.stopped
+    assert all(b.located and b.residual < 1e-8 for b in found[:3])
+    last = res.branch.cycles[-1]
+    pauses = [b.cycle.pause for b in found[:3]] + [last.pause]
+    assert all(a > b for a, b in zip(pauses, pauses[1:])) and pauses[-1] < pauses[0] / 3
+
+    def from_rest(cycle, which):
+        rest = static_state(paper_scene(0.5, cycle.shooting.load), nodes=cycle.nodes)
+        j = which(cycle.node_speed())
+        return _from_turned_rest(cycle.shapes[j], rest) / rest.max_deflection
+
+    assert from_rest(last, np.argmin) < min(0.02, 0.5 * from_rest(found[0].cycle, np.argmin))
+    assert from_rest(last, np.argmax) > 0.1
+
+
 @pytest.mark.slow
 def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, even_swing):
     """`continue_spatial_cycle` follows the swing in its period from 13 N/m down (24 nodes,
@@ -424,7 +494,8 @@ def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, e
     c = even_swing
     start = converge_spatial_cycle(scene, c.nodes, 2 * c.steps, c.shooting.state, c.period,
                                    relax=0, mirror=c.mirror_plane, multipliers=False)
-    res = continue_spatial_cycle(scene, start, "follower_density", 8.0, first_step=0.05)
+    res = continue_spatial_cycle(scene, start, "follower_density", 8.0, first_step=0.05,
+                                 until_fold=1)
     assert res.stopped == "fold" and [b.kind for b in res.bifurcations] == ["fold"]
     fold = res.bifurcations[0]
     assert fold.located and fold.residual < 1e-8
@@ -447,7 +518,7 @@ def test_swing_low_end_is_a_located_fold_inside_its_time_domain_bracket(scene, e
     c32 = converge_spatial_cycle(at, n, k, x, c24.period, mirror=c24.mirror_plane,
                                  multipliers=False)
     finer = continue_spatial_cycle(at, c32, "follower_density", 8.0, first_step=0.05,
-                                   check=False)
+                                   until_fold=1, check=False)
     assert [b.kind for b in finer.bifurcations] == ["fold"], finer.stopped
     f32 = finer.bifurcations[0].value
     converged = f32 + (f32 - fold.value) / (REFINE ** 2 - 1.0)
@@ -472,13 +543,14 @@ def test_modulated_swirl_high_end_fold_error_estimate_bounds_its_refined_error(m
     assert down.stopped == "reached"
     at = sc.with_values(**{"loads.follower_density": 11.4})
     c43 = _refined(at, down.cycles[-1], 43 / 32, False, None)
-    res = continue_spatial_cycle(at, c43, "follower_density", 12.5)
+    res = continue_spatial_cycle(at, c43, "follower_density", 12.5, until_fold=1)
     assert res.stopped == "fold" and [b.kind for b in res.bifurcations] == ["fold"]
     fold = res.bifurcations[0]
     assert fold.located and abs(fold.multiplier - 1.0) < 1e-2
     assert abs(fold.cycle.drift) > 1.0                  # it turns: not a swing
     c57 = _refined(at, c43, 57 / 43, False, None, step_factor=REFINE)
-    finer = continue_spatial_cycle(at, c57, "follower_density", 12.5, check=False)
+    finer = continue_spatial_cycle(at, c57, "follower_density", 12.5, until_fold=1,
+                                   check=False)
     assert [b.kind for b in finer.bifurcations] == ["fold"], finer.stopped
     f57 = finer.bifurcations[0].value
     converged = f57 + (f57 - fold.value) / (REFINE ** 2 - 1.0)

@@ -191,7 +191,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--spatial", action="store_true",
                    help="the non-planar cycle of the full 3D rod (as orbit --spatial), followed "
                         "in its period with the load solved for, through folds in the load, "
-                        "to the first fold; 32 nodes and dt 0.01 s unless given")
+                        "until the load passes --to or turns back past the start, the period "
+                        "changes fourfold or --max-points; 32 nodes and dt 0.01 s unless given")
     p.add_argument("--out", help="folder for the CSV and the branch diagram")
     p.set_defaults(func=cmd_orbits)
 

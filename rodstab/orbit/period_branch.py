@@ -119,8 +119,9 @@ def nearest_at_period(scene: Scene, evaluated: list, param: str, period: float, 
 
 def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: float, *,
                   first_step: float | None = None, min_step: float | None = None,
-                  max_points: int = 60, until_fold: bool = True,
-                  until_load: float | None = None, progress=None) -> SpatialBranch:
+                  max_points: int = 60, until_fold: int = 1,
+                  until_load: float | None = None, until_return: bool = False,
+                  progress=None) -> SpatialBranch:
     """Follow a non-planar cycle in its period, the load solved for at each period.
 
     Parameters
@@ -133,23 +134,28 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         cycle is shot on half its period with its reflection.
     param : {"follower_density", "tip_follower"}
     to_period : float
-        The branch stops once the period passes it (s).
+        The branch stops (``"period"``) once the period passes it (s).
     first_step : float, optional
         First period step (default 0.5 % of the period); steps grow by 1.5 after a cycle that
         took at most 3 Newton corrections and halve where shooting fails.
     min_step : float, optional
         Smallest period step tried before the branch is given up (default first_step / 32).
     max_points : int
-    until_fold : bool
-        Stop one cycle past the first fold (dp/dT changes sign), so that it can be located.
+    until_fold : int
+        Stop (``"fold"``) one cycle past this many folds (dp/dT changes sign), so that the last
+        can be located; 0 (or False) passes every fold.
     until_load : float, optional
         Stop (``"reached"``) once the load passes this value, moving away from the start's.
+    until_return : bool
+        Stop (``"returned"``) once the load, turned back by a fold, passes the start's: the
+        branch has left the range between the start and ``until_load``.
 
     Returns
     -------
     SpatialBranch
         ``values`` the loads, each cycle with ``load_slope`` = dp/dT; ``stopped`` says why the
-        branch ended (``"reached"``, ``"fold"``, ``"max_points"`` or where shooting failed).
+        branch ended (``"reached"``, ``"period"``, ``"fold"``, ``"returned"``,
+        ``"max_points"`` or where shooting failed).
     """
     t_wall = time.perf_counter()
     load(param)
@@ -162,7 +168,7 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
     max_step = 8 * step
     mirror = start.mirror_plane
     first = at_period(scene, start, param, start.period, mirror=mirror, progress=progress)
-    cycles, stopped = [first], "max_points"
+    cycles, stopped, turns = [first], "max_points", 0
     while len(cycles) < max_points:
         last = cycles[-1]
         target = last.period + direction * step
@@ -179,11 +185,18 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         if progress:
             progress(f"orbit: period {c.period:.6g} s, {param} = {c.shooting.load:.8g}, "
                      f"dp/dT {c.load_slope:.4g}")
-        if (c.period - to_period) * direction >= 0 or _passed(until_load, first, c):
+        if _passed(until_load, first, c):
             stopped = "reached"
             break
-        if until_fold and last.load_slope * c.load_slope < 0:
+        if (c.period - to_period) * direction >= 0:
+            stopped = "period"
+            break
+        turns += last.load_slope * c.load_slope < 0
+        if until_fold and turns >= until_fold:
             stopped = "fold"
+            break
+        if until_return and turns and _returned(cycles):
+            stopped = "returned"
             break
         its = c.shooting.newton_iterations
         step = min(step * 1.5, max_step) if its <= 3 else (step * 0.7 if its >= 5 else step)
@@ -196,6 +209,12 @@ def _passed(load: float | None, first: SpatialCycle, c: SpatialCycle) -> bool:
     if load is None:
         return False
     return (c.shooting.load - load) * (first.shooting.load - load) <= 0
+
+
+def _returned(cycles: list) -> bool:
+    """Whether the last cycle's load lies behind the first's, against the branch's first step."""
+    p0, p1, p = (c.shooting.load for c in (cycles[0], cycles[1], cycles[-1]))
+    return (p - p0) * (p1 - p0) < 0
 
 
 def folds(branch: SpatialBranch) -> list[int]:

@@ -116,6 +116,21 @@ class SpatialCycle:
         r = np.hypot(*self.mid_span()[:, :2].T)
         return float(r.min()), float(r.max())
 
+    def node_speed(self) -> np.ndarray:
+        """Root-mean-square speed of the nodes over each step of the period (m/s), from the
+        centrelines at the step's two ends; shape (steps,)."""
+        step = np.diff(self.shapes, axis=0)
+        return np.sqrt(np.mean(np.sum(step ** 2, axis=2), axis=1)) * self.steps / self.period
+
+    @property
+    def pause(self) -> float:
+        """The slowest `node_speed` over the period as a fraction of the fastest.  It tends to
+        0 on a branch whose period grows because its cycles linger near a rest state, on their
+        way to an orbit through it (homoclinic or heteroclinic); a swirl turning steadily
+        never pauses."""
+        v = self.node_speed()
+        return float(v.min() / max(float(v.max()), 1e-300))
+
 
 @dataclass(frozen=True)
 class SpatialOrbit(OrbitReport):
@@ -243,6 +258,35 @@ def symmetric_form(scene: Scene, cycle: SpatialCycle, multipliers: bool = True) 
     even = converge_spatial_cycle(scene, cycle.nodes, cycle.steps + 1, cycle.shooting.state,
                                   cycle.period, relax=0, multipliers=multipliers)
     return even if even.mirror_plane is not None else cycle
+
+
+def reflection_parity(scene: Scene, cycle: SpatialCycle, vector: np.ndarray) -> complex:
+    """How a Floquet vector of a symmetric swing behaves under its half-period symmetry.
+
+    The swing is its own reflection half a period later, S P(x, T/2) = x (`mirror_plane`), so
+    its monodromy is (S dP(T/2))^2 and each multiplier mu = nu^2 for an eigenvalue nu of
+    S dP(T/2) with the same vector.  Returned is nu, the Rayleigh quotient
+    v^H S dP(T/2) v / v^H v (``vector`` in the scaled state of ``cycle``'s period map, the
+    scene at the cycle's load).  For a real mu near +1: nu near +1 says the mode keeps the
+    symmetry (a fold of symmetric swings); nu near -1 that it breaks it (a symmetry-breaking
+    pitchfork of cycles: the cycles born there no longer come back reflected half a period
+    on, and drift about the chord).  The phase's trivial vector has nu = +1 and the turn's
+    nu = -1 (a turn reflected is the opposite turn).
+
+    Raises
+    ------
+    ValueError
+        When the cycle has no mirror plane.
+    """
+    plane = cycle.mirror_plane
+    if plane is None:
+        raise ValueError("the cycle has no mirror plane: it is not a symmetric swing")
+    half = PeriodMap(scene, cycle.nodes, cycle.steps // 2, planar=False)
+    half.advance(cycle.shooting.state, 0.5 * cycle.period, linearise=True)
+    mirror = ChordMirror(half, plane)
+    v = np.asarray(vector)
+    image = mirror.apply(half.tangent(v.real)) + 1j * mirror.apply(half.tangent(v.imag))
+    return complex(np.vdot(v, image) / np.vdot(v, v))
 
 
 def _shoot_symmetric(scene: Scene, nodes: int, steps: int, x: np.ndarray, period: float,

@@ -40,10 +40,14 @@ from .continuation import FOLD_ARGUMENT, LOCATE_ITERATIONS, LOCATE_TOL, crossing
 from .period_branch import (at_period, folds, follow_period, locate_period_fold,
                             nearest_at_period)
 from .secant import secant_zero
-from .spatial import SpatialBranch, SpatialCycle, _refined, symmetric_form
+from .spatial import SpatialBranch, SpatialCycle, _refined, reflection_parity, symmetric_form
 
 #: the period branch runs over at most this factor of the start's period, either way
 PERIOD_REACH = 4.0
+#: how far past the fine branch's last period a check branch runs when the fine one ended
+#: at its period reach or its last point (the grids' periods at the same bifurcation differ by
+#: 1.3-1.5 % on the swing, 24 and 32 nodes)
+CHECK_PERIOD_MARGIN = 0.1
 #: bounds of the first period step, as fractions of the period (its default is the period
 #: change that moves the load by 2 % of the distance to the target, along dp/dT)
 FIRST_STEP_BOUNDS = (1e-3, 2e-2)
@@ -86,6 +90,18 @@ class SpatialBifurcation:
     check : str or None
         What failed among the other discretisations: why there is no estimate, or why its
         space part comes from ``finer_value``.
+    fold_order : int or None
+        For a fold, how many folds come before it along the branch (0 for the first).
+    load_turn : str or None
+        For a fold, ``"minimum"`` or ``"maximum"``: the load there is least or greatest along
+        the branch nearby.  A fold on another discretisation is its partner when it has the
+        same order and turn: on a branch that snakes (its period growing towards a
+        homoclinic orbit) the folds lie close together in the load, and the nearest in load
+        can be another turn of the snake.
+    parity : float or None
+        For a real critical multiplier of a symmetric swing, nu of `spatial.reflection_parity`
+        (mu = nu^2): near +1 the mode keeps the swing's reflection half a period on (a fold
+        must), near -1 it breaks it (a symmetry-breaking branch point).  None otherwise.
     """
 
     kind: str
@@ -103,6 +119,9 @@ class SpatialBifurcation:
     coarse_step_value: float | None = None
     finer_value: float | None = None
     check: str | None = None
+    fold_order: int | None = None
+    load_turn: str | None = None
+    parity: float | None = None
 
     def to_dict(self) -> dict:
         m = self.multiplier
@@ -113,7 +132,15 @@ class SpatialBifurcation:
                 "between": list(self.bracket), "symmetric": self.symmetric,
                 "error_estimate": self.error_estimate, "coarse_value": self.coarse_value,
                 "coarse_step_value": self.coarse_step_value, "finer_value": self.finer_value,
-                "check": self.check}
+                "check": self.check, "fold_order": self.fold_order, "load_turn": self.load_turn,
+                "parity": self.parity}
+
+    @property
+    def label(self) -> str:
+        """The kind, and for a fold its order and turn (``fold 2, a minimum of the load``)."""
+        if self.fold_order is None:
+            return self.kind
+        return f"{self.kind} {self.fold_order + 1}, a {self.load_turn} of the load"
 
 
 @dataclass(frozen=True)
@@ -149,7 +176,7 @@ class SpatialContinuation:
             points.append({"value": v, "period": c.period, "frequency_hz": 1.0 / c.period,
                            "drift": c.drift, "swing": c.swing, "stable": bool(abs(lead) < 1.0),
                            "leading": [float(lead.real), float(lead.imag)],
-                           "load_slope": c.load_slope})
+                           "load_slope": c.load_slope, "pause": c.pause})
         return {"param": self.param, "points": points,
                 "bifurcations": [f.to_dict() for f in self.bifurcations],
                 "numerics": {"nodes": first.nodes, "steps_per_period": first.steps,
@@ -158,15 +185,17 @@ class SpatialContinuation:
                 "stopped": self.stopped, "runtime_s": self.runtime_s}
 
     def table(self) -> tuple[list[str], list[list]]:
-        """Columns and rows of the branch's CSV: `SpatialBranch.table` and dp/dT."""
+        """Columns and rows of the branch's CSV: `SpatialBranch.table`, dp/dT and the
+        `SpatialCycle.pause`."""
         cols, rows = self.branch.table()
-        return cols + ["load_slope"], [r + [c.load_slope]
-                                       for r, c in zip(rows, self.branch.cycles)]
+        return cols + ["load_slope", "pause"], [r + [c.load_slope, c.pause]
+                                                for r, c in zip(rows, self.branch.cycles)]
 
 
 def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: float, *,
                            first_step: float | None = None, max_points: int = 60,
-                           check: bool = True, progress=None) -> SpatialContinuation:
+                           until_fold: int = 0, check: bool = True,
+                           progress=None) -> SpatialContinuation:
     """Continue a non-planar cycle in a load towards ``to``, with its multipliers, locating its
     folds, period doublings, tori and branch points.
 
@@ -180,11 +209,14 @@ def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: fl
         with its reflection (on one step more when its steps are odd).
     param : {"follower_density", "tip_follower"}
     to : float
-        The branch stops once its load passes this value, at the first fold of cycles (one
-        cycle past it), or after ``max_points`` cycles.
+        The branch goes through folds of cycles until its load passes this value, or passes
+        back over the start's (turned by a fold: it has left the range between the two),
+        until its period has changed `PERIOD_REACH`-fold, or after ``max_points`` cycles.
     first_step : float, optional
         First load step (default 2 % of the distance to ``to``), turned into a period step by
         the start's dp/dT.
+    until_fold : int
+        Stop (``"fold"``) one cycle past this many folds instead (0: through all of them).
     check : bool
         Follow the branch again at 3/4 of the nodes, and at 3/4 of the steps, and locate its
         bifurcations on both, for each one's ``error_estimate``.
@@ -217,7 +249,8 @@ def continue_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, to: fl
     step = float(np.clip(step, lo * held.period, hi * held.period))
     to_period = held.period * PERIOD_REACH ** towards
     branch = follow_period(scene, held, param, to_period, first_step=step,
-                           max_points=max_points, until_load=to, progress=progress)
+                           max_points=max_points, until_fold=until_fold, until_load=to,
+                           until_return=True, progress=progress)
     result = SpatialContinuation(param, branch, _located(scene, branch, progress), 0.0)
     if check and result.bifurcations:
         result = replace(result, bifurcations=_checked(scene, result, step, progress))
@@ -252,20 +285,40 @@ def _upper(c: SpatialCycle) -> list:
 def _located(scene: Scene, branch: SpatialBranch, progress) -> list:
     """Every fold and multiplier crossing of the branch, located, in the branch's order."""
     found = []
-    for k in folds(branch):
+    for order, k in enumerate(folds(branch)):
         fold = locate_period_fold(scene, branch, k, progress=progress)
         c = fold.cycle
         found.append((k, SpatialBifurcation(
             "fold", branch.param, fold.value, fold.period, fold.critical_multiplier,
             fold.located, fold.residual, (branch.values[k], branch.values[k + 1]), c,
-            c.mirror_plane is not None)))
+            c.mirror_plane is not None, fold_order=order, load_turn=_load_turn(branch, k))))
     for k, kind, ma, mb in crossings(branch):
         found.append((k, _locate_crossing(scene, branch, k, kind, ma, mb, progress)))
+    found = [(k, _with_parity(scene, b)) for k, b in found]
     for _, b in found:
         if progress:
             progress(f"orbits: {b.kind} at {branch.param} = {b.value:.8g}, period "
                      f"{b.period:.6g} s")
     return [b for _, b in sorted(found, key=lambda e: e[0])]
+
+
+def _with_parity(scene: Scene, b: SpatialBifurcation) -> SpatialBifurcation:
+    """``b`` with the `parity` of its critical multiplier's Floquet vector, where that is
+    real and the cycle a symmetric swing."""
+    m = b.cycle.multipliers
+    if not b.symmetric or m is None or abs(np.imag(b.multiplier)) > 1e-9:
+        return b
+    j = int(np.argmin(np.abs(m.values - b.multiplier)))
+    at = scene.with_values(**{f"loads.{b.param}": b.value})
+    return replace(b, parity=float(np.real(reflection_parity(at, b.cycle, m.vectors[:, j]))))
+
+
+def _load_turn(branch: SpatialBranch, k: int) -> str:
+    """Whether the load is least or greatest at the fold between cycles k and k + 1: the
+    sign of d2p/dT2 there, from dp/dT on either side."""
+    a, b = branch.cycles[k], branch.cycles[k + 1]
+    curvature = (b.load_slope - a.load_slope) * (b.period - a.period)
+    return "minimum" if curvature > 0 else "maximum"
 
 
 def _locate_crossing(scene: Scene, branch: SpatialBranch, k: int, kind: str, ma: complex,
@@ -300,8 +353,8 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
              progress) -> list:
     """The bifurcations of ``fine`` with their error estimates: the branch followed again at
     3/4 of the nodes, and apart from that at 3/4 of the steps, from its first cycle (the same
-    period steps, to the fine branch's last load or its first fold), its bifurcations located,
-    each fine one matched to the coarse one of its kind nearest in load, and the two changes
+    period steps, ended by the fine branch's rule: `_coarse_branch`), its bifurcations located,
+    each fine one matched to its partner there (`_with_parts`), and the two changes
     over (4/3)^2 - 1 added (refined together, a space and a time error of opposite signs
     cancel: docs/orbits.md, "Limits").  Where the branch cannot be started at 3/4 of the
     nodes, the space part comes from 4/3 of the nodes instead."""
@@ -329,16 +382,18 @@ def _checked(scene: Scene, fine: SpatialContinuation, first_step: float,
 
 def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
     """``b`` with the other discretisations' values and its error estimate (the space part
-    from 3/4 of the nodes, or else from 4/3 of them, plus the time part), or why not."""
+    from 3/4 of the nodes, or else from 4/3 of them, plus the time part), or why not.  Its
+    partner on each is the bifurcation of the same `label` (a fold's order and turn) nearest
+    in load."""
     from ..accuracy import refinement_part_from_finer, refinement_parts
     values, why = {}, []
     for key, (coarse, found) in parts.items():
         if coarse is None:
             why.append(found)
             continue
-        same = [c for c in found if c.kind == b.kind and c.located]
+        same = [c for c in found if c.located and c.label == b.label]
         if not same:
-            why.append(f"no {b.kind} located on the branch for {key} ({coarse.stopped})")
+            why.append(f"no {b.label} located on the branch for {key} ({coarse.stopped})")
             continue
         values[key] = min(same, key=lambda c: abs(c.value - b.value)).value
     space, step = refinement_parts(b.value, (values.get("coarse_value"),
@@ -353,16 +408,24 @@ def _with_parts(b: SpatialBifurcation, parts: dict) -> SpatialBifurcation:
 def _coarse_branch(scene: Scene, fine: SpatialContinuation, first_step: float,
                    node_factor: float, step_factor: float, progress) -> SpatialBranch:
     """``fine``'s branch on nodes and steps scaled by these factors, from its first cycle
-    carried over to them and held at its period (`spatial._refined` with ``free_load``), to
-    its last load, or to its own first fold when the fine one ended at one (the coarse fold may
-    lie either side of the fine)."""
+    carried over to them and held at its period (`spatial._refined` with ``free_load``), and
+    ended by the fine one's rule.  Past its last load when it reached it, back over the start
+    when it returned there, one cycle past as many folds when it stopped at a fold, else
+    (its period reach, its last point, a failure) `CHECK_PERIOD_MARGIN` past its last period:
+    the period is the coordinate the two branches share (another grid moves the swing's folds
+    by 2 % of the load, their periods by 1.3-1.5 %)."""
     c = fine.branch.cycles[0]
     here = scene.with_values(**{f"loads.{fine.param}": c.shooting.load})
     start = _refined(here, c, node_factor, False, progress, step_factor=step_factor,
                      free_load=fine.param)
     last = fine.branch.cycles[-1]
     towards = np.sign(last.period - c.period)
-    return follow_period(here, start, fine.param, c.period * PERIOD_REACH ** towards,
-                         first_step=first_step, max_points=2 * len(fine.branch.cycles),
-                         until_load=None if fine.stopped == "fold" else fine.branch.values[-1],
-                         progress=progress)
+    to_period = c.period * PERIOD_REACH ** towards
+    if fine.stopped not in ("reached", "returned", "fold"):
+        to_period = last.period * (1.0 + CHECK_PERIOD_MARGIN) ** towards
+    return follow_period(here, start, fine.param, to_period, first_step=first_step,
+                         max_points=2 * len(fine.branch.cycles),
+                         until_fold=len(folds(fine.branch)) if fine.stopped == "fold" else 0,
+                         until_load=fine.branch.values[-1] if fine.stopped == "reached"
+                         else None,
+                         until_return=True, progress=progress)

@@ -92,6 +92,8 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
     ax1.set_ylabel("period (s)")
     ax2.plot(loads, lead, "s-", color="C3", ms=3)
     ax2.axhline(1.0, color="0.5", lw=0.8)
+    if lead.max() > 10.0:
+        ax2.set_yscale("log")
     ax2.set_ylabel("largest non-trivial |multiplier|")
     low = branch.get("low_branch")
     if low is not None:
@@ -122,9 +124,11 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
     """A non-planar cycle branch followed in its period (a
     `rodstab.orbit.spatial_continuation.SpatialContinuation`): its frequency and its largest
     non-trivial multiplier's modulus against the load (filled: stable, open: unstable), the
-    located bifurcations marked."""
+    located bifurcations marked; and the node speed over one period of the first cycle, of
+    each located fold's and of the last (a cycle that lingers near a rest state shows it as
+    a deep dip)."""
     plt = _plt()
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 4))
     b = result.branch
     p = np.array(b.values)
     freq = np.array([1.0 / c.period for c in b.cycles])
@@ -136,6 +140,8 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
         ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
                 label="unstable cycle")
     ax2.axhline(1.0, color="0.5", lw=0.8)
+    if lead.max() > 10.0:
+        ax2.set_yscale("log")
     for f in result.bifurcations:
         label = f"{f.kind}, {f.value:.6g}" + ("" if f.error_estimate is None
                                               else f" +- {f.error_estimate:.2g}")
@@ -150,8 +156,23 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
     first = b.cycles[0]
     ax1.set_title(f"followed in its period: {first.nodes} nodes, {first.steps} steps")
     ax2.set_title(f"stopped: {result.stopped[:50]}")
+    _node_speeds(ax3, [("first", b.cycles[0])]
+                 + [(f"{f.label}", f.cycle) for f in result.bifurcations if f.kind == "fold"]
+                 + [("last", b.cycles[-1])], result.param)
     fig.suptitle(title)
     return save(fig, path)
+
+
+def _node_speeds(ax, cycles, param: str) -> None:
+    """RMS node speed against the fraction of the period, one line per (label, cycle)."""
+    for label, c in cycles:
+        v = c.node_speed()
+        ax.semilogy((np.arange(v.size) + 0.5) / v.size, v,
+                    label=f"{label}: {c.shooting.load:.6g}, T {c.period:.4g} s")
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("RMS node speed (m/s)")
+    ax.set_title(f"over one period (the load: {param})")
+    ax.legend(fontsize=6)
 
 
 def plot_branch(branch, path: str | Path, title: str = "", rest_critical=None) -> Path:
