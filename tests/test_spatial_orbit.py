@@ -431,6 +431,21 @@ def _periods_swinging(scene, cycle, load: float, period: float, steps: int, peri
     return periods
 
 
+def _turning_after(scene, cycle, x: np.ndarray, periods: int, last: int) -> float:
+    """Iterate the 3D map at a cycle's load and numerics from x for ``periods`` of its periods;
+    over the ``last`` of them, the range of the mid-span's azimuth about the chord (rad,
+    continuous)."""
+    from rodstab.orbit.spatial import _centrelines
+    at = scene.with_values(**{"loads.follower_density": cycle.shooting.load})
+    pmap = PeriodMap(at, cycle.nodes, cycle.steps, planar=False)
+    mids = []
+    for k in range(periods):
+        x = pmap.advance(x, cycle.period, keep_path=True)
+        if k >= periods - last:
+            mids.append(_centrelines(pmap, pmap.path)[:, cycle.nodes // 2])
+    return float(np.ptp(_azimuth(np.concatenate(mids))))
+
+
 def _from_turned_rest(shape: np.ndarray, rest) -> float:
     """Largest node distance of a centreline from the planar rest state (`static_state`, in
     the (e1, e3) plane) turned about the chord (e3) to the azimuth that fits it best."""
@@ -449,7 +464,9 @@ def test_swing_branch_past_its_fold_snakes_towards_a_pause_at_the_planar_rest_st
     in all (3.7 when written).  The reference is independent of the shooting: at its slowest
     instant the last cycle is the planar rest state of the statics solver at its load, turned
     about the chord, to 2 % of that state's deflection (0.93 %), less than half as far as the
-    first fold's cycle at its slowest (3.8 %), against more than 10 % at its fastest (16 %)."""
+    first fold's cycle at its slowest (3.8 %), against more than 10 % at its fastest (16 %).
+    Between the first two folds the unstable swing is the edge between the swing and the swirl:
+    a time run of the 3D map from either side of it ends on a different one."""
     from rodstab.orbit.spatial import converge_spatial_cycle
     from rodstab.orbit.spatial_continuation import continue_spatial_cycle
     from rodstab.sim.static import static_state
@@ -472,6 +489,20 @@ def test_swing_branch_past_its_fold_snakes_towards_a_pause_at_the_planar_rest_st
 
     assert from_rest(last, np.argmin) < min(0.02, 0.5 * from_rest(found[0].cycle, np.argmin))
     assert from_rest(last, np.argmax) > 0.1
+    # between the first two folds the unstable swing has one multiplier outside the circle;
+    # pushed 1e-4 either way along its Floquet vector, the 3D map leaves it for the two
+    # attractors it separates: the stable swing (the azimuth stays within a turn) and the
+    # swirl (the azimuth runs on: 126 rad over the last 10 periods when written)
+    between = [cy for cy in res.branch.cycles if found[0].period < cy.period < found[1].period]
+    saddle = max(between, key=lambda cy: abs(max(cy.multipliers.nontrivial(), key=abs)))
+    m = saddle.multipliers
+    j = int(np.argmax([abs(v) if i not in m.trivial else 0 for i, v in enumerate(m.values)]))
+    assert sorted(abs(v) for v in m.nontrivial())[-2] < 0.5 < 1.0 < abs(m.values[j])
+    push = np.real(m.vectors[:, j]) / np.max(np.abs(m.vectors[:, j]))
+    fates = [_turning_after(scene, saddle, saddle.shooting.state + sign * 1e-4 * push, 30, 10)
+             for sign in (1.0, -1.0)]
+    swing, swirl = sorted(fates)
+    assert swing < 2 * np.pi and swirl > 10 * np.pi
 
 
 @pytest.mark.slow
