@@ -195,7 +195,8 @@ def follow_period(scene: Scene, start: SpatialCycle, param: str, to_period: floa
         if until_fold and turns >= until_fold:
             stopped = "fold"
             break
-        if until_return and turns and _returned(cycles):
+        # returned: past the start's load, on the far side from the first step's
+        if until_return and turns and _passed(first.shooting.load, cycles[1], c):
             stopped = "returned"
             break
         its = c.shooting.newton_iterations
@@ -209,12 +210,6 @@ def _passed(load: float | None, first: SpatialCycle, c: SpatialCycle) -> bool:
     if load is None:
         return False
     return (c.shooting.load - load) * (first.shooting.load - load) <= 0
-
-
-def _returned(cycles: list) -> bool:
-    """Whether the last cycle's load lies behind the first's, against the branch's first step."""
-    p0, p1, p = (c.shooting.load for c in (cycles[0], cycles[1], cycles[-1]))
-    return (p - p0) * (p1 - p0) < 0
 
 
 def folds(branch: SpatialBranch) -> list[int]:

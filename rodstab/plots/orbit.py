@@ -91,9 +91,7 @@ def plot_spatial_branch(branch: dict, start, start_load: float, path: str | Path
     ax1.plot(loads, [c.period for c in cycles], "o-", color="C0", ms=3)
     ax1.set_ylabel("period (s)")
     ax2.plot(loads, lead, "s-", color="C3", ms=3)
-    ax2.axhline(1.0, color="0.5", lw=0.8)
-    if lead.max() > 10.0:
-        ax2.set_yscale("log")
+    _unit_modulus(ax2, lead)
     ax2.set_ylabel("largest non-trivial |multiplier|")
     low = branch.get("low_branch")
     if low is not None:
@@ -139,9 +137,7 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
         ax.plot(p[stable], y[stable], "o", color="C0", ms=3, label="stable cycle")
         ax.plot(p[~stable], y[~stable], "o", mfc="none", color="C0", ms=3,
                 label="unstable cycle")
-    ax2.axhline(1.0, color="0.5", lw=0.8)
-    if lead.max() > 10.0:
-        ax2.set_yscale("log")
+    _unit_modulus(ax2, lead)
     for f in result.bifurcations:
         label = f"{f.kind}, {f.value:.6g}" + ("" if f.error_estimate is None
                                               else f" +- {f.error_estimate:.2g}")
@@ -157,10 +153,17 @@ def plot_spatial_continuation(result, path: str | Path, title: str = "") -> Path
     ax1.set_title(f"followed in its period: {first.nodes} nodes, {first.steps} steps")
     ax2.set_title(f"stopped: {result.stopped[:50]}")
     _node_speeds(ax3, [("first", b.cycles[0])]
-                 + [(f"{f.label}", f.cycle) for f in result.bifurcations if f.kind == "fold"]
+                 + [(f.label, f.cycle) for f in result.bifurcations if f.kind == "fold"]
                  + [("last", b.cycles[-1])], result.param)
     fig.suptitle(title)
     return save(fig, path)
+
+
+def _unit_modulus(ax, moduli: np.ndarray) -> None:
+    """The unit circle's modulus as a line; a log axis where a modulus passes 10."""
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    if np.max(moduli) > 10.0:
+        ax.set_yscale("log")
 
 
 def _node_speeds(ax, cycles, param: str) -> None:
