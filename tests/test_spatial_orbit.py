@@ -124,6 +124,7 @@ def test_spatial_orbit_refuses_rods_without_the_turn_before_any_work():
         ChordTurn(PeriodMap(anisotropic, 8, 4, planar=False))
 
 
+@pytest.mark.slow
 def test_followed_swing_equals_a_fresh_shooting_at_its_load(scene, swing):
     """Followed up the load in two steps, the branch's last cycle is the one shooting finds at
     that load from the starting swing on the same grid and step (period to 1e-8, the leading
@@ -143,6 +144,7 @@ def test_followed_swing_equals_a_fresh_shooting_at_its_load(scene, swing):
     assert abs(abs(branch.leading(1)) - abs(lead)) < 1e-6
 
 
+@pytest.mark.slow
 def test_swing_held_at_a_period_is_the_swing_at_the_load_it_finds(scene, swing):
     """Held at a period 0.01 s longer, shooting finds a load; the plain shooting at that load
     (period free, same steps per period) returns that period to 1e-8.  The period tangent's
@@ -240,6 +242,7 @@ def test_symmetric_swing_shot_on_half_its_period_is_the_swing(scene, even_swing)
     assert abs(full.load_slope - half.load_slope) < 1e-5 * abs(full.load_slope)
 
 
+@pytest.mark.slow
 def test_swing_followed_with_its_reflection_equals_the_full_shooting(scene, even_swing):
     """From a symmetric swing, `follow_spatial_cycle` shoots on half the period; its cycle at
     13.3 N/m is the one the whole-period shooting finds there on the same steps (period to
@@ -258,6 +261,7 @@ def test_swing_followed_with_its_reflection_equals_the_full_shooting(scene, even
     assert abs(lead(last) - lead(fresh)) < 1e-6
 
 
+@pytest.mark.slow
 def test_continued_swing_is_the_swing_whole_period_shooting_finds_at_its_load(scene, even_swing):
     """`continue_spatial_cycle` follows the swing in its period up the load past 13.3 N/m (on
     half its period with its reflection, the load solved for at each period).  Its last cycle
@@ -403,6 +407,51 @@ def test_the_modulated_swirl_is_a_relative_periodic_orbit_of_the_time_run(modula
     m = cycle.multipliers
     assert len(m.trivial) == 2
     assert max(abs(m.values[i] - 1.0) for i in m.trivial) < 1e-8
+
+
+@pytest.mark.slow
+def test_orbit_spatial_settled_from_a_lower_load_reaches_the_modulated_swirl(tmp_path, modulated):
+    """Where the swing and the modulated swirl coexist (11.5 N/m on 32 nodes), `orbit --spatial
+    --settle-from 9` settles at 9 N/m (the swirl) before the scene's load and so reaches the
+    modulated swirl: its period against the interval of the fixture run's maxima of the
+    mid-span's distance from the chord, and its mean rate against the run's, each to 1e-4 (the
+    fixture's run, 60 s at 9 N/m then 200 s at 11.5 N/m, is independent of the command's)."""
+    import json
+    import subprocess
+    import sys
+    run, _, _ = modulated
+    t, mid = _second_half(run)
+    scene = tmp_path / "modulated.toml"
+    scene.write_text(SWING_TOML.replace("13.0", "11.5"))
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit", str(scene), "--spatial",
+                           "--settle-from", "9", "--nodes", "32", "--dt", "0.01",
+                           "--t-end", "100", "--no-check", "--json"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["kind"] == "modulated swirl"
+    assert out["settled_from"] == {"loads.follower_density": 9.0}
+    assert abs(_peak_period(t, np.hypot(mid[:, 0], mid[:, 1])) - out["period"]) < \
+        1e-4 * out["period"]
+    run_rate = np.polyfit(t, _azimuth(mid), 1)[0]
+    assert abs(out["drift"] / out["period"] - run_rate) < 1e-4 * abs(run_rate)
+
+
+def test_settle_from_without_spatial_is_refused_in_one_line():
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "orbit", "prestressed_stokes",
+                           "--settle-from", "9", "--json"], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2
+    assert "--settle-from" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_settle_from_with_an_unknown_key_names_it():
+    scene = paper_scene(0.5, 11.5).with_values(**{"perturbation.plane": "both"})
+    with pytest.raises(SceneError, match="loads.follower"):
+        spatial_orbit(scene, nodes=8, settle_time=0.1, settle_from={"loads.follower": 9.0},
+                      check=False)
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import SceneError
 from ..scene import load_scene, with_numerics
 
 
@@ -19,6 +20,7 @@ def cmd_orbit(args) -> dict:
     from ..orbit.cycle import periodic_orbit
     if args.spatial:
         return _spatial_orbit(args)
+    _require_spatial_for_settle_from(args)
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, rtol=args.rtol,
                           t_end=args.t_end)
     orbit = periodic_orbit(scene, check=not args.no_check, progress=_progress(args))
@@ -34,7 +36,7 @@ def _spatial_orbit(args) -> dict:
     """``orbit --spatial``: the cycle of the full 3D rod (`rodstab.orbit.spatial`)."""
     from ..orbit.spatial import spatial_orbit
     scene = with_numerics(load_scene(args.scene), rtol=args.rtol, t_end=args.t_end)
-    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    options = _spatial_options(args, scene)
     orbit = spatial_orbit(scene, check=not args.no_check, progress=_progress(args), **options)
     result = orbit.to_dict()
     if args.out:
@@ -62,6 +64,7 @@ def cmd_orbits(args) -> dict:
     from ..orbit.continuation import continue_cycle
     if args.spatial:
         return _spatial_orbits(args)
+    _require_spatial_for_settle_from(args)
     scene = with_numerics(load_scene(args.scene), nodes=args.nodes, dt=args.dt, t_end=args.t_end)
     param = _param(args, scene)
     branch = continue_cycle(scene, param, args.to, first_step=args.step,
@@ -97,7 +100,7 @@ def _spatial_orbits(args) -> dict:
     from ..orbit.spatial_continuation import continue_spatial_cycle
     scene = with_numerics(load_scene(args.scene), t_end=args.t_end)
     param = _param(args, scene)
-    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    options = _spatial_options(args, scene)
     progress = _progress(args)
     orbit = spatial_orbit(scene, check=False, progress=progress, **options)
     result = continue_spatial_cycle(scene, orbit.fine, param, args.to, first_step=args.step,
@@ -113,8 +116,23 @@ def _spatial_orbits(args) -> dict:
     return out
 
 
+def _spatial_options(args, scene) -> dict:
+    """`spatial_orbit`'s numerics from the command line, and the load its settling run starts
+    at (``--settle-from``, in the load ``--param`` or the scene's own)."""
+    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    if args.settle_from is not None:
+        options["settle_from"] = {f"loads.{_param(args, scene)}": args.settle_from}
+    return options
+
+
+def _require_spatial_for_settle_from(args) -> None:
+    if args.settle_from is not None:
+        raise SceneError("--settle-from", "applies only with --spatial (the planar cycle "
+                         "starts from the scene's rest state)")
+
+
 def _param(args, scene) -> str:
-    return args.param or ("tip_follower" if scene.loads.tip_follower and
+    return getattr(args, "param", None) or ("tip_follower" if scene.loads.tip_follower and
                           not scene.loads.follower_density else "follower_density")
 
 
@@ -172,6 +190,7 @@ def register(subparsers, common) -> None:
                         "the chord, or a cycle that comes back turned): both ends on the chord, "
                         "an isotropic section; 32 nodes and dt 0.01 s unless given, refined "
                         "until the frequency meets rtol")
+    _settle_from_option(p)
     p.add_argument("--out", help="folder for NPZ and PNG outputs")
     p.set_defaults(func=cmd_orbit)
 
@@ -193,6 +212,7 @@ def register(subparsers, common) -> None:
                         "in its period with the load solved for, through folds in the load, "
                         "until the load passes --to or turns back past the start, the period "
                         "changes fourfold or --max-points; 32 nodes and dt 0.01 s unless given")
+    _settle_from_option(p)
     p.add_argument("--out", help="folder for the CSV and the branch diagram")
     p.set_defaults(func=cmd_orbits)
 
@@ -213,3 +233,10 @@ def register(subparsers, common) -> None:
                    help="skip the time runs either side of the fold")
     p.add_argument("--out", help="folder for the branch CSV and the figure")
     p.set_defaults(func=cmd_window)
+
+
+def _settle_from_option(p) -> None:
+    p.add_argument("--settle-from", type=float, dest="settle_from", metavar="LOAD",
+                   help="with --spatial: settle first at this value of the load (--param, or "
+                        "the scene's), then at the scene's, to reach the cycle that lives on "
+                        "that side where two coexist")

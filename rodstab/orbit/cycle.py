@@ -398,7 +398,10 @@ def refinement_ladder(first, refine, frequency, rtol: float):
     Returns
     -------
     levels : list
-        Coarsest first; only ``[first]`` when the coarser level failed.
+        Coarsest first.  When the level below ``first`` fails (a coarse grid can move a
+        branch along the load by as much as its width, so that the cycle is not there), the
+        ladder starts at ``first`` and goes up; ``[first]`` alone when the level above fails
+        too.
     tail : float
         The factor from the last change to the error estimate (3: not asymptotic).
     asymptotic : bool
@@ -408,8 +411,12 @@ def refinement_ladder(first, refine, frequency, rtol: float):
     from ..accuracy import REFINE
     try:
         levels = [refine(first, 1.0 / REFINE), first]
-    except ConvergenceError as exc:
-        return [first], 3.0, False, f"the coarser orbit failed: {exc}"
+    except ConvergenceError as below:
+        try:
+            levels = [first, refine(first, REFINE)]
+        except ConvergenceError as above:
+            return [first], 3.0, False, (f"the coarser orbit failed: {below}; the finer "
+                                         f"one too: {above}")
     asymptotic, tail, failure = False, 3.0, None
     while len(levels) < 2 + MAX_LEVELS:
         try:

@@ -186,6 +186,7 @@ class SpatialOrbit(OrbitReport):
         rmin, rmax = self.fine.radius
         return {**self._report(), "kind": self.kind, "drift": self.drift,
                 "swing": self.fine.swing, "radius_min": rmin, "radius_max": rmax,
+                "settled_from": self.settle.get("settle_from"),
                 "numerics": {"nodes": self.fine.nodes, "steps_per_period": self.fine.steps,
                              "dt": self.period / self.fine.steps,
                              "coarse": None if self.coarse is None else
@@ -332,7 +333,8 @@ def _centrelines(pmap: PeriodMap, path) -> np.ndarray:
 
 def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
                   settle_time: float | None = None, rtol: float | None = None,
-                  check: bool = True, progress=None) -> SpatialOrbit:
+                  settle_from: dict | None = None, check: bool = True,
+                  progress=None) -> SpatialOrbit:
     """Converge the non-planar cycle a scene's 3D run settles on, with its multipliers and
     error estimates.
 
@@ -354,6 +356,12 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
         Length of the settling run (s); default the scene's ``numerics.t_end``.
     rtol : float, optional
         Relative tolerance of the frequency (default 1e-2, as `simulate`).
+    settle_from : dict, optional
+        Scene values by dotted key, such as ``{"loads.follower_density": 9.0}``: the settling
+        run first runs ``settle_time`` with these values, then ``settle_time`` more from its
+        last state with the scene's own.  Where cycles coexist, this picks the one reached
+        from that side (on 32 nodes at 11.5 N/m: the modulated swirl from the swirl at 9 N/m,
+        where the scene's disturbance ends on the swing).
     check : bool
         Refine and estimate the errors; False: the cycle at (nodes, dt) alone, no estimate.
     progress : callable, optional
@@ -372,7 +380,8 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
     require_turning_scene(scene)
     rtol = rtol or scene.numerics.rtol or SIM_RTOL
     pmap, x0, period0, drift0, settle = _settle(scene, nodes, dt,
-                                                settle_time or scene.numerics.t_end, progress)
+                                                settle_time or scene.numerics.t_end, progress,
+                                                settle_from)
     first = symmetric_form(scene, converge_spatial_cycle(scene, nodes, pmap.steps, x0, period0,
                                                          drift0, multipliers=not check,
                                                          from_run=True, progress=progress),
@@ -442,21 +451,26 @@ def _errors(fine: SpatialCycle, coarse: SpatialCycle, tail: float, mult_fine: Sp
                             for v in mult_fine.multipliers.values]}
 
 
-def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
-    """A 3D run at the cycle's numerics; its final state, the period of the mid-span's azimuth
-    about its trend over the last half, and the drift per period that trend gives."""
+def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress,
+            settle_from: dict | None = None):
+    """A 3D run at the cycle's numerics (after one with the values ``settle_from``, when
+    given); its final state, the period of the mid-span's azimuth about its trend over the
+    last half, and the drift per period that trend gives."""
     from ..analysis import dominant_frequency
     from ..sim import RecordSpec
-    from ..sim.integrator import simulate
+    L = scene.rod.length
+    initial, before_s = None, 0.0
+    if settle_from:
+        before = scene.with_values(**settle_from)
+        values = ", ".join(f"{k} = {v:g}" for k, v in settle_from.items())
+        if progress:
+            progress(f"orbit: settling 3D run of {t_end:g} s at {values}")
+        first = _settling_run(before, nodes, dt, t_end, f"at {values}", RecordSpec())
+        initial, before_s = first.state, first.runtime_s
     if progress:
         progress(f"orbit: settling 3D run of {t_end:g} s at {nodes} nodes, dt {dt:g} s")
-    L = scene.rod.length
-    try:
-        traj = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=False,
-                        record=RecordSpec(positions_at=(0.5 * L,)))
-    except ConvergenceError as exc:
-        raise ConvergenceError(f"the settling run failed ({exc})", time=exc.time,
-                               iteration=exc.iteration, residual=exc.residual) from None
+    traj = _settling_run(scene, nodes, dt, t_end, "", RecordSpec(positions_at=(0.5 * L,)),
+                         initial)
     half = traj.t.size // 2
     t = traj.t[half:]
     p = traj.records["positions"][half:, 0, :]
@@ -473,8 +487,22 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress):
     period = 1.0 / freq
     pmap = PeriodMap(scene, nodes, int(round(period / dt)), planar=False)
     info = {"t_end": t_end, "nodes": nodes, "dt": dt, "frequency_hz": freq,
-            "drift_rate": float(rate), "runtime_s": traj.runtime_s}
+            "drift_rate": float(rate), "runtime_s": traj.runtime_s + before_s,
+            "settle_from": dict(settle_from) if settle_from else None}
     return pmap, pmap.start(traj.state, period), period, rate * period, info
+
+
+def _settling_run(scene: Scene, nodes: int, dt: float, t_end: float, where: str, record,
+                  initial: np.ndarray | None = None):
+    """One 3D run of the settling; a failure names which run (``where``) it was."""
+    from ..sim.integrator import simulate
+    try:
+        return simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=False, record=record,
+                        initial=initial)
+    except ConvergenceError as exc:
+        label = f"the settling run {where}".rstrip()
+        raise ConvergenceError(f"{label} failed ({exc})", time=exc.time,
+                               iteration=exc.iteration, residual=exc.residual) from None
 
 
 @dataclass(frozen=True)
