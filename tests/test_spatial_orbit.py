@@ -437,6 +437,30 @@ def test_orbit_spatial_settled_from_a_lower_load_reaches_the_modulated_swirl(tmp
     assert abs(out["drift"] / out["period"] - run_rate) < 1e-4 * abs(run_rate)
 
 
+@pytest.mark.slow
+def test_relaxed_refinement_is_the_finer_grids_modulated_swirl(modulated):
+    """Where the resampled cycle is no start for shooting on a finer grid, `_relaxed` runs
+    60 periods of that grid's map and shoots with the period and drift they show.  From the
+    fixture's 32-node modulated swirl to 43 nodes (dt 0.0075 s): the period and mean rate of
+    a 43-node time run of its own (the swirl at 9 N/m for 60 s, then 200 s at 11.5 N/m), each
+    to 1e-4 over the run's second half."""
+    from rodstab.orbit.spatial import _relaxed
+    _, sc, cycle = modulated
+    finer = _relaxed(sc, cycle, 4.0 / 3.0, False, None)
+    assert finer.nodes == 43 and abs(finer.period / finer.steps - 0.0075) < 2e-4
+    quiet = dict(shear_midspan=False, closure=False)
+    swirl = simulate(paper_scene(0.5, 9.0).with_values(**{"perturbation.plane": "both"}),
+                     nodes=43, dt=0.0075, t_end=60.0, planar=False,
+                     record=RecordSpec(every=10 ** 6, **quiet))
+    run = simulate(sc, nodes=43, dt=0.0075, t_end=200.0, planar=False, initial=swirl.state,
+                   record=RecordSpec(positions_at=(0.5 * sc.rod.length,), **quiet))
+    t, mid = _second_half(run)
+    assert abs(_peak_period(t, np.hypot(mid[:, 0], mid[:, 1])) - finer.period) < \
+        1e-4 * finer.period
+    rate = np.polyfit(t, _azimuth(mid), 1)[0]
+    assert abs(finer.drift / finer.period - rate) < 1e-4 * abs(rate)
+
+
 def test_settle_from_without_spatial_is_refused_in_one_line():
     import subprocess
     import sys

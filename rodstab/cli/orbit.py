@@ -132,8 +132,8 @@ def _require_spatial_for_settle_from(args) -> None:
 
 
 def _param(args, scene) -> str:
-    return getattr(args, "param", None) or ("tip_follower" if scene.loads.tip_follower and
-                          not scene.loads.follower_density else "follower_density")
+    from ..orbit.spatial import scene_load_param
+    return getattr(args, "param", None) or scene_load_param(scene)
 
 
 def cmd_window(args) -> dict:

@@ -33,6 +33,9 @@ from .shooting import MAX_NEWTON, ShootingResult, period_tangent, return_time, s
 #: a drift guess below this (rad per period) starts the shooting as a plain cycle (with the
 #: first return refining the period): a swing's drift is zero
 SWING_DRIFT = 0.05
+#: periods of a finer grid's map that pull a resampled stable cycle onto that grid's, when
+#: neither the load nor the period held gives shooting a start (`_refined_at_load`)
+RELAX_PERIODS = 60
 #: a cycle whose reflection half a period later matches it to this (rad, and relative in its
 #: distance from the chord) is a symmetric swing (`SpatialCycle.mirror_plane`)
 MIRROR_TOL = 1e-6
@@ -389,7 +392,7 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
     if not check:
         return SpatialOrbit(scene, first, None, {}, settle, time.perf_counter() - t_wall,
                             rtol=rtol)
-    refine = lambda c, factor, mult=False: _refined(scene, c, factor, mult, progress)
+    refine = lambda c, factor, mult=False: _refined_at_load(scene, c, factor, mult, progress)
     levels, tail, asymptotic, failure = refinement_ladder(first, refine,
                                                           lambda c: 1.0 / c.period, rtol)
     if len(levels) == 1:
@@ -409,7 +412,7 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
 
 def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
              progress, step_factor: float | None = None,
-             free_load: str | None = None) -> SpatialCycle:
+             free_load: str | None = None, relax: int | None = None) -> SpatialCycle:
     """The same cycle with nodes scaled by ``factor`` and steps by ``step_factor`` (default
     the same), started from it (the scene at its load); a symmetric swing on an even number of
     steps, shot on half its period.
@@ -424,7 +427,7 @@ def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
     step_factor = factor if step_factor is None else step_factor
     n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * step_factor))
     k += k % 2 if mirror is not None else 0
-    x, relax = cycle.shooting.state, 0
+    x, relax_default = cycle.shooting.state, 0
     if n != cycle.nodes:
         if progress:
             progress(f"orbit: {n} nodes, {k} steps per period")
@@ -432,10 +435,116 @@ def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
                      PeriodMap(scene, n, k, planar=False))
         # relaxing periods at a held load pull the guess onto the cycle; at a held period
         # they would run at the wrong load for this grid
-        relax = 2 if free_load is None else 0
+        relax_default = 2 if free_load is None else 0
+    relax = relax_default if relax is None else relax
     return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift, relax=relax,
                                   multipliers=multipliers, mirror=mirror, free_load=free_load,
                                   progress=progress)
+
+
+def _refined_at_load(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
+                     progress) -> SpatialCycle:
+    """`_refined` at the scene's load; where that fails, two other starts on the new grid.
+
+    Another grid can move a branch along the load by a good part of its width: on 32 nodes
+    the modulated swirl at 11.4 N/m, resampled to 43 nodes, is 0.31 of the state from closing
+    after 12 corrections at that load.  Then:
+
+    * the resampled cycle held at its period, where it converges at another load (the new
+      grid's), and followed back along the load to the scene's;
+    * else `RELAX_PERIODS` periods of the new grid's map from the resampled cycle at the
+      scene's load, which a stable cycle's neighbourhood contracts onto it (the 43-node
+      modulated swirl at 11.4 N/m: the held period, 1.558 s, lies near its birth, where the
+      period hardly moves with the load and the held-period Newton wanders off to 3 N/m).
+    """
+    try:
+        return _refined(scene, cycle, factor, multipliers, progress)
+    except ConvergenceError as at_load:
+        if factor == 1.0:
+            raise
+        failures = [f"at the load: {at_load}"]
+    param = scene_load_param(scene)
+    target = float(getattr(scene.loads, param))
+    try:
+        held = _refined(scene, cycle, factor, False, progress, free_load=param)
+        if progress:
+            progress(f"orbit: held at its period the cycle is at {param} = "
+                     f"{held.shooting.load:.6g}; followed back to {target:.6g}")
+        there = scene.with_values(**{f"loads.{param}": held.shooting.load})
+        branch = follow_spatial_cycle(there, held, param, [target], multipliers=multipliers,
+                                      progress=progress)
+        if branch.cycles and _same_motion(branch.cycles[0], cycle):
+            return branch.cycles[0]
+        why = "another motion" if branch.cycles else branch.stopped
+        failures.append(f"held at its period, at {param} = {held.shooting.load:.6g}, and "
+                        f"followed back: {why}")
+    except ConvergenceError as exc:
+        failures.append(f"held at its period: {exc}")
+    if progress:
+        progress(f"orbit: {RELAX_PERIODS} periods of the finer map from the resampled cycle")
+    try:
+        relaxed = _relaxed(scene, cycle, factor, multipliers, progress)
+        if _same_motion(relaxed, cycle):
+            return relaxed
+        failures.append(f"after {RELAX_PERIODS} periods the map had reached another motion "
+                        f"(period {relaxed.period:.5g} s, swing {relaxed.swing:.3g} rad, "
+                        f"against {cycle.period:.5g} s, {cycle.swing:.3g} rad)")
+    except ConvergenceError as exc:
+        failures.append(f"after {RELAX_PERIODS} periods: {exc}")
+    raise ConvergenceError("; ".join(failures))
+
+
+def _relaxed(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
+             progress) -> SpatialCycle:
+    """The cycle resampled to ``factor`` times the nodes and steps, run for `RELAX_PERIODS`
+    periods of the finer map at the scene's load, and shot from there with the period and
+    drift of its last 10 periods (the mid-span's azimuth about its trend, as `_settle` reads
+    a run): the finer grid's period can differ by 4 % (the modulated swirl at 11.4 N/m:
+    1.558 s on 32 nodes, 1.620 s on 43), more than shooting corrects from the coarser one."""
+    from ..analysis import dominant_frequency
+    n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
+    pmap = PeriodMap(scene, n, k, planar=False)
+    x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), cycle.shooting.state,
+                 pmap)
+    tail, mids = 10, []
+    for i in range(RELAX_PERIODS):
+        x = pmap.advance(x, cycle.period, keep_path=i >= RELAX_PERIODS - tail)
+        if i >= RELAX_PERIODS - tail:
+            mids.append(_centrelines(pmap, pmap.path)[:-1, n // 2])
+    p = np.concatenate(mids)
+    t = np.arange(p.shape[0]) * cycle.period / k
+    az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    rate, offset = np.polyfit(t, az, 1)
+    freq = dominant_frequency(t, az - (rate * t + offset))
+    if freq is None:
+        raise ConvergenceError(f"after {RELAX_PERIODS} periods of the finer map the motion has "
+                               "no cycle in the turning frame")
+    period = 1.0 / freq
+    steps = max(2, int(round(period / (cycle.period / k))))
+    return converge_spatial_cycle(scene, n, steps, _restepped(pmap, x, steps), period,
+                                  rate * period, relax=0, multipliers=multipliers,
+                                  progress=progress)
+
+
+def _restepped(pmap: PeriodMap, x: np.ndarray, steps: int) -> np.ndarray:
+    """A state of one 3D map as the state of the same grid's map with other steps."""
+    if steps == pmap.steps:
+        return x
+    other = PeriodMap(pmap.scene, pmap.nodes, steps, planar=False)
+    return other.pack(*pmap.unpack(x))
+
+
+def _same_motion(a: SpatialCycle, b: SpatialCycle) -> bool:
+    """Whether two grids' cycles are one motion: periods within 25 %, the azimuth's swing
+    within a factor of 2 (a steady swirl, which any period closes, has none)."""
+    return abs(a.period / b.period - 1.0) < 0.25 and 0.5 * b.swing < a.swing < 2.0 * b.swing
+
+
+def scene_load_param(scene: Scene) -> str:
+    """The load a cycle is followed in: the tip follower load when it is the only one, else
+    the follower density."""
+    return ("tip_follower" if scene.loads.tip_follower and not scene.loads.follower_density
+            else "follower_density")
 
 
 def _errors(fine: SpatialCycle, coarse: SpatialCycle, tail: float, mult_fine: SpatialCycle,
@@ -556,7 +665,7 @@ class SpatialBranch:
 
 def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, *,
                          dt: float | None = None, min_step: float | None = None,
-                         progress=None) -> SpatialBranch:
+                         multipliers: bool = True, progress=None) -> SpatialBranch:
     """Follow a non-planar cycle along a load, each cycle shot from the previous two.
 
     Natural continuation with a secant predictor: the guess at the next load is the line
@@ -578,6 +687,8 @@ def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, 
         Default: ``start``'s.
     min_step : float, optional
         Smallest load step tried before the branch is given up (default 1e-3 of the first).
+    multipliers : bool
+        Each cycle with its leading Floquet multipliers.
 
     Returns
     -------
@@ -603,7 +714,8 @@ def follow_spatial_cycle(scene: Scene, start: SpatialCycle, param: str, values, 
         if mirror is not None:
             steps = 2 * max(1, int(round(guess[1] / (2 * dt))))
         try:
-            c = converge_spatial_cycle(at, last.nodes, steps, *guess, relax=0, mirror=mirror)
+            c = converge_spatial_cycle(at, last.nodes, steps, *guess, relax=0, mirror=mirror,
+                                       multipliers=multipliers)
         except ConvergenceError as exc:
             step = target - p_last
             if abs(step) / 2 < min_step:
