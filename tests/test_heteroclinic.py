@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rodstab.errors import NothingFound
-from rodstab.orbit.heteroclinic import (_distance, locate_connection, splitting,
+from rodstab.orbit.heteroclinic import (locate_connection, splitting, turned_rest_distance,
                                         unstable_mode)
 from rodstab.sim import RecordSpec
 from rodstab.sim.integrator import simulate
@@ -28,7 +28,7 @@ def _azimuth_after(scene, nodes: int, dt: float, t_end: float, eps: float = 1e-5
     s = np.linspace(0.0, scene.rod.length, nodes)
     run = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=False, initial=y + eps * v,
                    record=RecordSpec(positions_at=tuple(s), shear_midspan=False, closure=False))
-    dist, phi = _distance(run.records["positions"], rest)
+    dist, phi = turned_rest_distance(run.records["positions"], rest)
     return run.t, np.unwrap(phi), dist
 
 

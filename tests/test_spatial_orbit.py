@@ -522,9 +522,8 @@ def _turning_after(scene, cycle, x: np.ndarray, periods: int, last: int) -> floa
 def _from_turned_rest(shape: np.ndarray, rest) -> float:
     """Largest node distance of a centreline from the planar rest state (`static_state`, in
     the (e1, e3) plane) turned about the chord (e3) to the azimuth that fits it best."""
-    phi = np.arctan2(rest.x @ shape[:, 1], rest.x @ shape[:, 0])
-    turned = np.column_stack([rest.x * np.cos(phi), rest.x * np.sin(phi), rest.z])
-    return float(np.max(np.linalg.norm(shape - turned, axis=1)))
+    from rodstab.orbit.heteroclinic import turned_rest_distance
+    return float(turned_rest_distance(shape[None], rest)[0][0]) * rest.max_deflection
 
 
 @pytest.mark.slow

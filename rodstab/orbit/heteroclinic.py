@@ -183,7 +183,7 @@ def splitting(scene: Scene, nodes: int = 24, dt: float = 0.01, *, eps: float = 1
     except ConvergenceError as exc:
         raise ConvergenceError(f"the run from the rest state failed ({exc})", time=exc.time,
                                iteration=exc.iteration, residual=exc.residual) from None
-    dist, turn = _distance(run.records["positions"], rest)
+    dist, turn = turned_rest_distance(run.records["positions"], rest)
     j = _closest_approach(dist)
     if j is None:
         raise NothingFound(f"at {_loads(scene)} the run of {t_end:.3g} s from the rest state "
@@ -199,10 +199,24 @@ def _the_load(scene: Scene) -> float:
     return float(scene.loads.follower_density or scene.loads.tip_follower)
 
 
-def _distance(positions: np.ndarray, rest) -> tuple[np.ndarray, np.ndarray]:
-    """For centrelines (n_t, nodes, 3): the largest node distance from the rest state (in the
-    (e1, e3) plane) turned about the chord to the azimuth that fits each best, as a fraction
-    of its deflection, and that azimuth."""
+def turned_rest_distance(positions: np.ndarray, rest) -> tuple[np.ndarray, np.ndarray]:
+    """How far centrelines are from the planar rest state turned about the chord.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (n_t, nodes, 3)
+    rest : StaticState
+        The planar rest state (in the (e1, e3) plane) on the same grid.
+
+    Returns
+    -------
+    gap : ndarray, shape (n_t,)
+        Largest node distance from the rest state turned to the azimuth that fits each
+        centreline best (least squares in the nodes' e1, e2 components), as a fraction of the
+        rest state's deflection.
+    azimuth : ndarray, shape (n_t,)
+        That azimuth (rad, in (-pi, pi]).
+    """
     x = rest.x
     phi = np.arctan2(positions[:, :, 1] @ x, positions[:, :, 0] @ x)
     copy = np.stack([np.outer(np.cos(phi), x), np.outer(np.sin(phi), x),
@@ -230,7 +244,7 @@ def _closest_approach(dist: np.ndarray) -> int | None:
 
 def locate_connection(scene: Scene, param: str, bracket: tuple[float, float], *,
                       nodes: int = 24, dt: float = 0.01, eps: float = 1e-5,
-                      xtol: float = 1e-8, progress=None) -> Connection:
+                      xtol: float = 1e-8, known: tuple = (), progress=None) -> Connection:
     """The load at which the motion from the rest state along its unstable mode lands on a
     turned copy's stable manifold (the splitting function's zero), by Brent's method.
 
@@ -245,6 +259,8 @@ def locate_connection(scene: Scene, param: str, bracket: tuple[float, float], *,
         The start's amplitude along the mode (`splitting`).
     xtol : float
         Absolute tolerance on the load.
+    known : sequence of Splitting
+        Splittings already run at these numerics (not run again at their loads).
     progress : callable, optional
 
     Raises
@@ -255,8 +271,12 @@ def locate_connection(scene: Scene, param: str, bracket: tuple[float, float], *,
     t_wall = time.perf_counter()
     load(param)
     evaluations: list[Splitting] = []
+    done = {sp.load: sp for sp in known}
 
     def g(value: float) -> float:
+        if float(value) in done:
+            evaluations.append(done[float(value)])
+            return done[float(value)].value
         sp = splitting(scene.with_values(**{f"loads.{param}": float(value)}), nodes, dt,
                        eps=eps)
         evaluations.append(sp)
@@ -341,14 +361,15 @@ def _located_near(scene: Scene, param: str, guess: float, nodes: int, dt: float,
     is its sign under the connection) gives the side, and steps of doubling width find the
     bracket."""
     at = lambda p: splitting(scene.with_values(**{f"loads.{param}": float(p)}), nodes, dt)
-    here = at(guess).value
-    direction = 1.0 if np.sign(here) == below else -1.0
-    step = width * abs(guess)
+    start = at(guess)
+    direction = 1.0 if np.sign(start.value) == below else -1.0
+    step, last = width * abs(guess), start
     for _ in range(expansions):
-        other = guess + direction * step
-        if np.sign(at(other).value) != np.sign(here):
-            return locate_connection(scene, param, tuple(sorted((guess, other))), nodes=nodes,
-                                     dt=dt, progress=progress)
-        guess, step = other, 2.0 * step
-    raise NothingFound(f"no sign change of the splitting on {nodes} nodes within "
-                       f"{param} = {guess:g} of the coarser connection")
+        other = at(last.load + direction * step)
+        if np.sign(other.value) != np.sign(start.value):
+            return locate_connection(scene, param, tuple(sorted((last.load, other.load))),
+                                     nodes=nodes, dt=dt, known=(last, other),
+                                     progress=progress)
+        last, step = other, 2.0 * step
+    raise NothingFound(f"no sign change of the splitting on {nodes} nodes between "
+                       f"{param} = {guess:g} (the coarser connection) and {last.load:g}")

@@ -412,7 +412,7 @@ def spatial_orbit(scene: Scene, *, nodes: int = 32, dt: float = 0.01,
 
 def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool,
              progress, step_factor: float | None = None,
-             free_load: str | None = None, relax: int | None = None) -> SpatialCycle:
+             free_load: str | None = None) -> SpatialCycle:
     """The same cycle with nodes scaled by ``factor`` and steps by ``step_factor`` (default
     the same), started from it (the scene at its load); a symmetric swing on an even number of
     steps, shot on half its period.
@@ -427,7 +427,7 @@ def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
     step_factor = factor if step_factor is None else step_factor
     n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * step_factor))
     k += k % 2 if mirror is not None else 0
-    x, relax_default = cycle.shooting.state, 0
+    x, relax = cycle.shooting.state, 0
     if n != cycle.nodes:
         if progress:
             progress(f"orbit: {n} nodes, {k} steps per period")
@@ -435,8 +435,7 @@ def _refined(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
                      PeriodMap(scene, n, k, planar=False))
         # relaxing periods at a held load pull the guess onto the cycle; at a held period
         # they would run at the wrong load for this grid
-        relax_default = 2 if free_load is None else 0
-    relax = relax_default if relax is None else relax
+        relax = 2 if free_load is None else 0
     return converge_spatial_cycle(scene, n, k, x, cycle.period, cycle.drift, relax=relax,
                                   multipliers=multipliers, mirror=mirror, free_load=free_load,
                                   progress=progress)
@@ -501,7 +500,6 @@ def _relaxed(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
     drift of its last 10 periods (the mid-span's azimuth about its trend, as `_settle` reads
     a run): the finer grid's period can differ by 4 % (the modulated swirl at 11.4 N/m:
     1.558 s on 32 nodes, 1.620 s on 43), more than shooting corrects from the coarser one."""
-    from ..analysis import dominant_frequency
     n, k = int(round(cycle.nodes * factor)), int(round(cycle.steps * factor))
     pmap = PeriodMap(scene, n, k, planar=False)
     x = resample(PeriodMap(scene, cycle.nodes, cycle.steps, planar=False), cycle.shooting.state,
@@ -512,26 +510,15 @@ def _relaxed(scene: Scene, cycle: SpatialCycle, factor: float, multipliers: bool
         if i >= RELAX_PERIODS - tail:
             mids.append(_centrelines(pmap, pmap.path)[:-1, n // 2])
     p = np.concatenate(mids)
-    t = np.arange(p.shape[0]) * cycle.period / k
-    az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
-    rate, offset = np.polyfit(t, az, 1)
-    freq = dominant_frequency(t, az - (rate * t + offset))
+    rate, freq, _ = _azimuth_cycle(np.arange(p.shape[0]) * cycle.period / k, p)
     if freq is None:
         raise ConvergenceError(f"after {RELAX_PERIODS} periods of the finer map the motion has "
                                "no cycle in the turning frame")
     period = 1.0 / freq
     steps = max(2, int(round(period / (cycle.period / k))))
-    return converge_spatial_cycle(scene, n, steps, _restepped(pmap, x, steps), period,
-                                  rate * period, relax=0, multipliers=multipliers,
-                                  progress=progress)
-
-
-def _restepped(pmap: PeriodMap, x: np.ndarray, steps: int) -> np.ndarray:
-    """A state of one 3D map as the state of the same grid's map with other steps."""
-    if steps == pmap.steps:
-        return x
-    other = PeriodMap(pmap.scene, pmap.nodes, steps, planar=False)
-    return other.pack(*pmap.unpack(x))
+    # the scaled state does not depend on the steps per period: it starts the new map as is
+    return converge_spatial_cycle(scene, n, steps, x, period, rate * period, relax=0,
+                                  multipliers=multipliers, progress=progress)
 
 
 def _same_motion(a: SpatialCycle, b: SpatialCycle) -> bool:
@@ -565,7 +552,6 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress,
     """A 3D run at the cycle's numerics (after one with the values ``settle_from``, when
     given); its final state, the period of the mid-span's azimuth about its trend over the
     last half, and the drift per period that trend gives."""
-    from ..analysis import dominant_frequency
     from ..sim import RecordSpec
     L = scene.rod.length
     initial, before_s = None, 0.0
@@ -587,10 +573,8 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress,
         raise NoCycle(f"the 3D run of {t_end:g} s stays in its plane: `orbit` without --spatial "
                       "converges a planar cycle; to look for one out of the plane, disturb the "
                       "rod out of it (perturbation.plane = \"both\")")
-    az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
-    rate, offset = np.polyfit(t, az, 1)
-    freq = dominant_frequency(t, az - (rate * t + offset))
-    if freq is None or np.ptp(az - (rate * t + offset)) < 1e-3:
+    rate, freq, swing = _azimuth_cycle(t, p)
+    if freq is None or swing < 1e-3:
         raise NoCycle(f"the 3D run of {t_end:g} s ends at rest or in a steady swirl "
                       f"({rate:.4g} rad/s about the chord); there is no cycle to converge")
     period = 1.0 / freq
@@ -599,6 +583,17 @@ def _settle(scene: Scene, nodes: int, dt: float, t_end: float, progress,
             "drift_rate": float(rate), "runtime_s": traj.runtime_s + before_s,
             "settle_from": dict(settle_from) if settle_from else None}
     return pmap, pmap.start(traj.state, period), period, rate * period, info
+
+
+def _azimuth_cycle(t: np.ndarray, p: np.ndarray):
+    """From mid-span positions p (n_t, 3) at times t: the mean turning rate about the chord
+    (rad/s), the dominant frequency of the azimuth about that trend (Hz, None when there is
+    none) and the trend-free azimuth's peak-to-peak (rad)."""
+    from ..analysis import dominant_frequency
+    az = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    rate, offset = np.polyfit(t, az, 1)
+    wobble = az - (rate * t + offset)
+    return float(rate), dominant_frequency(t, wobble), float(np.ptp(wobble))
 
 
 def _settling_run(scene: Scene, nodes: int, dt: float, t_end: float, where: str, record,
