@@ -10,10 +10,7 @@ import numpy as np
 import pytest
 
 from rodstab.errors import NothingFound
-from rodstab.orbit.heteroclinic import (locate_connection, splitting, turned_rest_distance,
-                                        unstable_mode)
-from rodstab.sim import RecordSpec
-from rodstab.sim.integrator import simulate
+from rodstab.orbit.heteroclinic import locate_connection, motion_from_rest, splitting
 from rodstab.studies.common import paper_scene
 
 
@@ -24,12 +21,8 @@ def _scene(load: float):
 def _azimuth_after(scene, nodes: int, dt: float, t_end: float, eps: float = 1e-5):
     """A run from the rest state along its unstable mode: the centrelines' best-fit azimuth
     of the turned rest state (continuous) and their distance from it."""
-    rest, y, v, _, _ = unstable_mode(scene, nodes)
-    s = np.linspace(0.0, scene.rod.length, nodes)
-    run = simulate(scene, nodes=nodes, dt=dt, t_end=t_end, planar=False, initial=y + eps * v,
-                   record=RecordSpec(positions_at=tuple(s), shear_midspan=False, closure=False))
-    dist, phi = turned_rest_distance(run.records["positions"], rest)
-    return run.t, np.unwrap(phi), dist
+    m = motion_from_rest(scene, nodes, dt, eps=eps, t_end=t_end)
+    return m["t"], m["azimuth"], m["distance"]
 
 
 @pytest.mark.parametrize("load", [11.3, 11.9])
@@ -77,3 +70,30 @@ def test_located_connection_lands_on_the_turned_rest_state_for_any_start_amplitu
     bigger = locate_connection(_scene(11.1), "follower_density", (11.10, 11.17), nodes=nodes,
                                dt=dt, eps=1e-4)
     assert abs(bigger.load - found.load) < 1e-6
+
+
+def test_connection_command_locates_it_with_its_figure(tmp_path):
+    """`rodstab connection --no-check` on a scene file (18 nodes, dt = 0.0133 s): the load
+    lies inside the bracket; the run there comes back within 1e-4 of the deflection of the
+    rest state turned by more than 3 rad (node by node, from positions: 5e-5 when written);
+    the CSV has every splitting run and the figure is written."""
+    import json
+    import subprocess
+    import sys
+    scene = tmp_path / "snake.toml"
+    scene.write_text('[prestress]\nend_to_end = 0.5\n[loads]\nfollower_density = 11.5\n'
+                     '[drag]\nlaw = "stokes"\n[perturbation]\nplane = "both"\n')
+    dt = 0.4 / 30
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "connection", str(scene),
+                           "--between", "11.55", "11.6", "--nodes", "18", "--dt", str(dt),
+                           "--no-check", "--json", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert 11.55 < out["load"] < 11.6 and out["turn"] > 3.0
+    m = motion_from_rest(_scene(out["load"]), 18, dt)
+    after = m["t"] > out["time"] - 1.0
+    assert np.min(m["distance"][after]) < 1e-4
+    csv, png = sorted(out["outputs"])
+    assert np.loadtxt(csv, delimiter=",", skiprows=1).shape == (len(out["evaluations"]), 5)
+    assert png.endswith(".png")

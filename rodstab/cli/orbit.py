@@ -164,6 +164,41 @@ def cmd_window(args) -> dict:
     return result
 
 
+def cmd_connection(args) -> dict:
+    """``connection``: the connection from the planar rest state to a turned copy of it
+    (`rodstab.orbit.heteroclinic`), refined until it converges unless ``--no-check``."""
+    from ..orbit.heteroclinic import connection_ladder, locate_connection, motion_from_rest
+    scene = load_scene(args.scene)
+    param = _param(args, scene)
+    lo, hi = args.between
+    options = {k: v for k, v in (("nodes", args.nodes), ("dt", args.dt)) if v is not None}
+    progress = _progress(args)
+    if args.no_check:
+        found = locate_connection(scene, param, (lo, hi), progress=progress, **options)
+        result, fine = found.to_dict(), found
+    else:
+        ladder = connection_ladder(scene, param, (lo, hi), rtol=args.rtol or 1e-4,
+                                   progress=progress, **options)
+        result, fine = ladder.to_dict(), ladder.fine
+        result["load"] = fine.load
+    if args.out:
+        from ..plots.orbit import plot_connection
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        name = Path(args.scene).stem
+        csv = out / f"{name}_connection.csv"
+        rows = [[e.load, e.value, e.turn, e.distance, e.time] for e in fine.evaluations]
+        np.savetxt(csv, np.array(rows), delimiter=",", comments="",
+                   header="load,splitting,turn,distance,time")
+        step = 1e-3 * abs(fine.load)
+        motions = {v: motion_from_rest(scene.with_values(**{f"loads.{param}": v}), fine.nodes,
+                                       fine.dt)
+                   for v in (fine.load - step, fine.load, fine.load + step)}
+        png = plot_connection(fine, motions, out / f"{name}_connection.png", title=name)
+        result["outputs"] = [str(csv), str(png)]
+    return result
+
+
 def _rest_critical(scene, param):
     """The rest state's first loss of stability in the parameter (for the branch diagram), or
     None when the spectral search finds none."""
@@ -216,6 +251,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--out", help="folder for the CSV and the branch diagram")
     p.set_defaults(func=cmd_orbits)
 
+    _register_connection(subparsers, common)
+
     p = common(subparsers.add_parser(
         "window", help="lower the load from a beating state and locate where the beating "
                        "branch ends: the fold of cycles at the end of the bistable window"))
@@ -233,6 +270,24 @@ def register(subparsers, common) -> None:
                    help="skip the time runs either side of the fold")
     p.add_argument("--out", help="folder for the branch CSV and the figure")
     p.set_defaults(func=cmd_window)
+
+
+def _register_connection(subparsers, common) -> None:
+    p = common(subparsers.add_parser(
+        "connection", help="the load at which the motion from the planar rest state lands on "
+                           "a copy of it turned about the chord (where a branch of swings "
+                           "ends), refined in nodes and steps until it converges"))
+    p.add_argument("--between", type=float, nargs=2, required=True, metavar=("LO", "HI"),
+                   help="loads where the motion turns on past the copy at one and back at "
+                        "the other")
+    p.add_argument("--param", choices=["follower_density", "tip_follower"])
+    p.add_argument("--nodes", type=int, help="first level of the ladder (default 24)")
+    p.add_argument("--dt", type=float, help="its time step (default 0.01 s)")
+    p.add_argument("--rtol", type=float, help="relative tolerance of the load (default 1e-4)")
+    p.add_argument("--no-check", action="store_true", dest="no_check",
+                   help="the connection at the first level alone, no estimate")
+    p.add_argument("--out", help="folder for the CSV of the splittings and the figure")
+    p.set_defaults(func=cmd_connection)
 
 
 def _settle_from_option(p) -> None:

@@ -116,6 +116,8 @@ def unstable_mode(scene: Scene, nodes: int):
     from ..sim.linearize import discrete_pencil
     from ..sim.static import static_state
     from ..sim.static3d import OUT_OF_PLANE, resolved_band
+    from .spatial import require_turning_scene
+    require_turning_scene(scene)
     rest = static_state(scene, nodes=nodes)
     y = rest.state_vector()
     A, B = discrete_pencil(scene, y, OUT_OF_PLANE)
@@ -167,32 +169,51 @@ def splitting(scene: Scene, nodes: int = 24, dt: float = 0.01, *, eps: float = 1
         When the rest state is not a saddle with one growing mode, or the run does not leave
         it and come back near a turned copy.
     """
-    from ..sim import RecordSpec
-    from ..sim.integrator import simulate
     from ..sim.static3d import OUT_OF_PLANE
     from .period_map import turned
-    rest, y, v, psi_B, lam = unstable_mode(scene, nodes)
-    s = np.linspace(0.0, scene.rod.length, nodes)
-    x0 = y + eps * v
+    (rest, y, _, psi_B, lam), run, dist, turn = _run_from_rest(scene, nodes, dt, eps, t_end,
+                                                               states=True)
+    j = _closest_approach(dist)
+    if j is None:
+        raise NothingFound(f"at {_loads(scene)} the run of {run.t[-1]:.3g} s from the rest "
+                           "state does not leave it and come back near a turned copy of it (a "
+                           "longer t_end may find it)")
+    d = turned(run.records["state"][j], -turn[j]) - y
+    u = float(psi_B @ d[:, OUT_OF_PLANE].ravel()) / eps
+    return Splitting(load=_the_load(scene), value=u, turn=float(np.unwrap(turn)[j]),
+                     distance=float(dist[j]), time=float(run.t[j]), exponent=lam)
+
+
+def motion_from_rest(scene: Scene, nodes: int = 24, dt: float = 0.01, *, eps: float = 1e-5,
+                     t_end: float | None = None) -> dict:
+    """The run of `splitting` as time series: ``t`` (s), ``distance`` from the nearest turned
+    copy of the rest state (fraction of its deflection) and that copy's ``azimuth`` (rad,
+    continuous), with the ``exponent`` lambda (1/s)."""
+    mode, run, dist, turn = _run_from_rest(scene, nodes, dt, eps, t_end, states=False)
+    return {"t": run.t, "distance": dist, "azimuth": np.unwrap(turn), "exponent": mode[-1]}
+
+
+def _run_from_rest(scene: Scene, nodes: int, dt: float, eps: float, t_end: float | None,
+                   states: bool):
+    """`unstable_mode`, the 3D run from y + eps v (with every node's state when ``states``),
+    and its distance from the turned rest state and that copy's azimuth at each step."""
+    from ..sim import RecordSpec
+    from ..sim.integrator import simulate
+    mode = unstable_mode(scene, nodes)
+    rest, y, v, _, lam = mode
+    s = tuple(np.linspace(0.0, scene.rod.length, nodes))
     if t_end is None:
         t_end = np.log(LEFT / eps) / lam + TRANSIT_TIME
     try:
-        run = simulate(scene, nodes=nodes, dt=dt, t_end=float(t_end), planar=False, initial=x0,
-                       record=RecordSpec(positions_at=tuple(s), state_at=tuple(s),
+        run = simulate(scene, nodes=nodes, dt=dt, t_end=float(t_end), planar=False,
+                       initial=y + eps * v,
+                       record=RecordSpec(positions_at=s, state_at=s if states else (),
                                          shear_midspan=False, closure=False))
     except ConvergenceError as exc:
         raise ConvergenceError(f"the run from the rest state failed ({exc})", time=exc.time,
                                iteration=exc.iteration, residual=exc.residual) from None
     dist, turn = turned_rest_distance(run.records["positions"], rest)
-    j = _closest_approach(dist)
-    if j is None:
-        raise NothingFound(f"at {_loads(scene)} the run of {t_end:.3g} s from the rest state "
-                           "does not leave it and come back near a turned copy of it (a longer "
-                           "t_end may find it)")
-    d = turned(run.records["state"][j], -turn[j]) - y
-    u = float(psi_B @ d[:, OUT_OF_PLANE].ravel()) / eps
-    return Splitting(load=_the_load(scene), value=u, turn=float(np.unwrap(turn)[j]),
-                     distance=float(dist[j]), time=float(run.t[j]), exponent=lam)
+    return mode, run, dist, turn
 
 
 def _the_load(scene: Scene) -> float:

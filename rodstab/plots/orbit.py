@@ -275,3 +275,33 @@ def _draw_window(ax, window) -> None:
                     color="C2", ms=7, mfc="none", label=lab)
     ax.set_xlabel(f"{window.param} ({load(window.param).units})")
     ax.set_ylabel("frequency (Hz)")
+
+
+def plot_connection(connection, motions: dict, path: str | Path, title: str = "") -> Path:
+    """A located connection (a `rodstab.orbit.heteroclinic.Connection`): the splitting at
+    every load run, and the distance from the turned rest state over time of the motions
+    ``motions`` (load -> `motion_from_rest`), the located one among them."""
+    plt = _plt()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    loads = np.array([e.load for e in connection.evaluations])
+    values = np.array([e.value for e in connection.evaluations])
+    order = np.argsort(loads)
+    ax1.plot(loads[order], values[order], "o-", ms=3, lw=0.8)
+    ax1.set_yscale("symlog", linthresh=1.0)
+    ax1.axhline(0.0, color="0.5", lw=0.8)
+    ax1.axvline(connection.load, color="C3", ls="--", lw=0.8,
+                label=f"connection {connection.load:.8g}")
+    ax1.set_xlabel(connection.param)
+    ax1.set_ylabel("splitting u / eps (> 0: turns on)")
+    ax1.set_title(f"{connection.nodes} nodes, dt = {connection.dt:.3g} s")
+    ax1.legend(fontsize=8)
+    for value, m in sorted(motions.items()):
+        located = abs(value - connection.load) < 1e-12 * max(1.0, abs(value))
+        ax2.semilogy(m["t"], np.maximum(m["distance"], 1e-12), lw=1.6 if located else 0.8,
+                     label=f"{value:.8g}" + (" (located)" if located else ""))
+    ax2.set_xlabel("t (s)")
+    ax2.set_ylabel("distance from the turned rest state / deflection")
+    ax2.set_title(f"from the rest state to its copy turned by {connection.turn:.3f} rad")
+    ax2.legend(fontsize=8)
+    fig.suptitle(title)
+    return save(fig, path)
