@@ -72,6 +72,17 @@ def test_located_connection_lands_on_the_turned_rest_state_for_any_start_amplitu
     assert abs(bigger.load - found.load) < 1e-6
 
 
+def test_connection_command_refuses_a_rod_without_the_turn_in_one_line():
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "rodstab", "connection", "cantilever_follower",
+                           "--between", "1", "2", "--no-check", "--json"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "ends.right" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
 def test_connection_command_locates_it_with_its_figure(tmp_path):
     """`rodstab connection --no-check` on a scene file (18 nodes, dt = 0.0133 s): the load
     lies inside the bracket; the run there comes back within 1e-4 of the deflection of the
