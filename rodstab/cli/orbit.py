@@ -177,25 +177,22 @@ def cmd_connection(args) -> dict:
         found = locate_connection(scene, param, (lo, hi), progress=progress, **options)
         result, fine = found.to_dict(), found
     else:
-        ladder = connection_ladder(scene, param, (lo, hi), rtol=args.rtol or 1e-4,
-                                   progress=progress, **options)
+        if args.rtol is not None:
+            options["rtol"] = args.rtol
+        ladder = connection_ladder(scene, param, (lo, hi), progress=progress, **options)
         result, fine = ladder.to_dict(), ladder.fine
         result["load"] = fine.load
     if args.out:
         from ..plots.orbit import plot_connection
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        name = Path(args.scene).stem
-        csv = out / f"{name}_connection.csv"
-        rows = [[e.load, e.value, e.turn, e.distance, e.time] for e in fine.evaluations]
-        np.savetxt(csv, np.array(rows), delimiter=",", comments="",
-                   header="load,splitting,turn,distance,time")
+        table = (["load", "splitting", "turn", "distance", "time"],
+                 [[e.load, e.value, e.turn, e.distance, e.time] for e in fine.evaluations])
         step = 1e-3 * abs(fine.load)
         motions = {v: motion_from_rest(scene.with_values(**{f"loads.{param}": v}), fine.nodes,
                                        fine.dt)
                    for v in (fine.load - step, fine.load, fine.load + step)}
-        png = plot_connection(fine, motions, out / f"{name}_connection.png", title=name)
-        result["outputs"] = [str(csv), str(png)]
+        result["outputs"] = _branch_files(
+            args, "connection", table,
+            lambda png, title: plot_connection(fine, motions, png, title=title))
     return result
 
 

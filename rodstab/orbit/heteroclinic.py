@@ -217,7 +217,8 @@ def _run_from_rest(scene: Scene, nodes: int, dt: float, eps: float, t_end: float
 
 
 def _the_load(scene: Scene) -> float:
-    return float(scene.loads.follower_density or scene.loads.tip_follower)
+    from .spatial import scene_load_param
+    return float(getattr(scene.loads, scene_load_param(scene)))
 
 
 def turned_rest_distance(positions: np.ndarray, rest) -> tuple[np.ndarray, np.ndarray]:
